@@ -14,7 +14,7 @@
 #include <string>
 
 #include "fluid_solver/adaptive_quadrature.hpp"
-#include "fluid_solver/curved_geometry.hpp"
+#include "geometry/curved_geometry.hpp"
 #include "fluid_solver/double_layer.hpp"
 #include "fluid_solver/gmres.hpp"
 #include "fluid_solver/near_field.hpp"
@@ -92,7 +92,7 @@ struct BoundaryIntegralSolver::Impl {
   geo::BackgroundFlow flow;
   BimOptions options;
   NodeIncidence incidence;
-  EdgeTopology edges;  ///< P1 walls with curved geometry
+  geo::EdgeTopology edges;  ///< P1 walls with curved geometry
   PatchLayout patches; ///< adaptive quadrature
   // Work arrays kept between evaluations (no allocation, no page faults after the first);
   // evaluate() is const and may be called from several threads: the mutex serialises it.
@@ -125,7 +125,7 @@ BoundaryIntegralSolver::BoundaryIntegralSolver(const geo::Mesh& reference,
   impl_->options = options;
   impl_->incidence = NodeIncidence(reference.T, reference.num_nodes());
   if (reference.order == 1 && options.geometry == WallGeometry::kCurved)
-    impl_->edges = EdgeTopology(reference.T);
+    impl_->edges = geo::EdgeTopology(reference.T);
   if (options.quadrature == QuadratureMode::kAdaptive)
     impl_->patches = PatchLayout(reference.X, reference.T);
 }
@@ -159,7 +159,7 @@ BimResult BoundaryIntegralSolver::evaluate(double /*t: the flows are steady*/,
   geo::Points Xg;
   geo::Triangles Tg;
   const bool lift = m.order == 1 && o.geometry == WallGeometry::kCurved;
-  if (lift) Xg = lift_to_p2(X, m.T, m.edges, Tg);
+  if (lift) Xg = geo::lift_to_p2(X, m.T, m.edges, Tg);
   const Discretization d = lift ? Discretization{Xg, Tg, 2, m.T, 1}
                                 : Discretization{X, m.T, m.order, m.T, m.order};
   const bool adaptive = o.quadrature == QuadratureMode::kAdaptive;

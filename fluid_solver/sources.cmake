@@ -2,7 +2,6 @@
 set(CAPSIM_FLUID_SOURCES
   bim_solver.cpp
   element_map.cpp
-  curved_geometry.cpp
   surface_quadrature.cpp
   near_field.cpp
   adaptive_quadrature.cpp

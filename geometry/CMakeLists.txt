@@ -2,6 +2,7 @@ add_library(capsim_geometry
   mesh.cpp
   icosphere.cpp
   surface.cpp
+  curved_geometry.cpp
   ellipsoid.cpp
   flows.cpp
   quadrature/dunavant.cpp

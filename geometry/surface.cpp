@@ -10,7 +10,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "geometry/curved_geometry.hpp"
 #include "geometry/mesh.hpp"
+#include "geometry/quadrature/dunavant.hpp"
 
 namespace capsim::geo {
 namespace {
@@ -73,6 +75,49 @@ VolumeMoments volume_moments(const Points& X, const Triangles& T) {
   m.second_moment = M2 - V * d * d.transpose();
   m.second_moment = 0.5 * (m.second_moment + m.second_moment.transpose()).eval();
   return m;
+}
+
+VolumeMoments volume_moments_p2(const Points& Xg, const Triangles& Tg) {
+  if (Tg.cols() != 6)
+    throw std::invalid_argument("volume_moments_p2: T must have 6 (P2) columns, has " + std::to_string(Tg.cols()));
+  const Eigen::Vector3d p = Xg.colwise().mean().transpose();
+  const TriangleRule& rule = dunavant(6);
+  double V = 0.0;
+  Eigen::Vector3d M1 = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d M2 = Eigen::Matrix3d::Zero();
+  for (Eigen::Index e = 0; e < Tg.rows(); ++e) {
+    Eigen::Matrix<double, 3, 6> x;
+    for (int k = 0; k < 6; ++k) x.col(k) = node(Xg, Tg(e, k)) - p;
+    for (int q = 0; q < rule.size(); ++q) {
+      const double l1 = rule.xi[q], l2 = rule.eta[q], l0 = 1.0 - l1 - l2;
+      // P2 shape functions (vertices, then mid-edges 0–1, 1–2, 2–0) and their ξ, η derivatives.
+      const Eigen::Matrix<double, 6, 1> N{l0 * (2 * l0 - 1), l1 * (2 * l1 - 1), l2 * (2 * l2 - 1),
+                                          4 * l0 * l1, 4 * l1 * l2, 4 * l2 * l0};
+      const Eigen::Matrix<double, 6, 1> dxi{1 - 4 * l0, 4 * l1 - 1, 0, 4 * (l0 - l1), 4 * l2, -4 * l2};
+      const Eigen::Matrix<double, 6, 1> deta{1 - 4 * l0, 0, 4 * l2 - 1, -4 * l1, 4 * l1, 4 * (l0 - l2)};
+      const Eigen::Vector3d xq = x * N;
+      const Eigen::Vector3d a = (x * dxi).cross(x * deta);  // n dS / (dξ dη)
+      const double flux = 0.5 * rule.w[q] * xq.dot(a);      // reference area 1/2
+      V += flux / 3.0;
+      M1 += (flux / 4.0) * xq;
+      M2 += (flux / 5.0) * (xq * xq.transpose());
+    }
+  }
+  VolumeMoments m;
+  m.volume = V;
+  const Eigen::Vector3d d = V != 0.0 ? Eigen::Vector3d(M1 / V) : Eigen::Vector3d::Zero();
+  m.centroid = p + d;
+  m.second_moment = M2 - V * d * d.transpose();
+  m.second_moment = 0.5 * (m.second_moment + m.second_moment.transpose()).eval();
+  return m;
+}
+
+VolumeMoments curved_volume_moments(const Points& X, const Triangles& T) {
+  require_vertex_columns(T, "curved_volume_moments");
+  if (T.cols() == 6) return volume_moments_p2(X, T);
+  Triangles Tg;
+  const Points Xg = lift_to_p2(X, T, EdgeTopology(T), Tg);
+  return volume_moments_p2(Xg, Tg);
 }
 
 double mean_edge_length(const Points& X, const Triangles& T) {

@@ -26,6 +26,16 @@ Points volume_gradient(const Points& X, const Triangles& T);
 /// Volume, centroid and second moment of the enclosed solid (exact for a polyhedron:
 /// signed tetrahedra from the origin).
 VolumeMoments volume_moments(const Points& X, const Triangles& T);
+/// Volume, centroid and second moment of the solid bounded by curved P2 triangles (Tg:
+/// #elements×6, mesh.hpp ordering), by the divergence theorem on the curved surface:
+/// ∫_V f dV = (1/(3+k)) ∮ f (x·n) dS for f homogeneous of degree k (about the node mean), with
+/// the 12-point Dunavant rule per element (the integrands are degree 6–8: error O(h⁷)).
+VolumeMoments volume_moments_p2(const Points& Xg, const Triangles& Tg);
+/// Moments of the curved surface through the nodes of a P1 (or P2) wall: P1 walls are lifted
+/// to P2 with curved_geometry.hpp's mid-edge points (the fluid's integration surface), P2 walls
+/// are used as they are. The flat-facet moments of an inscribed polyhedron carry an O(h²)
+/// anisotropic bias on a deformed capsule (tips lose more than flanks); these remove it.
+VolumeMoments curved_volume_moments(const Points& X, const Triangles& T);
 /// Mean length of the unique vertex edges: the mesh size Δx of seed Table 3.1 and Eq. 3.1.
 double mean_edge_length(const Points& X, const Triangles& T);
 

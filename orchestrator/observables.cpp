@@ -20,9 +20,10 @@ const std::vector<std::string>& timeseries_columns() {
   return c;
 }
 
-ObservableContext make_observable_context(const geo::Mesh& reference) {
+ObservableContext make_observable_context(const geo::Mesh& reference, bool curved_shape) {
   ObservableContext c;
   c.T = reference.T;
+  c.curved_shape = curved_shape;
   c.volume0 = geo::enclosed_volume(reference.X, reference.T);
   double best = -INFINITY;
   for (int i = 0; i < reference.num_nodes(); ++i) {
@@ -46,8 +47,11 @@ geo::Points vertex_normals(const geo::Points& X, const geo::Triangles& T) {
 std::vector<double> observe(const ObservableContext& ctx, double t, long step, double dt,
                             const geo::Points& X, const WallOutput& wall, int fluid_iterations,
                             double flux_removed) {
+  // Volume (and its error) stay polyhedral: that is the volume the orchestrator's correction
+  // conserves (volume_gradient); the shape comes from the curved surface when asked.
   const geo::VolumeMoments m = geo::volume_moments(X, ctx.T);
-  const geo::InertiaEllipsoid ell = geo::inertia_ellipsoid(m);
+  const geo::InertiaEllipsoid ell =
+      geo::inertia_ellipsoid(ctx.curved_shape ? geo::curved_volume_moments(X, ctx.T) : m);
   const geo::TaylorParameters tp = geo::taylor_parameters(ell);
   const double area = geo::surface_area(X, ctx.T);
   double max_qn = 0.0;

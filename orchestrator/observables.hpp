@@ -19,9 +19,12 @@ struct ObservableContext {
   geo::Triangles T;     ///< topology (#elements×3 or ×6)
   double volume0 = 0;   ///< reference volume
   int marker_node = 0;  ///< node that starts nearest +e_x (tank-treading marker)
+  /// Shape measures (Dxy, θ, D12…, L1–L3) from the curved surface through the nodes
+  /// (geo::curved_volume_moments) instead of the inscribed polyhedron (output.shape_measure).
+  bool curved_shape = true;
 };
 
-ObservableContext make_observable_context(const geo::Mesh& reference);
+ObservableContext make_observable_context(const geo::Mesh& reference, bool curved_shape = true);
 
 /// One timeseries row (values in timeseries_columns() order).
 std::vector<double> observe(const ObservableContext& ctx, double t, long step, double dt,

@@ -227,7 +227,7 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
   }
   const Integrator method = parse_integrator(scene.time.integrator);
   const MeshInfo mesh_info{mesh.num_nodes(), mesh.num_elements(), geo::mean_edge_length(mesh.X, mesh.T)};
-  const ObservableContext obs = make_observable_context(mesh);
+  const ObservableContext obs = make_observable_context(mesh, scene.output.shape_measure == "curved");
 
   RunState st;
   const std::string ckdir = (fs::path(dir) / "checkpoints").string();

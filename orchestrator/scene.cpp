@@ -53,6 +53,7 @@ const std::vector<KeySpec>& schema() {
       {"output.every", Type::kNumber, 0.1, {}, 0.0, INFINITY, true, "timeseries row interval"},
       {"output.vtk_every", Type::kNumber, 0.0, {}, 0.0, INFINITY, false, "VTK snapshot interval (0 = off)"},
       {"output.checkpoint_every", Type::kNumber, 1.0, {}, 0.0, INFINITY, false, "checkpoint interval (0 = off)"},
+      {"output.shape_measure", Type::kString, std::string("curved"), {"curved", "flat"}, -INFINITY, INFINITY, false, "surface the shape columns (Dxy, theta, D*, L*) are measured on: curved lift through the nodes or the flat facets"},
       {"output.progress_every_s", Type::kNumber, 10.0, {}, 0.0, INFINITY, true, "wall seconds between log progress lines (non-terminal)"},
       {"solvers.fluid", Type::kString, std::string("spawn"), {}, -INFINITY, INFINITY, false, "\"spawn\", \"stub\" (in-process free flow) or an endpoint tcp://host:port, ipc://path"},
       {"solvers.shell", Type::kString, std::string("spawn"), {}, -INFINITY, INFINITY, false, "\"spawn\", \"stub\" (in-process zero load) or an endpoint"},
@@ -317,6 +318,7 @@ Scene SceneConfig::scene() const {
   s.output.vtk_every = get<double>(m, "output.vtk_every");
   s.output.checkpoint_every = get<double>(m, "output.checkpoint_every");
   s.output.progress_every_s = get<double>(m, "output.progress_every_s");
+  s.output.shape_measure = get<std::string>(m, "output.shape_measure");
   s.solvers.fluid = get<std::string>(m, "solvers.fluid");
   s.solvers.shell = get<std::string>(m, "solvers.shell");
   s.solvers.fluid_model = get<std::string>(m, "solvers.fluid_model");

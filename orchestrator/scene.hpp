@@ -61,6 +61,8 @@ struct Scene {
     double vtk_every = 0.0;
     double checkpoint_every = 1.0;
     double progress_every_s = 10.0;
+    std::string shape_measure = "curved";  ///< "curved" | "flat"
+
   } output;
   struct {
     std::string fluid = "spawn";

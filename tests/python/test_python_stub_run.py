@@ -41,6 +41,7 @@ t_end = {t_end}
 
 [output]
 every = {every}
+shape_measure = "flat"  # an affine map carries the inscribed polyhedron exactly
 
 [solvers]
 fluid = "{endpoint}"

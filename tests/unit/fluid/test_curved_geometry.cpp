@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <numbers>
 
-#include "fluid_solver/curved_geometry.hpp"
+#include "geometry/curved_geometry.hpp"
 #include "fluid_solver/element_map.hpp"
 #include "fluid_solver/quadrature/reference_rule.hpp"
 #include "fluid_test_support.hpp"
@@ -16,9 +16,9 @@ namespace capsim::fluid::testing {
 namespace {
 
 double lifted_area(const geo::Mesh& m) {
-  const EdgeTopology topo(m.T);
+  const geo::EdgeTopology topo(m.T);
   geo::Triangles Tg;
-  const geo::Points Xg = lift_to_p2(m.X, m.T, topo, Tg);
+  const geo::Points Xg = geo::lift_to_p2(m.X, m.T, topo, Tg);
   const Discretization d{Xg, Tg, 2, m.T, 1};
   const ReferenceRule r = reference_dunavant(6);
   double area = 0;
@@ -31,11 +31,11 @@ TEST(CurvedGeometry, VertexNormalsAndMidEdgePointsLieOnTheSphere) {
   double err[3], h[3];
   for (int k = 0; k < 3; ++k) {
     const geo::Mesh& m = sphere(k + 2);
-    const geo::Points N = vertex_normals(m.X, m.T);
+    const geo::Points N = geo::vertex_normals(m.X, m.T);
     EXPECT_LT((N - normals(m.X)).cwiseAbs().maxCoeff(), 1e-12);
-    const EdgeTopology topo(m.T);
+    const geo::EdgeTopology topo(m.T);
     geo::Triangles Tg;
-    const geo::Points Xg = lift_to_p2(m.X, m.T, topo, Tg);
+    const geo::Points Xg = geo::lift_to_p2(m.X, m.T, topo, Tg);
     ASSERT_EQ(Xg.rows(), m.num_nodes() + static_cast<Eigen::Index>(topo.edges.size()));
     err[k] = (Xg.bottomRows(Xg.rows() - m.num_nodes()).rowwise().norm().array() - 1.0)
                  .abs()
@@ -63,9 +63,9 @@ TEST(CurvedGeometry, FlatWallStaysFlat) {
   X << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0;
   geo::Triangles T(2, 3);
   T << 0, 1, 2, 0, 2, 3;
-  const EdgeTopology topo(T);
+  const geo::EdgeTopology topo(T);
   geo::Triangles Tg;
-  const geo::Points Xg = lift_to_p2(X, T, topo, Tg);
+  const geo::Points Xg = geo::lift_to_p2(X, T, topo, Tg);
   EXPECT_LT(Xg.col(2).cwiseAbs().maxCoeff(), 1e-15);
 }
 

@@ -1,6 +1,7 @@
 // Verify that enclosed_volume, surface_area and volume_moments are exact on polyhedra, converge
 // at second order to the sphere's 4π/3, 4π and (4π/15) I on the icosphere, ignore P2 mid-edge
-// nodes, and are invariant under rigid motions.
+// nodes, and are invariant under rigid motions; and that the curved (P2-lift) moments converge at
+// fourth order where the flat ones converge at second.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +10,7 @@
 
 #include <Eigen/Geometry>
 
+#include "geometry/ellipsoid.hpp"
 #include "geometry/icosphere.hpp"
 #include "geometry/mesh.hpp"
 #include "geometry/surface.hpp"
@@ -92,6 +94,47 @@ TEST(Surface, P2MeshUsesVertexTrianglesOnly) {
   const VolumeMoments a = volume_moments(p1.X, p1.T), b = volume_moments(p2.X, p2.T);
   EXPECT_LT((a.second_moment - b.second_moment).norm(), 1e-14);
   EXPECT_NEAR(mean_edge_length(p2.X, p2.T), mean_edge_length(p1.X, p1.T), 1e-15);
+}
+
+// The curved moments (P2 lift through the nodes) converge faster than the inscribed
+// polyhedron's on a triaxial ellipsoid with the nodes on it, and so do the semi-axes of the
+// inertia ellipsoid that Dxy is made of (exact: L = (a, b, c)).
+TEST(Surface, CurvedMomentsConvergeFasterThanFlatOnAnEllipsoid) {
+  const Eigen::Vector3d abc(1.4, 0.8, 0.9);
+  const double V = 4 * kPi / 3 * abc.prod();
+  double h[4], eFlat[4], eCurved[4], eLFlat[4], eLCurved[4];
+  for (int k = 0; k < 4; ++k) {
+    Mesh m = make_sphere(BaseSolid::kIcosahedron, 1 + k);
+    m.X = m.X * abc.asDiagonal();
+    h[k] = mean_edge_length(m.X, m.T);
+    const Eigen::Matrix3d S = V / 5 * abc.cwiseProduct(abc).asDiagonal().toDenseMatrix();
+    const VolumeMoments f = volume_moments(m.X, m.T), c = curved_volume_moments(m.X, m.T);
+    eFlat[k] = (f.second_moment - S).norm() / S.norm();
+    eCurved[k] = (c.second_moment - S).norm() / S.norm();
+    EXPECT_LT(c.centroid.norm(), 1e-13);
+    const Eigen::Vector3d sorted(abc(0), abc(2), abc(1));
+    eLFlat[k] = (inertia_ellipsoid(f).L - sorted).norm();
+    eLCurved[k] = (inertia_ellipsoid(c).L - sorted).norm();
+    std::printf("s=%d h=%.4f moment error flat %.3e curved %.3e; semi-axes flat %.3e curved %.3e\n", 1 + k,
+                h[k], eFlat[k], eCurved[k], eLFlat[k], eLCurved[k]);
+  }
+  for (int k = 1; k < 3; ++k) {
+    const double r = std::log(h[k] / h[k + 1]);
+    EXPECT_GT(std::log(eFlat[k] / eFlat[k + 1]) / r, 1.9);
+    EXPECT_GT(std::log(eCurved[k] / eCurved[k + 1]) / r, 3.5);
+    EXPECT_GT(std::log(eLCurved[k] / eLCurved[k + 1]) / r, 3.5);
+    EXPECT_LT(eCurved[k], eFlat[k] / 10);
+  }
+}
+
+TEST(Surface, CurvedMomentsOfAP2MeshUseItsOwnNodes) {
+  // A P2 icosphere's mid-edge nodes lie on the sphere: its curved moments are the sphere's to
+  // high order, while the flat ones see only the vertex triangles.
+  const Mesh p2 = make_sphere(BaseSolid::kIcosahedron, 3, 2);
+  const VolumeMoments c = curved_volume_moments(p2.X, p2.T);
+  EXPECT_NEAR(c.volume, 4 * kPi / 3, 1e-4);  // flat facets: 1.4e-2
+  EXPECT_LT((c.second_moment - 4 * kPi / 15 * Eigen::Matrix3d::Identity()).norm(), 1e-4);
+  EXPECT_THROW(volume_moments_p2(p2.X, p2.T.leftCols(3)), std::invalid_argument);
 }
 
 TEST(Surface, RigidMotionInvariance) {

@@ -36,6 +36,9 @@ SceneConfig stub_scene(const std::string& flow, const std::string& integrator, d
   c.set("time.t_end=" + std::to_string(t_end));
   c.set("output.every=0.1");
   c.set("output.checkpoint_every=0.5");
+  // Flat-facet shape measures: an affine flow maps the inscribed polyhedron exactly, so the
+  // tests below see only the integrator's error (the curved lift is not affine-covariant).
+  c.set("output.shape_measure=flat");
   return c;
 }
 

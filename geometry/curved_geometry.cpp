@@ -1,13 +1,13 @@
 // Curved geometry lift of P1 walls (see curved_geometry.hpp).
-#include "fluid_solver/curved_geometry.hpp"
+#include "geometry/curved_geometry.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <map>
 
-namespace capsim::fluid {
+namespace capsim::geo {
 
-EdgeTopology::EdgeTopology(const geo::Triangles& T) {
+EdgeTopology::EdgeTopology(const Triangles& T) {
   std::map<std::pair<int, int>, int> index;
   element_edges.resize(static_cast<std::size_t>(T.rows()) * 3);
   for (Eigen::Index e = 0; e < T.rows(); ++e)
@@ -20,8 +20,8 @@ EdgeTopology::EdgeTopology(const geo::Triangles& T) {
     }
 }
 
-geo::Points vertex_normals(const geo::Points& X, const geo::Triangles& T) {
-  geo::Points N = geo::Points::Zero(X.rows(), 3);
+Points vertex_normals(const Points& X, const Triangles& T) {
+  Points N = Points::Zero(X.rows(), 3);
   for (Eigen::Index e = 0; e < T.rows(); ++e)
     for (int k = 0; k < 3; ++k) {
       const int v = T(e, k);
@@ -36,11 +36,11 @@ geo::Points vertex_normals(const geo::Points& X, const geo::Triangles& T) {
   return N;
 }
 
-geo::Points lift_to_p2(const geo::Points& X, const geo::Triangles& T, const EdgeTopology& topo,
-                       geo::Triangles& Tg) {
-  const geo::Points N = vertex_normals(X, T);
+Points lift_to_p2(const Points& X, const Triangles& T, const EdgeTopology& topo,
+                       Triangles& Tg) {
+  const Points N = vertex_normals(X, T);
   const Eigen::Index nn = X.rows(), ned = static_cast<Eigen::Index>(topo.edges.size());
-  geo::Points Xg(nn + ned, 3);
+  Points Xg(nn + ned, 3);
   Xg.topRows(nn) = X;
   for (Eigen::Index k = 0; k < ned; ++k) {
     const auto [a, b] = topo.edges[k];
@@ -59,4 +59,4 @@ geo::Points lift_to_p2(const geo::Points& X, const geo::Triangles& T, const Edge
   return Xg;
 }
 
-}  // namespace capsim::fluid
+}  // namespace capsim::geo

@@ -11,7 +11,7 @@
 
 #include "geometry/mesh.hpp"
 
-namespace capsim::fluid {
+namespace capsim::geo {
 
 /// Topology of the lift, built once per mesh: unique edges and each element's three edges
 /// (edge k of element e joins local vertices k and k+1 mod 3).
@@ -19,15 +19,15 @@ struct EdgeTopology {
   std::vector<std::pair<int, int>> edges;  ///< (a, b) vertex indices
   std::vector<int> element_edges;          ///< #elements×3 edge indices
   EdgeTopology() = default;
-  explicit EdgeTopology(const geo::Triangles& T);
+  explicit EdgeTopology(const Triangles& T);
 };
 
 /// Unit vertex normals of the P1 wall (Max's weights). X: #nodes×3, T: #elements×3.
-geo::Points vertex_normals(const geo::Points& X, const geo::Triangles& T);
+Points vertex_normals(const Points& X, const Triangles& T);
 
 /// P2 geometry nodes: the vertices X (rows 0..#nodes−1) then one lifted point per edge.
 /// Tg (#elements×6) receives the P2 connectivity (vertices, then edges 0–1, 1–2, 2–0).
-geo::Points lift_to_p2(const geo::Points& X, const geo::Triangles& T, const EdgeTopology& topo,
-                       geo::Triangles& Tg);
+Points lift_to_p2(const Points& X, const Triangles& T, const EdgeTopology& topo,
+                       Triangles& Tg);
 
-}  // namespace capsim::fluid
+}  // namespace capsim::geo
