@@ -6,6 +6,8 @@
 #include <cstdint>
 #include <numeric>
 
+#include "fluid_solver/target_blocks.hpp"
+
 namespace capsim::fluid {
 namespace {
 
@@ -58,6 +60,7 @@ AdaptiveQuadrature::AdaptiveQuadrature(const Discretization& d, const PatchLayou
 }
 
 void AdaptiveQuadrature::update(const Discretization& d) {
+  pair_runs_valid_ = false;
   for (auto& l : levels_) l.update(d);
   update_patches(d);
 }
@@ -119,6 +122,22 @@ long AdaptiveQuadrature::runs_for(int nt, const double* tx, const double* ty, co
     points += e - b;
   }
   return points;
+}
+
+}  // namespace capsim::fluid
+
+namespace capsim::fluid {
+
+void AdaptiveQuadrature::cache_runs(const geo::Points& X) {
+  const int nn = static_cast<int>(X.rows());
+  const TargetArrays t(X);
+  pair_runs_.resize((nn + 1) / 2);
+#pragma omp parallel for schedule(dynamic, 8)
+  for (int p = 0; p < (nn + 1) / 2; ++p) {
+    const int i = 2 * p;
+    runs_for(std::min(2, nn - i), &t.x[i], &t.y[i], &t.z[i], pair_runs_[p]);
+  }
+  pair_runs_valid_ = true;
 }
 
 }  // namespace capsim::fluid

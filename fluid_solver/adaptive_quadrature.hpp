@@ -45,6 +45,15 @@ class AdaptiveQuadrature {
   /// Returns the number of source points.
   long runs_for(int nt, const double* tx, const double* ty, const double* tz,
                 std::vector<SourceRun>& runs) const;
+  /// Cache the runs of every target pair of X (#targets×3): pair p = targets (2p, 2p+1), the
+  /// pairs the target blocks form (target_blocks.hpp). The runs only depend on the geometry,
+  /// so the double layer, applied once per GMRES/relaxation iteration of one evaluation,
+  /// computes them once. Dropped by update().
+  void cache_runs(const geo::Points& X);
+  /// Cached runs of pair p (targets 2p, 2p+1), or nullptr when none are cached.
+  const std::vector<SourceRun>* cached_runs(int p) const {
+    return pair_runs_valid_ ? &pair_runs_[p] : nullptr;
+  }
   double threshold_6() const { return t6_; }
   double threshold_2() const { return t2_; }
 
@@ -55,6 +64,8 @@ class AdaptiveQuadrature {
   std::vector<Eigen::Vector3d> centre_;
   std::vector<double> radius_, rho_;
   double t6_, t2_;
+  std::vector<std::vector<SourceRun>> pair_runs_;  ///< capacity kept between evaluations
+  bool pair_runs_valid_ = false;
   void update_patches(const Discretization& d);
 };
 

@@ -194,8 +194,13 @@ BimResult BoundaryIntegralSolver::evaluate(double /*t: the flows are steady*/,
   geo::Points S;
   if (adaptive) {
     prepare(m.aq, d, m.patches, o.adaptive_tolerance);
+    // λ ≠ 1: the double layer's runs serve every iteration; computed once per evaluation.
+    if (double_layer && !separate_dl) m.aq->cache_runs(X);
     S = apply_single_layer(*m.aq, nf, X, q);
-    if (separate_dl) prepare(m.aq_dl, ddl, m.patches, o.adaptive_tolerance);
+    if (separate_dl) {
+      prepare(m.aq_dl, ddl, m.patches, o.adaptive_tolerance);
+      m.aq_dl->cache_runs(X);
+    }
   } else {
     prepare(m.sq, d, m.regular);
     S = apply_single_layer(*m.sq, nf, X, q);

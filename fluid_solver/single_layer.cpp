@@ -36,8 +36,10 @@ geo::Points apply_single_layer(AdaptiveQuadrature& aq, const NearField& nf, cons
   for_each_target_block<std::vector<SourceRun>>(nn, [&](std::vector<SourceRun>& runs, int i0, int i1) {
     for (int i = i0; i < i1; i += 2) {
       const int nt = std::min(2, i1 - i);
-      aq.runs_for(nt, &t.x[i], &t.y[i], &t.z[i], runs);
-      sum_single_layer_runs(nt, &t.x[i], &t.y[i], &t.z[i], L, runs.data(), static_cast<int>(runs.size()),
+      const std::vector<SourceRun>* cached = aq.cached_runs(i / 2);
+      if (!cached) aq.runs_for(nt, &t.x[i], &t.y[i], &t.z[i], runs);
+      const std::vector<SourceRun>& r = cached ? *cached : runs;
+      sum_single_layer_runs(nt, &t.x[i], &t.y[i], &t.z[i], L, r.data(), static_cast<int>(r.size()),
                             out.data() + 3 * i);
     }
     for (int i = i0; i < i1; ++i) add_near_single_layer(nf, q, i, out);

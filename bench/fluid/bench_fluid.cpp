@@ -149,7 +149,7 @@ void Lambda5Adaptive(benchmark::State& state) {
   evaluate(state, int(state.range(0)), int(state.range(2)), o);
 }
 BENCHMARK(Lambda5Adaptive)
-    ->ArgsProduct({{4}, {0, 1}, {1, 2}})
+    ->ArgsProduct({{3, 4}, {0, 1}, {1, 2}})
     ->ArgNames({"s", "method", "threads"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
