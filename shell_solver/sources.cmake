@@ -10,4 +10,5 @@ set(CAPSIM_WALL_SOURCES
   benchmarks/linear_benchmarks.cpp
   nonlinear_shell.cpp
   benchmarks/rollup_benchmark.cpp
+  shell_wall_solver.cpp
 )

@@ -380,4 +380,85 @@ Mitc3NonlinearResponse mitc3_nonlinear(const Mitc3Geometry& ref, const Mitc3Geom
   return out;
 }
 
+Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3Geometry& ref, const Mitc3Geometry& cur, const Mitc3Material& m) {
+  if (m.variant != Mitc3Variant::kMitc3)
+    throw std::invalid_argument("mitc3_bending_shear: only the plain MITC3 variant is geometrically nonlinear");
+  m.validate();
+  const double h = m.thickness;
+  if (!(mitc3_area(ref) > 0.0)) throw std::invalid_argument("mitc3_bending_shear: degenerate element (zero area)");
+  const Bubble none;
+  // Bending rows [κ11, κ22, 2κ12] with (h³/12) C0, shear rows [γ1, γ2] with h k G (Eq. 2.54).
+  Eigen::Matrix<double, 5, 5> D = Eigen::Matrix<double, 5, 5>::Zero();
+  const double c = m.young / (1.0 - m.poisson * m.poisson);
+  const double G = m.young / (2.0 * (1.0 + m.poisson));
+  const double bend = h * h * h / 12.0;
+  D(0, 0) = D(1, 1) = bend * c;
+  D(0, 1) = D(1, 0) = bend * c * m.poisson;
+  D(2, 2) = bend * G;
+  D(3, 3) = D(4, 4) = h * m.shear_factor * G;
+
+  auto strain_at = [&](double r, double s, double t, int i, int j) {
+    return green_lagrange(evaluate_point(cur, none, h, r, s, t), evaluate_point(ref, none, h, r, s, t), cur, h, r, s,
+                          t, i, j);
+  };
+  // MITC3 tying of the mid-surface transverse shear (Eq. 2.48: e_α3 = ζ_α, no ξ³ dependence).
+  const Strain ert1 = strain_at(0.5, 0.0, 0.0, 0, 2), est2 = strain_at(0.0, 0.5, 0.0, 1, 2);
+  const Strain cc = est2 - ert1 - strain_at(0.5, 0.5, 0.0, 1, 2) + strain_at(0.5, 0.5, 0.0, 0, 2);
+  const geo::TriangleRule& tri = geo::dunavant(2);
+  Mitc3NonlinearResponse out;
+  for (int q = 0; q < tri.size(); ++q) {
+    const double r = tri.xi[q], s = tri.eta[q];
+    // Reference mid-surface metric: covariant A_αβ, contravariant a^α in the tangent plane and
+    // an orthonormal tangent frame (e1, e2); T(α, m) = a^α · e_m.
+    const Point r0 = evaluate_point(ref, none, h, r, s, 0.0);
+    const V3 nrm = r0.g[0].cross(r0.g[1]);
+    const double dA = nrm.norm();
+    if (!(dA > 0.0)) throw std::invalid_argument("mitc3_bending_shear: singular mid-surface metric");
+    Eigen::Matrix2d A;
+    A << r0.g[0].dot(r0.g[0]), r0.g[0].dot(r0.g[1]), r0.g[1].dot(r0.g[0]), r0.g[1].dot(r0.g[1]);
+    const Eigen::Matrix2d Ainv = A.inverse();
+    const V3 e1 = r0.g[0].normalized(), e2 = (nrm / dA).cross(e1);
+    Eigen::Matrix2d T;
+    for (int a = 0; a < 2; ++a) {
+      const V3 ga = Ainv(a, 0) * r0.g[0] + Ainv(a, 1) * r0.g[1];
+      T(a, 0) = ga.dot(e1);
+      T(a, 1) = ga.dot(e2);
+    }
+    // χ: odd part of e_αβ between the faces t = ±1 (x = x_s + (t h/2) V), per unit ξ³ = t h/2.
+    const Point rp = evaluate_point(ref, none, h, r, s, 1.0), rm = evaluate_point(ref, none, h, r, s, -1.0);
+    const Point cp = evaluate_point(cur, none, h, r, s, 1.0), cm = evaluate_point(cur, none, h, r, s, -1.0);
+    Strain chi[2][2];
+    for (int i = 0; i < 2; ++i)
+      for (int j = i; j < 2; ++j) {
+        chi[i][j] = (1.0 / h) * (green_lagrange(cp, rp, cur, h, r, s, 1.0, i, j) -
+                                 green_lagrange(cm, rm, cur, h, r, s, -1.0, i, j));
+        chi[j][i] = chi[i][j];
+      }
+    // ζ per unit ξ³ (the covariant t-component carries the factor h/2 of g_t).
+    const Strain zeta[2] = {(2.0 / h) * (ert1 + s * cc), (2.0 / h) * (est2 - r * cc)};
+    auto bending = [&](int mm, int nn) {
+      Strain o;
+      for (int a = 0; a < 2; ++a)
+        for (int b = 0; b < 2; ++b) o += (T(a, mm) * T(b, nn)) * chi[a][b];
+      return o;
+    };
+    auto shear = [&](int mm) { return 2.0 * (T(0, mm) * zeta[0] + T(1, mm) * zeta[1]); };
+    const Strain eps[5] = {bending(0, 0), bending(1, 1), 2.0 * bending(0, 1), shear(0), shear(1)};
+    Eigen::Matrix<double, 5, 1> ev;
+    Eigen::Matrix<double, 5, 15> B;
+    for (int a = 0; a < 5; ++a) {
+      ev(a) = eps[a].v;
+      B.row(a) = eps[a].b;
+    }
+    const Eigen::Matrix<double, 5, 1> S = D * ev;
+    const double w = 0.5 * tri.w[q] * dA;
+    out.energy += 0.5 * w * ev.dot(S);
+    out.gradient.noalias() += w * (B.transpose() * S);
+    out.hessian.noalias() += w * (B.transpose() * D * B);
+    for (int a = 0; a < 5; ++a) out.hessian.noalias() += (w * S(a)) * eps[a].h;
+  }
+  out.hessian = 0.5 * (out.hessian + out.hessian.transpose());
+  return out;
+}
+
 }  // namespace capsim::wall

@@ -90,4 +90,17 @@ struct Mitc3NonlinearResponse {
 Mitc3NonlinearResponse mitc3_nonlinear(const Mitc3Geometry& reference, const Mitc3Geometry& current,
                                        const Mitc3Material& m);
 
+/// Bending and transverse-shear part of the shear–membrane–bending shell (seed Eq. 2.48–2.54):
+/// the in-plane Green–Lagrange strain is split as e_αβ = γ_αβ + ξ³ χ_αβ and only the bending
+/// strain χ (the part odd in ξ³, exact because e_αβ is quadratic in ξ³) and the mid-surface
+/// transverse shear ζ_α = e_α3(ξ³ = 0) (MITC3 tying) enter:
+///   W_bs = ∫_S0 [ (h³/12) ½ χ:C0:χ + h ½ ζ·D0·ζ ] dS0,
+/// with C0 the plane-stress Hooke tensor and D0 = 4 k G A^{αλ} (Eq. 2.49) built on the
+/// reference mid-surface metric A^{αβ}. The membrane strain γ and the ξ³² terms are dropped:
+/// the membrane energy comes from a membrane law instead (Eq. 2.53). Plain MITC3 only (its
+/// transverse shear locks mildly for h/t ≫ 10, see docs/validation.md). Derivatives as in
+/// mitc3_nonlinear (increments of positions and of the rotations about the current frames).
+Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3Geometry& reference, const Mitc3Geometry& current,
+                                           const Mitc3Material& m);
+
 }  // namespace capsim::wall

@@ -12,3 +12,5 @@ capsim_add_test(wall_mitc3_benchmarks_slow SOURCES test_mitc3_benchmarks_slow.cp
 capsim_add_test(wall_mitc3_nonlinear SOURCES test_mitc3_nonlinear.cpp LIBS capsim::wall LABELS unit)
 capsim_add_test(wall_mitc3_rollup SOURCES test_mitc3_rollup.cpp LIBS capsim::wall LABELS unit convergence)
 capsim_add_test(wall_benchmark_cli SOURCES test_benchmark_cli.cpp LABELS integration)
+capsim_add_test(wall_shell_wall_element SOURCES test_shell_wall_element.cpp LIBS capsim::wall LABELS unit)
+capsim_add_test(wall_shell_wall_solver SOURCES test_shell_wall_solver.cpp LIBS capsim::wall LABELS unit)

@@ -1,0 +1,277 @@
+// Shell wall: membrane-law forces from the MembraneSolver elements (its lumped mode, used only
+// for ∂W_m/∂x and the tensions), bending + transverse shear from mitc3_bending_shear, Newton
+// on the 2 rotations per node with the CHOLMOD analysis of the (constant) rotation pattern done
+// once, then M q = R_s with the consistent mass (analysis once, as in MembraneSolver).
+#include "shell_solver/shell_wall_solver.hpp"
+
+#include <Eigen/CholmodSupport>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <cmath>
+#include <mutex>
+#include <optional>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "geometry/curved_geometry.hpp"
+#include "shell_solver/elements/mitc3.hpp"
+#include "shell_solver/mass_matrix.hpp"
+#include "shell_solver/sparse/cholmod_solver.hpp"
+
+namespace capsim::wall {
+
+namespace {
+constexpr int kParallelMin = 512;  // elements; below, a loop costs less than a fork/join
+// Largest rotation increment per Newton step (radians): keeps a poor first guess (reference
+// directors against a strongly deformed surface) inside the basin of quadratic convergence.
+constexpr double kMaxStep = 0.5;
+}  // namespace
+
+void ShellWallOptions::validate() const {
+  auto bad = [](const char* field, double value, const char* allowed) {
+    std::ostringstream os;
+    os << "ShellWallOptions." << field << " = " << value << ": must be " << allowed;
+    throw std::invalid_argument(os.str());
+  };
+  if (!(std::isfinite(shear_modulus) && shear_modulus > 0.0)) bad("shear_modulus", shear_modulus, "finite and > 0");
+  if (law == Law::kSkalak && !(std::isfinite(skalak_c) && skalak_c > -0.5)) bad("skalak_c", skalak_c, "> -1/2");
+  if (!(poisson >= 0.0 && poisson <= 0.5)) bad("poisson", poisson, "in [0, 0.5]");
+  if (!(std::isfinite(thickness) && thickness > 0.0)) bad("thickness", thickness, "finite and > 0");
+  if (!(std::isfinite(shear_factor) && shear_factor > 0.0)) bad("shear_factor", shear_factor, "finite and > 0");
+  if (!(tolerance > 0.0)) bad("tolerance", tolerance, "> 0");
+  if (max_iterations < 1) bad("max_iterations", max_iterations, ">= 1");
+}
+
+struct ShellWallSolver::Impl {
+  ShellWallOptions options;
+  geo::Triangles T;
+  int n = 0;
+  geo::Points X;                       // reference positions
+  geo::Points V0;                      // reference directors
+  std::vector<Mitc3Geometry> ref;      // per element reference geometry
+  Mitc3Material material;
+  std::optional<MembraneSolver> membrane;
+  MassPattern pattern;
+  mutable std::mutex mutex;
+  mutable CholmodSolver mass_solver;
+  mutable CholmodSolver rotation_solver;
+};
+
+ShellWallSolver::ShellWallSolver(const geo::Mesh& reference, const ShellWallOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+  options.validate();
+  if (reference.order != 1 || reference.T.cols() != 3)
+    throw std::invalid_argument("ShellWallSolver: the MITC3 shell needs a P1 mesh (order 1, 3 nodes per element)");
+  if (reference.num_elements() == 0) throw std::invalid_argument("ShellWallSolver: mesh has no element");
+  Impl& m = *impl_;
+  m.options = options;
+  m.T = reference.T;
+  m.n = reference.num_nodes();
+  m.X = reference.X;
+  // The membrane elements give ∂W_m/∂x and the tensions; their (lumped) load is not used.
+  MembraneOptions mo;
+  mo.law = options.law;
+  mo.shear_modulus = options.shear_modulus;
+  mo.skalak_c = options.skalak_c;
+  mo.poisson = options.poisson;
+  mo.lumped_mass = true;
+  m.membrane.emplace(reference, mo);  // validates indices and node use
+  // Bulk material of the wall (DESIGN §2): h = α, G = G_s/α, E = 2G(1+ν).
+  m.material.thickness = options.thickness;
+  m.material.poisson = options.poisson;
+  m.material.young = 2.0 * (options.shear_modulus / options.thickness) * (1.0 + options.poisson);
+  m.material.shear_factor = options.shear_factor;
+  m.material.variant = Mitc3Variant::kMitc3;
+  m.material.validate();
+  m.V0 = geo::vertex_normals(reference.X, reference.T);
+  const int ne = reference.num_elements();
+  m.ref.resize(ne);
+  for (int e = 0; e < ne; ++e)
+    for (int a = 0; a < 3; ++a) {
+      const int i = m.T(e, a);
+      m.ref[e].X[a] = m.X.row(i).transpose();
+      m.ref[e].frame[a] = make_director_frame(m.V0.row(i).transpose());
+    }
+  if (!options.lumped_mass) {
+    m.pattern = make_mass_pattern(m.T, m.n);
+    const SparseStatus s = m.mass_solver.analyse(m.n, m.pattern.col_ptr.data(), m.pattern.row_ind.data());
+    if (!s.ok()) throw std::runtime_error("ShellWallSolver: " + s.message);
+  }
+}
+
+ShellWallSolver::~ShellWallSolver() = default;
+ShellWallSolver::ShellWallSolver(ShellWallSolver&&) noexcept = default;
+ShellWallSolver& ShellWallSolver::operator=(ShellWallSolver&&) noexcept = default;
+
+const geo::Points& ShellWallSolver::reference_directors() const { return impl_->V0; }
+const ShellWallOptions& ShellWallSolver::options() const { return impl_->options; }
+int ShellWallSolver::num_nodes() const { return impl_->n; }
+
+ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Points& directors) const {
+  const Impl& m = *impl_;
+  if (x.rows() != m.n)
+    throw std::invalid_argument("ShellWallSolver::evaluate: x has " + std::to_string(x.rows()) + " rows, the mesh " +
+                                std::to_string(m.n) + " nodes");
+  if (directors.size() != 0 && directors.rows() != m.n)
+    throw std::invalid_argument("ShellWallSolver::evaluate: directors have " + std::to_string(directors.rows()) +
+                                " rows, the mesh " + std::to_string(m.n) + " nodes");
+  ShellWallResult r;
+  auto fail = [&r](std::string message) {
+    r.status = WallStatus::kNumericalFailure;
+    r.message = std::move(message);
+    return r;
+  };
+  if (!x.allFinite()) return fail("non-finite node positions");
+  // Without a previous state, start from the current vertex normals: the thin-shell equilibrium
+  // directors are close to the normals (Kirchhoff limit), far closer than the reference ones.
+  const geo::Points d0 = directors.size() == 0 ? geo::vertex_normals(x, m.T) : directors;
+  if (!d0.allFinite()) return fail("non-finite directors");
+  std::vector<DirectorFrame> frames(m.n);
+  for (int i = 0; i < m.n; ++i) {
+    const Eigen::Vector3d d = d0.row(i).transpose();
+    if (!(d.norm() > 0.5)) return fail("director of node " + std::to_string(i) + " is not a unit vector");
+    frames[i] = make_director_frame(d);
+  }
+
+  const int ne = static_cast<int>(m.T.rows());
+  std::vector<Mitc3NonlinearResponse> el(ne);
+  std::vector<char> thrown(ne, 0);
+  auto assemble = [&]() -> std::string {
+#pragma omp parallel for schedule(static) if (ne >= kParallelMin)
+    for (int e = 0; e < ne; ++e) {
+      Mitc3Geometry g;
+      for (int a = 0; a < 3; ++a) {
+        g.X[a] = x.row(m.T(e, a)).transpose();
+        g.frame[a] = frames[m.T(e, a)];
+      }
+      try {  // no exception may leave an OpenMP region
+        el[e] = mitc3_bending_shear(m.ref[e], g, m.material);
+      } catch (const std::exception&) {
+        thrown[e] = 1;
+      }
+    }
+    for (int e = 0; e < ne; ++e)
+      if (thrown[e] || !std::isfinite(el[e].energy) || !el[e].gradient.allFinite() || !el[e].hessian.allFinite())
+        return "degenerate or non-finite shell element " + std::to_string(e);
+    return {};
+  };
+
+  // Newton on the rotations (Eq. 3.19–3.22): 2 DOFs per node, increments about the current v1,
+  // v2. Globalised for poor first guesses (θ ↦ W_bs is not convex far from equilibrium): an
+  // indefinite tangent is shifted until positive definite (a descent direction), and a step
+  // that raises W_bs is halved. Near equilibrium the tangent is positive definite and full
+  // steps are taken: plain Newton, quadratic convergence.
+  const int nr = 2 * m.n;
+  Eigen::VectorXd R(nr);
+  std::lock_guard<std::mutex> lock(m.mutex);
+  double last_increment = INFINITY, energy_prev = INFINITY, step = 1.0;
+  std::vector<DirectorFrame> frames_prev;
+  Eigen::MatrixXd dth;
+  int halvings = 0;
+  for (int it = 0;; ++it) {
+    if (const std::string err = assemble(); !err.empty()) return fail(err);
+    double energy = 0.0;
+    for (int e = 0; e < ne; ++e) energy += el[e].energy;
+    if (energy > energy_prev + 1e-12 * std::abs(energy_prev) && halvings < 30) {
+      // Backtrack: retry the last increment at half the step from the previous frames.
+      step *= 0.5;
+      ++halvings;
+      last_increment = INFINITY;
+      for (int i = 0; i < m.n; ++i)
+        frames[i] = rotate_frame(frames_prev[i], step * (dth(2 * i, 0) * frames_prev[i].v1 +
+                                                         dth(2 * i + 1, 0) * frames_prev[i].v2));
+      continue;
+    }
+    R.setZero();
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(static_cast<size_t>(ne) * 36);
+    for (int e = 0; e < ne; ++e)  // fixed order: thread-count independent sums
+      for (int a = 0; a < 3; ++a) {
+        const int na = m.T(e, a);
+        R.segment<2>(2 * na) += el[e].gradient.segment<2>(5 * a + 3);
+        for (int b = 0; b < 3; ++b) {
+          const int nb = m.T(e, b);
+          for (int i = 0; i < 2; ++i)
+            for (int j = 0; j < 2; ++j)
+              if (2 * na + i <= 2 * nb + j)  // upper triangle (CHOLMOD stype = 1)
+                trip.emplace_back(2 * na + i, 2 * nb + j, el[e].hessian(5 * a + 3 + i, 5 * b + 3 + j));
+        }
+      }
+    r.rotation_residual = R.lpNorm<Eigen::Infinity>();
+    r.newton_iterations = static_cast<int>(r.newton_increments.size());
+    if (last_increment <= m.options.tolerance || r.rotation_residual == 0.0) break;
+    if (r.newton_iterations >= m.options.max_iterations) {
+      std::ostringstream os;
+      os << "rotation Newton did not converge in " << r.newton_iterations << " iterations (last |dtheta| = "
+         << last_increment << ", |R_theta| = " << r.rotation_residual << ")";
+      return fail(os.str());
+    }
+    Eigen::SparseMatrix<double> K(nr, nr);
+    K.setFromTriplets(trip.begin(), trip.end());
+    K.makeCompressed();
+    if (!m.rotation_solver.analysed()) {
+      const SparseStatus s = m.rotation_solver.analyse(K);
+      if (!s.ok()) return fail("rotation tangent analysis failed: " + s.message);
+    }
+    SparseStatus s = m.rotation_solver.factorize(K);
+    double shift = 0.0;
+    const double diag = K.diagonal().cwiseAbs().maxCoeff();
+    while (s.code == SparseStatus::Code::kNotPositiveDefinite && shift < 1e6 * diag) {
+      shift = shift == 0.0 ? 1e-4 * diag : 10.0 * shift;
+      Eigen::SparseMatrix<double> Ks = K;
+      for (int k = 0; k < nr; ++k) Ks.coeffRef(k, k) += shift;  // diagonal is in the pattern
+      s = m.rotation_solver.factorize(Ks);
+    }
+    if (s.ok()) s = m.rotation_solver.solve(-R, dth);
+    if (!s.ok()) return fail("rotation tangent solve failed: " + s.message);
+    if (!dth.allFinite()) return fail("non-finite rotation increment");
+    const double size = dth.lpNorm<Eigen::Infinity>();
+    r.newton_increments.push_back(size);
+    step = size > kMaxStep ? kMaxStep / size : 1.0;
+    last_increment = step == 1.0 && shift == 0.0 ? size : INFINITY;  // only a full Newton step tests convergence
+    frames_prev = frames;
+    energy_prev = energy;
+    halvings = 0;
+    for (int i = 0; i < m.n; ++i)
+      frames[i] = rotate_frame(frames_prev[i], step * (dth(2 * i, 0) * frames_prev[i].v1 +
+                                                       dth(2 * i + 1, 0) * frames_prev[i].v2));
+  }
+
+  // R_s = ∂W_m/∂x + ∂W_bs/∂x at R_θ = 0 (Eq. 3.18a).
+  const MembraneResult mem = m.membrane->evaluate(x);
+  if (mem.status != WallStatus::kOk) return fail("membrane part: " + mem.message);
+  r.internal_force = mem.internal_force;
+  r.bending_energy = 0.0;
+  for (int e = 0; e < ne; ++e) {
+    r.bending_energy += el[e].energy;
+    for (int a = 0; a < 3; ++a) r.internal_force.row(m.T(e, a)) += el[e].gradient.segment<3>(5 * a).transpose();
+  }
+  r.membrane_energy = mem.energy;
+  r.energy = mem.energy + r.bending_energy;
+  r.tension_min = mem.tension_min;
+  r.tension_max = mem.tension_max;
+  r.node_tension_min = mem.node_tension_min;
+  r.node_tension_max = mem.node_tension_max;
+  r.directors.resize(m.n, 3);
+  for (int i = 0; i < m.n; ++i) r.directors.row(i) = frames[i].vn.transpose();
+
+  if (m.options.lumped_mass) {
+    const Eigen::VectorXd ml = m.options.lumping == MassLumping::kVoronoi ? assemble_voronoi_mass(x, m.T)
+                                                                          : assemble_lumped_mass(x, m.T);
+    if (!(ml.minCoeff() > 0.0)) return fail("lumped mass has a non-positive node area");
+    r.load = r.internal_force.array().colwise() / ml.array();
+  } else {
+    const std::vector<double> values = assemble_consistent_mass(m.pattern, x, m.T);
+    const Eigen::MatrixXd rhs = r.internal_force;
+    Eigen::MatrixXd q;
+    SparseStatus s = m.mass_solver.factorize(values.data());
+    if (s.ok()) s = m.mass_solver.solve(rhs, q);
+    if (!s.ok()) return fail("mass matrix solve failed: " + s.message);
+    r.load = q;
+  }
+  if (!r.load.allFinite()) return fail("non-finite load");
+  return r;
+}
+
+}  // namespace capsim::wall

@@ -1,0 +1,132 @@
+// Verify the bending + transverse-shear MITC3 element of the shear–membrane–bending shell
+// (seed Eq. 2.48–2.54, mitc3_bending_shear): zero energy and force under rigid motions of any
+// angle, gradient and tangent equal to central finite differences of the energy, and, on a flat
+// plate whose mid-surface is not stretched (so the membrane strain vanishes), the same bending
+// and shear energies as the full nonlinear MITC3 element to first order in the rotations.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cstdio>
+#include <random>
+
+#include "shell_solver/elements/mitc3.hpp"
+
+namespace capsim::wall {
+namespace {
+
+using V3 = Eigen::Vector3d;
+
+Mitc3Material material(double k = 5.0 / 6.0) {
+  Mitc3Material m{3.0e2, 0.5, 0.08};
+  m.shear_factor = k;
+  m.variant = Mitc3Variant::kMitc3;
+  return m;
+}
+
+// A curved-shell element: facet not normal to its (perturbed) directors.
+Mitc3Geometry warped_element(unsigned seed) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Mitc3Geometry g;
+  g.X = {V3(0, 0, 0), V3(1.0 + 0.2 * u(gen), 0.1 * u(gen), 0.2 * u(gen)),
+         V3(0.2 * u(gen), 0.8 + 0.2 * u(gen), 0.2 * u(gen))};
+  const V3 n = (g.X[1] - g.X[0]).cross(g.X[2] - g.X[0]).normalized();
+  for (auto& f : g.frame) f = make_director_frame((n + 0.2 * V3(u(gen), u(gen), u(gen))).normalized(), V3::UnitX());
+  return g;
+}
+
+Mitc3Geometry perturb(const Mitc3Geometry& cur, const Mitc3Vector& q) {
+  Mitc3Geometry g = cur;
+  for (int a = 0; a < 3; ++a) {
+    g.X[a] += q.segment<3>(5 * a);
+    g.frame[a] = rotate_frame(cur.frame[a], q(5 * a + 3) * cur.frame[a].v1 + q(5 * a + 4) * cur.frame[a].v2);
+  }
+  return g;
+}
+
+Mitc3Vector random_dofs(unsigned seed, double du, double dth) {
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Mitc3Vector q;
+  for (int a = 0; a < 3; ++a) {
+    for (int k = 0; k < 3; ++k) q(5 * a + k) = du * u(gen);
+    for (int k = 3; k < 5; ++k) q(5 * a + k) = dth * u(gen);
+  }
+  return q;
+}
+
+TEST(ShellWallElement, RigidMotionsOfAnyAngleCostNothing) {
+  const Mitc3Geometry ref = warped_element(3);
+  const Mitc3Matrix K0 = mitc3_bending_shear(ref, ref, material()).hessian;
+  ASSERT_GT(K0.norm(), 0.0);
+  for (double angle : {0.3, 2.5, 40.0, 1000.0}) {
+    const Eigen::Matrix3d Q = Eigen::AngleAxisd(angle, V3(1, -2, 0.5).normalized()).toRotationMatrix();
+    Mitc3Geometry cur = ref;
+    for (int a = 0; a < 3; ++a) {
+      cur.X[a] = Q * ref.X[a] + V3(0.3, -1.0, 2.0);
+      cur.frame[a] = rotate_frame(ref.frame[a], angle * V3(1, -2, 0.5).normalized());
+    }
+    const Mitc3NonlinearResponse r = mitc3_bending_shear(ref, cur, material());
+    EXPECT_LT(std::abs(r.energy), 1e-12 * K0.norm()) << angle;
+    EXPECT_LT(r.gradient.norm(), 1e-10 * K0.norm()) << angle;
+  }
+}
+
+TEST(ShellWallElement, GradientAndTangentMatchFiniteDifferences) {
+  const Mitc3Geometry ref = warped_element(5);
+  const Mitc3Geometry cur = perturb(ref, random_dofs(7, 0.1, 0.3));  // a finite deformation
+  const Mitc3NonlinearResponse r = mitc3_bending_shear(ref, cur, material());
+  ASSERT_GT(r.energy, 0.0);
+  auto energy = [&](const Mitc3Vector& q) { return mitc3_bending_shear(ref, perturb(cur, q), material()).energy; };
+  const double eps = 1e-6;
+  Mitc3Vector fd_g;
+  for (int d = 0; d < 15; ++d) {
+    Mitc3Vector e = Mitc3Vector::Zero();
+    e(d) = eps;
+    fd_g(d) = (energy(e) - energy(-e)) / (2 * eps);
+  }
+  EXPECT_LT((fd_g - r.gradient).norm(), 1e-6 * r.gradient.norm());
+  // Tangent: second differences of the energy in the (simultaneous) increments q.
+  const double h = 1e-4;
+  Mitc3Matrix H;
+  for (int i = 0; i < 15; ++i)
+    for (int j = 0; j < 15; ++j) {
+      Mitc3Vector ei = Mitc3Vector::Zero(), ej = Mitc3Vector::Zero();
+      ei(i) = h;
+      ej(j) = h;
+      H(i, j) = (energy(ei + ej) - energy(ei - ej) - energy(ej - ei) + energy(-ei - ej)) / (4 * h * h);
+    }
+  EXPECT_LT((H - r.hessian).norm(), 1e-5 * r.hessian.norm());
+  EXPECT_LT((r.hessian - r.hessian.transpose()).norm(), 1e-12 * r.hessian.norm());
+}
+
+TEST(ShellWallElement, MatchesTheFullElementOnAnUnstretchedPlate) {
+  Mitc3Geometry ref;
+  ref.X = {V3(0, 0, 0), V3(1.1, 0.1, 0), V3(0.2, 0.9, 0)};
+  for (auto& f : ref.frame) f = make_director_frame(V3::UnitZ(), V3::UnitX());
+  for (double theta : {1e-3, 1e-4}) {
+    Mitc3Vector q = random_dofs(11, 0.0, theta);
+    const Mitc3Geometry cur = perturb(ref, q);
+    auto parts = [&](auto element) {
+      const double e1 = element(1.0), e2 = element(2.0);
+      return std::pair<double, double>{2 * e1 - e2, e2 - e1};  // (bending, shear per unit k)
+    };
+    const auto full = parts([&](double k) { return mitc3_nonlinear(ref, cur, material(k)).energy; });
+    const auto bs = parts([&](double k) { return mitc3_bending_shear(ref, cur, material(k)).energy; });
+    ASSERT_GT(full.first, 0.0);
+    std::printf("theta %.0e: bending bs/full = %.8f, shear bs/full = %.8f, bending/shear(k=1) = %.3e\n", theta,
+                bs.first / full.first, bs.second / full.second, full.first / full.second);
+    EXPECT_NEAR(bs.first / full.first, 1.0, 20 * theta) << "bending, theta = " << theta;
+    EXPECT_NEAR(bs.second / full.second, 1.0, 20 * theta) << "shear, theta = " << theta;
+  }
+}
+
+TEST(ShellWallElement, RejectsMitc3Plus) {
+  const Mitc3Geometry ref = warped_element(1);
+  Mitc3Material m = material();
+  m.variant = Mitc3Variant::kMitc3Plus;
+  EXPECT_THROW(mitc3_bending_shear(ref, ref, m), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace capsim::wall
