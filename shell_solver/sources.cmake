@@ -10,5 +10,7 @@ set(CAPSIM_WALL_SOURCES
   benchmarks/linear_benchmarks.cpp
   nonlinear_shell.cpp
   benchmarks/rollup_benchmark.cpp
+  benchmarks/load_stepping.cpp
+  benchmarks/sze_benchmarks.cpp
   shell_wall_solver.cpp
 )

@@ -47,7 +47,7 @@ void BenchmarkCli::add_to(CLI::App& app) {
   command->add_option("--element", element, "shell element: mitc3 (Lee & Bathe 2004) or mitc3+ (Lee, Lee & Bathe 2014)")
       ->check(CLI::IsMember({"mitc3", "mitc3+"}))
       ->capture_default_str();
-  command->add_option("--steps", steps, "load steps of a nonlinear benchmark (rollup)")
+  command->add_option("--steps", steps, "load steps of a nonlinear benchmark (rollup, slit-annular-plate, hemisphere-nonlinear)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   command->add_flag("--json", json, "print one JSON object");

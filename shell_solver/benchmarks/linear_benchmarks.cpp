@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "shell_solver/benchmarks/benchmark_grid.hpp"
+#include "shell_solver/benchmarks/sze_benchmarks.hpp"
 
 namespace capsim::wall {
 namespace {
@@ -228,11 +229,13 @@ BenchmarkResult solve_benchmark(const std::string& name, int n, const BenchmarkP
 }
 
 std::vector<std::string> linear_benchmark_names() {
-  return {"scordelis-lo", "pinched-cylinder", "pinched-hemisphere", "clamped-plate", "rollup"};
+  return {"scordelis-lo", "pinched-cylinder", "pinched-hemisphere", "clamped-plate", "rollup", "slit-annular-plate", "hemisphere-nonlinear"};
 }
 
 BenchmarkResult run_benchmark(const std::string& name, const BenchmarkOptions& o) {
   if (name == "rollup") return run_rollup(o);
+  if (name == "slit-annular-plate") return run_slit_annular_plate(o);
+  if (name == "hemisphere-nonlinear") return run_hemisphere_nonlinear(o);
   const auto t0 = std::chrono::steady_clock::now();
   BenchmarkProblem p;
   if (name == "scordelis-lo")

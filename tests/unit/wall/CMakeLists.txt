@@ -14,3 +14,5 @@ capsim_add_test(wall_mitc3_rollup SOURCES test_mitc3_rollup.cpp LIBS capsim::wal
 capsim_add_test(wall_benchmark_cli SOURCES test_benchmark_cli.cpp LABELS integration)
 capsim_add_test(wall_shell_wall_element SOURCES test_shell_wall_element.cpp LIBS capsim::wall LABELS unit)
 capsim_add_test(wall_shell_wall_solver SOURCES test_shell_wall_solver.cpp LIBS capsim::wall LABELS unit)
+capsim_add_test(wall_mitc3_sze SOURCES test_mitc3_sze.cpp LIBS capsim::wall LABELS unit)
+capsim_add_test(wall_mitc3_sze_slow SOURCES test_mitc3_sze_slow.cpp LIBS capsim::wall LABELS slow TIMEOUT 1200)

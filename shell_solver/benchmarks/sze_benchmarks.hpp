@@ -1,0 +1,26 @@
+// Geometrically nonlinear shell benchmarks of Sze, Liu & Lo 2004 ("Popular benchmark problems
+// for geometric nonlinear analysis of shells", Finite Elem. Anal. Des. 40, 1551–1569) for the
+// plain nonlinear MITC3 element, under dead loads in load control (load_stepping.hpp). Their
+// reference curves are ABAQUS S4R solutions on fixed meshes, not converged solutions, so each
+// result is also compared against our own mesh refinement (docs/validation.md).
+#pragma once
+
+#include "shell_solver/benchmarks/linear_benchmarks.hpp"
+
+namespace capsim::wall {
+
+/// Slit annular plate: R_i = 6, R_o = 10, t = 0.03, E = 21e6, ν = 0, slit along θ = 0; the
+/// θ = 0 side clamped, the θ = 2π side carries a vertical (dead) line force λ q_max per unit
+/// length, q_max = 0.8 (total 3.2). Polar grid: o.n radial × 8·o.n circumferential cells.
+/// Path values: W_A (inner radius) and W_B (outer radius) of the loaded edge; value = W_B at
+/// λ = 1, reference 17.528 (Sze et al. 2004, S4R 6×30; W_A 13.891).
+BenchmarkResult run_slit_annular_plate(const BenchmarkOptions& o);
+
+/// Hemisphere with an 18° hole (geometry and material of make_pinched_hemisphere: R = 10,
+/// t = 0.04, E = 6.825e7, ν = 0.3), quarter model, dead radial point loads λ P_max at A = (R,0,0)
+/// outward and at B = (0,R,0) inward, P_max = 400 on each load point of the quarter model
+/// (see docs for the convention). Path values: outward displacement u_A and inward −v_B;
+/// value = u_A at λ = 1.
+BenchmarkResult run_hemisphere_nonlinear(const BenchmarkOptions& o);
+
+}  // namespace capsim::wall
