@@ -6,6 +6,7 @@
 
 #include "protocol/convert.hpp"
 #include "shell_solver/membrane_solver.hpp"
+#include "shell_solver/shell_wall_solver.hpp"
 #include "shell_solver/stub_springs.hpp"
 
 namespace capsim::wall {
@@ -20,13 +21,14 @@ struct WallService::Session {
   capsim::v1::WallPhysics physics = capsim::v1::FINITE_ELEMENT;
   std::optional<EdgeSprings> springs;
   std::optional<MembraneSolver> membrane;
+  std::optional<ShellWallSolver> shell;  // wall.model = shell (MITC3, seed Eq. 2.53–2.54)
 };
 
 WallService::WallService(WallServiceOptions options) : options_(options), sessions_(options.max_sessions) {}
 WallService::~WallService() = default;
 
 std::vector<std::string> WallService::capabilities() const {
-  return {"membrane", "neo-hookean", "skalak", "hooke", "springs", "zero-load"};
+  return {"membrane", "shell", "neo-hookean", "skalak", "hooke", "springs", "zero-load"};
 }
 
 Envelope WallService::handle(const Envelope& request) {
@@ -47,7 +49,10 @@ void check_wall(const W& w) {
   if (w.law() == W::SKALAK && !(w.skalak_c() > -0.5)) bad("wall.skalak_c must be > -1/2, got " + std::to_string(w.skalak_c()));
   if (w.model() == W::MEMBRANE && w.law() == W::HOOKE && !(w.poisson() > -1 && w.poisson() < 1))
     bad("wall.poisson must be in (-1, 1) for the membrane Hooke law, got " + std::to_string(w.poisson()));
-  if (w.model() == W::SHELL && !(w.thickness() > 0)) bad("wall.thickness must be > 0 for a shell, got " + std::to_string(w.thickness()));
+  if (w.model() == W::SHELL && !(w.thickness() > 0 && std::isfinite(w.thickness())))
+    bad("wall.thickness must be > 0 for a shell, got " + std::to_string(w.thickness()));
+  if (w.model() == W::SHELL && !(w.poisson() >= 0 && w.poisson() <= 0.5))
+    bad("wall.poisson must be in [0, 0.5] for a shell, got " + std::to_string(w.poisson()));
 }
 }  // namespace
 
@@ -62,10 +67,25 @@ Envelope WallService::setup(const Envelope& request) {
     case capsim::v1::SPRINGS: session->springs.emplace(session->mesh, Gs); break;
     case capsim::v1::ZERO_LOAD: break;
     case capsim::v1::FINITE_ELEMENT: {
-      if (s.wall().model() == W::SHELL)
-        throw RequestError(E::BAD_ARGUMENT, "wall.model = shell (MITC3) is not available in this build yet");
+      const Law law = s.wall().law() == W::SKALAK ? Law::kSkalak : s.wall().law() == W::HOOKE ? Law::kHooke : Law::kNeoHookean;
+      if (s.wall().model() == W::SHELL) {
+        ShellWallOptions o;
+        o.law = law;
+        o.shear_modulus = Gs;
+        o.skalak_c = s.wall().skalak_c();
+        o.poisson = s.wall().poisson();
+        o.thickness = s.wall().thickness();
+        o.lumped_mass = s.mass() != capsim::v1::CONSISTENT;
+        o.lumping = s.mass() == capsim::v1::VORONOI ? MassLumping::kVoronoi : MassLumping::kRowSum;
+        try {
+          session->shell.emplace(session->mesh, o);
+        } catch (const std::invalid_argument& e) {
+          throw RequestError(E::BAD_ARGUMENT, e.what());
+        }
+        break;
+      }
       MembraneOptions o;
-      o.law = s.wall().law() == W::SKALAK ? Law::kSkalak : s.wall().law() == W::HOOKE ? Law::kHooke : Law::kNeoHookean;
+      o.law = law;
       o.shear_modulus = Gs;
       o.skalak_c = s.wall().skalak_c();
       o.poisson = s.wall().poisson();
@@ -111,6 +131,22 @@ Envelope WallService::evaluate(const Envelope& request) {
       break;
     }
     default: {
+      if (s.shell) {
+        // State: the current director of every node (3 × #nodes), empty at the start; the
+        // rotation Newton starts from it (Eq. 3.19–3.22 warm start) or from the vertex normals.
+        const geo::Points D = ev.state().empty() ? geo::Points() : protocol::get_points(ev.state(), n, "state");
+        const ShellWallResult res = s.shell->evaluate(X, D);
+        if (res.status != WallStatus::kOk) throw RequestError(E::NUMERICAL_FAILURE, "shell solve failed: " + res.message);
+        protocol::set_points(out->mutable_loads(), res.load);
+        protocol::set_points(out->mutable_state(), res.directors);
+        out->set_energy(res.energy);
+        out->set_tension_min(res.tension_min);
+        out->set_tension_max(res.tension_max);
+        out->set_newton_iterations(static_cast<uint32_t>(res.newton_iterations));
+        for (Eigen::Index i = 0; i < res.node_tension_min.size(); ++i) out->add_node_tension_min(res.node_tension_min(i));
+        for (Eigen::Index i = 0; i < res.node_tension_max.size(); ++i) out->add_node_tension_max(res.node_tension_max(i));
+        break;
+      }
       const MembraneResult res = s.membrane->evaluate(X);
       if (res.status != WallStatus::kOk) throw RequestError(E::NUMERICAL_FAILURE, "membrane solve failed: " + res.message);
       for (Eigen::Index i = 0; i < res.load.size(); ++i)
@@ -125,8 +161,8 @@ Envelope WallService::evaluate(const Envelope& request) {
     }
   }
   // Membranes and stubs carry no state: echo what was sent so the orchestrator's bookkeeping
-  // is exercised end to end (the MITC3 shell will return its rotations here).
-  *out->mutable_state() = ev.state();
+  // is exercised end to end (the MITC3 shell returns its directors instead).
+  if (!s.shell) *out->mutable_state() = ev.state();
   out->set_compute_seconds(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   return r;
 }

@@ -1,5 +1,5 @@
 // Wall service: maps one capsim.v1 request (ShellSetup, ShellEvaluate) to the wall kernels
-// (membrane, later the MITC3 shell) or a stub (edge springs, zero load) and one reply, without
+// (membrane, MITC3 shell) or a stub (edge springs, zero load) and one reply, without
 // any socket. Sessions cache topology and parameters; the wall state (shell rotations) travels
 // with each request and reply, so the server holds none between requests.
 #pragma once
