@@ -6,6 +6,8 @@
 #include <cstdint>
 
 #include "fluid_solver/element_map.hpp"
+#include "fluid_solver/kernels/correction_entries.hpp"
+#include "fluid_solver/kernels/stokeslet_batch.hpp"
 #include "fluid_solver/quadrature/singular.hpp"
 
 namespace capsim::fluid {
@@ -14,118 +16,29 @@ namespace {
 using Block = std::array<double, 6>;
 using Entry = NearEntry;
 
-class TargetAccumulator {
- public:
-  explicit TargetAccumulator(std::vector<Entry>& entries) : entries_(&entries) {}
-  void reset(std::vector<Entry>& entries) {
-    entries_ = &entries;
-    entries_->clear();
-  }
-  Entry& at(int node) {
-    for (auto& e : *entries_)
-      if (e.node == node) return e;
-    entries_->push_back(Entry{node, Block{}, Block{}});
-    return entries_->back();
-  }
-  // Add sign × Σ_k W_k jac_k N_b(k) kernel(y_k − x) over `rule` on element e. Two passes over
-  // the points, both plain loops the compiler vectorises: the per-point kernel entries, then
-  // their dot products with the shape functions.
-  long add_rule(const Discretization& d, int e, const Eigen::Vector3d& x,
-                const ReferenceRule& rule, double sign, bool sl, bool dl) {
-    const int m = 3 * d.order, n = rule.size();
-    const ElementMap map(d, e);
-    const Eigen::Vector3d* c = &map.coefficient(0);
-    const double c0x = c[0](0) - x(0), c0y = c[0](1) - x(1), c0z = c[0](2) - x(2);
-    const double c1x = c[1](0), c1y = c[1](1), c1z = c[1](2), c2x = c[2](0), c2y = c[2](1),
-                 c2z = c[2](2), c3x = c[3](0), c3y = c[3](1), c3z = c[3](2), c4x = c[4](0),
-                 c4y = c[4](1), c4z = c[4](2), c5x = c[5](0), c5y = c[5](1), c5z = c[5](2);
-    for (auto& v : buf_) v.resize(n);
-    const double* xi = rule.xi.data();
-    const double* eta = rule.eta.data();
-    const double* W = rule.W.data();
-    double *j0 = buf_[0].data(), *j1 = buf_[1].data(), *j2 = buf_[2].data(),
-           *j3 = buf_[3].data(), *j4 = buf_[4].data(), *j5 = buf_[5].data();
-    double *k0 = buf_[6].data(), *k1 = buf_[7].data(), *k2 = buf_[8].data(),
-           *k3 = buf_[9].data(), *k4 = buf_[10].data(), *k5 = buf_[11].data();
-#pragma omp simd
-    for (int k = 0; k < n; ++k) {
-      const double s = xi[k], t = eta[k];
-      // r = y − x, y = c0 + s (c1 + s c3 + t c4) + t (c2 + t c5)
-      const double rx = c0x + s * (c1x + s * c3x + t * c4x) + t * (c2x + t * c5x);
-      const double ry = c0y + s * (c1y + s * c3y + t * c4y) + t * (c2y + t * c5y);
-      const double rz = c0z + s * (c1z + s * c3z + t * c4z) + t * (c2z + t * c5z);
-      const double ax = c1x + 2 * s * c3x + t * c4x, ay = c1y + 2 * s * c3y + t * c4y,
-                   az = c1z + 2 * s * c3z + t * c4z;
-      const double bx = c2x + s * c4x + 2 * t * c5x, by = c2y + s * c4y + 2 * t * c5y,
-                   bz = c2z + s * c4z + 2 * t * c5z;
-      const double nx = ay * bz - az * by, ny = az * bx - ax * bz, nz = ax * by - ay * bx;
-      const double jac = std::sqrt(nx * nx + ny * ny + nz * nz);  // |a1 × a2|
-      const double w = sign * W[k] * jac;
-      const double r2 = rx * rx + ry * ry + rz * rz;
-      const double ri = 1.0 / std::sqrt(r2);
-      const double wj = w * ri * ri * ri;  // J = I/r + r r/r³
-      j0[k] = wj * (rx * rx + r2), j1[k] = wj * (ry * ry + r2), j2[k] = wj * (rz * rz + r2);
-      j3[k] = wj * rx * ry, j4[k] = wj * ry * rz, j5[k] = wj * rx * rz;
-      // M = −6 (r·n)/r⁵ r r with n = (a1 × a2)/jac: w (r·n) = sign W (r·(a1 × a2))
-      const double wk = -6.0 * sign * W[k] * (rx * nx + ry * ny + rz * nz) * ri * ri * ri * ri * ri;
-      k0[k] = wk * rx * rx, k1[k] = wk * ry * ry, k2[k] = wk * rz * rz;
-      k3[k] = wk * rx * ry, k4[k] = wk * ry * rz, k5[k] = wk * rx * rz;
-    }
-    const bool p2 = d.order == 2;
-    nbuf_.resize(n);
-    double* N = nbuf_.data();
-    for (int b = 0; b < m; ++b) {
-#pragma omp simd
-      for (int k = 0; k < n; ++k) {
-        const double s = xi[k], t = eta[k], l = 1.0 - s - t;
-        double v;
-        if (!p2) {
-          v = b == 0 ? l : (b == 1 ? s : t);
-        } else {
-          v = b == 0 ? l * (2 * l - 1)
-            : b == 1 ? s * (2 * s - 1)
-            : b == 2 ? t * (2 * t - 1)
-            : b == 3 ? 4 * l * s
-            : b == 4 ? 4 * s * t
-                     : 4 * t * l;
-        }
-        N[k] = v;
-      }
-      Entry& en = at(d.T(e, b));
-      if (sl) {
-        double s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0;
-#pragma omp simd reduction(+ : s0, s1, s2, s3, s4, s5)
-        for (int k = 0; k < n; ++k) {
-          s0 += N[k] * j0[k], s1 += N[k] * j1[k], s2 += N[k] * j2[k];
-          s3 += N[k] * j3[k], s4 += N[k] * j4[k], s5 += N[k] * j5[k];
-        }
-        en.J[0] += s0, en.J[1] += s1, en.J[2] += s2, en.J[3] += s3, en.J[4] += s4, en.J[5] += s5;
-      }
-      if (dl) {
-        double s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0;
-#pragma omp simd reduction(+ : s0, s1, s2, s3, s4, s5)
-        for (int k = 0; k < n; ++k) {
-          s0 += N[k] * k0[k], s1 += N[k] * k1[k], s2 += N[k] * k2[k];
-          s3 += N[k] * k3[k], s4 += N[k] * k4[k], s5 += N[k] * k5[k];
-        }
-        en.K[0] += s0, en.K[1] += s1, en.K[2] += s2, en.K[3] += s3, en.K[4] += s4, en.K[5] += s5;
-      }
-    }
-    return n;
-  }
-  std::vector<Entry>& entries() { return *entries_; }
-
- private:
-  std::vector<Entry>* entries_;
-  std::vector<double> buf_[12], nbuf_;
+// The correction points of one element for the current target: [begin, end) of the target's
+// point list.
+struct Segment {
+  int element, begin, end;
 };
 
-// Recursive subdivision of the reference sub-triangle (p0, p1, p2) of element e until every
-// piece is farther from x than ratio × its size (or max_depth is reached).
-void subdivide(const Discretization& dz, int e, const Eigen::Vector3d& x, const double p0[2], const double p1[2],
-               const double p2[2], int depth, const NearFieldOptions& o,
+// Work arrays of one thread, reused for every target (no allocation once warm). All correction
+// points of a target are gathered here (reference coordinates and signed weights in `pts`,
+// then r = y − x and a = ∂y/∂ξ × ∂y/∂η), so the kernel runs once over all of them.
+struct Scratch {
+  ReferenceRule pts;
+  std::vector<Segment> seg;
+  std::vector<double> rx, ry, rz, ax, ay, az, W, N;
+  std::vector<double> j[6], k[6];
+  std::vector<int> slot;  ///< node → index in the target's entries, −1 if none
+  std::vector<int> holding;
+};
+
+// Recursive subdivision of the reference sub-triangle (p0, p1, p2) of the element `map` until
+// every piece is farther from x than ratio × its size (or max_depth is reached).
+void subdivide(const ElementMap& map, const Eigen::Vector3d& x, const double p0[2],
+               const double p1[2], const double p2[2], int depth, const NearFieldOptions& o,
                const ReferenceRule& base, ReferenceRule& out) {
-  const ElementMap map(dz, e);
   const Eigen::Vector3d y0 = map.position(p0[0], p0[1]);
   const Eigen::Vector3d y1 = map.position(p1[0], p1[1]);
   const Eigen::Vector3d y2 = map.position(p2[0], p2[1]);
@@ -140,10 +53,170 @@ void subdivide(const Discretization& dz, int e, const Eigen::Vector3d& x, const 
   const double m01[2] = {(p0[0] + p1[0]) / 2, (p0[1] + p1[1]) / 2};
   const double m12[2] = {(p1[0] + p2[0]) / 2, (p1[1] + p2[1]) / 2};
   const double m20[2] = {(p2[0] + p0[0]) / 2, (p2[1] + p0[1]) / 2};
-  subdivide(dz, e, x, p0, m01, m20, depth + 1, o, base, out);
-  subdivide(dz, e, x, m01, p1, m12, depth + 1, o, base, out);
-  subdivide(dz, e, x, m20, m12, p2, depth + 1, o, base, out);
-  subdivide(dz, e, x, m01, m12, m20, depth + 1, o, base, out);
+  subdivide(map, x, p0, m01, m20, depth + 1, o, base, out);
+  subdivide(map, x, m01, p1, m12, depth + 1, o, base, out);
+  subdivide(map, x, m20, m12, p2, depth + 1, o, base, out);
+  subdivide(map, x, m01, m12, m20, depth + 1, o, base, out);
+}
+
+// r = y − x and a = a1 × a2 at the points of segment s (plain loop, vectorised).
+void segment_geometry(const Discretization& d, const Segment& s, const Eigen::Vector3d& x,
+                      Scratch& w) {
+  const ElementMap map(d, s.element);
+  const Eigen::Vector3d* c = &map.coefficient(0);
+  const double c0x = c[0](0) - x(0), c0y = c[0](1) - x(1), c0z = c[0](2) - x(2);
+  const double c1x = c[1](0), c1y = c[1](1), c1z = c[1](2), c2x = c[2](0), c2y = c[2](1),
+               c2z = c[2](2), c3x = c[3](0), c3y = c[3](1), c3z = c[3](2), c4x = c[4](0),
+               c4y = c[4](1), c4z = c[4](2), c5x = c[5](0), c5y = c[5](1), c5z = c[5](2);
+  const double* xi = w.pts.xi.data();
+  const double* eta = w.pts.eta.data();
+  double *rx = w.rx.data(), *ry = w.ry.data(), *rz = w.rz.data();
+  double *ax = w.ax.data(), *ay = w.ay.data(), *az = w.az.data();
+#pragma omp simd
+  for (int k = s.begin; k < s.end; ++k) {
+    const double u = xi[k], t = eta[k];
+    // y = c0 + u (c1 + u c3 + t c4) + t (c2 + t c5)
+    rx[k] = c0x + u * (c1x + u * c3x + t * c4x) + t * (c2x + t * c5x);
+    ry[k] = c0y + u * (c1y + u * c3y + t * c4y) + t * (c2y + t * c5y);
+    rz[k] = c0z + u * (c1z + u * c3z + t * c4z) + t * (c2z + t * c5z);
+    const double a1x = c1x + 2 * u * c3x + t * c4x, a1y = c1y + 2 * u * c3y + t * c4y,
+                 a1z = c1z + 2 * u * c3z + t * c4z;
+    const double a2x = c2x + u * c4x + 2 * t * c5x, a2y = c2y + u * c4y + 2 * t * c5y,
+                 a2z = c2z + u * c4z + 2 * t * c5z;
+    ax[k] = a1y * a2z - a1z * a2y, ay[k] = a1z * a2x - a1x * a2z, az[k] = a1x * a2y - a1y * a2x;
+  }
+}
+
+Entry& entry_of(int node, Scratch& w, std::vector<Entry>& entries) {
+  int& slot = w.slot[node];
+  if (slot < 0) {
+    slot = static_cast<int>(entries.size());
+    entries.push_back(Entry{node, Block{}, Block{}});
+  }
+  return entries[slot];
+}
+
+// P1 interpolation, N = (1 − ξ − η, ξ, η): the three nodes' sums of the six entries of `e` in
+// one pass (18 accumulators), added to the blocks B (J or K) of the element's nodes.
+void reduce_p1(const Segment& s, const double* xi, const double* eta, const std::vector<double>* e,
+               Block* B[3]) {
+  const double *e0 = e[0].data(), *e1 = e[1].data(), *e2 = e[2].data(), *e3 = e[3].data(),
+               *e4 = e[4].data(), *e5 = e[5].data();
+  double a0 = 0, a1 = 0, a2 = 0, a3 = 0, a4 = 0, a5 = 0;
+  double b0 = 0, b1 = 0, b2 = 0, b3 = 0, b4 = 0, b5 = 0;
+  double c0 = 0, c1 = 0, c2 = 0, c3 = 0, c4 = 0, c5 = 0;
+#pragma omp simd reduction(+ : a0, a1, a2, a3, a4, a5, b0, b1, b2, b3, b4, b5, c0, c1, c2, c3, c4, c5)
+  for (int k = s.begin; k < s.end; ++k) {
+    const double u = xi[k], t = eta[k], l = 1.0 - u - t;
+    a0 += l * e0[k], a1 += l * e1[k], a2 += l * e2[k], a3 += l * e3[k], a4 += l * e4[k],
+        a5 += l * e5[k];
+    b0 += u * e0[k], b1 += u * e1[k], b2 += u * e2[k], b3 += u * e3[k], b4 += u * e4[k],
+        b5 += u * e5[k];
+    c0 += t * e0[k], c1 += t * e1[k], c2 += t * e2[k], c3 += t * e3[k], c4 += t * e4[k],
+        c5 += t * e5[k];
+  }
+  Block& A = *B[0];
+  Block& Bb = *B[1];
+  Block& C = *B[2];
+  A[0] += a0, A[1] += a1, A[2] += a2, A[3] += a3, A[4] += a4, A[5] += a5;
+  Bb[0] += b0, Bb[1] += b1, Bb[2] += b2, Bb[3] += b3, Bb[4] += b4, Bb[5] += b5;
+  C[0] += c0, C[1] += c1, C[2] += c2, C[3] += c3, C[4] += c4, C[5] += c5;
+}
+
+// Σ_k N_b(k) e_c(k) over segment s for every node b of the element, into its entries.
+void segment_reduce(const Discretization& d, const Segment& s, bool sl, bool dl, Scratch& w,
+                    std::vector<Entry>& entries) {
+  const int m = 3 * d.order;
+  const bool p2 = d.order == 2;
+  const double* xi = w.pts.xi.data();
+  const double* eta = w.pts.eta.data();
+  if (!p2) {
+    // entries may reallocate while the three are created: take the pointers afterwards
+    for (int b = 0; b < 3; ++b) entry_of(d.T(s.element, b), w, entries);
+    Entry* en[3];
+    for (int b = 0; b < 3; ++b) en[b] = &entries[w.slot[d.T(s.element, b)]];
+    if (sl) {
+      Block* B[3] = {&en[0]->J, &en[1]->J, &en[2]->J};
+      reduce_p1(s, xi, eta, w.j, B);
+    }
+    if (dl) {
+      Block* B[3] = {&en[0]->K, &en[1]->K, &en[2]->K};
+      reduce_p1(s, xi, eta, w.k, B);
+    }
+    return;
+  }
+  double* N = w.N.data();
+  const double *j0 = w.j[0].data(), *j1 = w.j[1].data(), *j2 = w.j[2].data(),
+               *j3 = w.j[3].data(), *j4 = w.j[4].data(), *j5 = w.j[5].data();
+  const double *k0 = w.k[0].data(), *k1 = w.k[1].data(), *k2 = w.k[2].data(),
+               *k3 = w.k[3].data(), *k4 = w.k[4].data(), *k5 = w.k[5].data();
+  for (int b = 0; b < m; ++b) {
+#pragma omp simd
+    for (int k = s.begin; k < s.end; ++k) {
+      const double u = xi[k], t = eta[k], l = 1.0 - u - t;
+      double v;
+      if (!p2) {
+        v = b == 0 ? l : (b == 1 ? u : t);
+      } else {
+        v = b == 0 ? l * (2 * l - 1)
+          : b == 1 ? u * (2 * u - 1)
+          : b == 2 ? t * (2 * t - 1)
+          : b == 3 ? 4 * l * u
+          : b == 4 ? 4 * u * t
+                   : 4 * t * l;
+      }
+      N[k] = v;
+    }
+    Entry& en = entry_of(d.T(s.element, b), w, entries);
+    if (sl) {
+      double s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0;
+#pragma omp simd reduction(+ : s0, s1, s2, s3, s4, s5)
+      for (int k = s.begin; k < s.end; ++k) {
+        s0 += N[k] * j0[k], s1 += N[k] * j1[k], s2 += N[k] * j2[k];
+        s3 += N[k] * j3[k], s4 += N[k] * j4[k], s5 += N[k] * j5[k];
+      }
+      en.J[0] += s0, en.J[1] += s1, en.J[2] += s2, en.J[3] += s3, en.J[4] += s4, en.J[5] += s5;
+    }
+    if (dl) {
+      double s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0;
+#pragma omp simd reduction(+ : s0, s1, s2, s3, s4, s5)
+      for (int k = s.begin; k < s.end; ++k) {
+        s0 += N[k] * k0[k], s1 += N[k] * k1[k], s2 += N[k] * k2[k];
+        s3 += N[k] * k3[k], s4 += N[k] * k4[k], s5 += N[k] * k5[k];
+      }
+      en.K[0] += s0, en.K[1] += s1, en.K[2] += s2, en.K[3] += s3, en.K[4] += s4, en.K[5] += s5;
+    }
+  }
+}
+
+// The blocks of one target from the segments gathered in w.
+void target_blocks(const Discretization& d, const Eigen::Vector3d& x, const NearFieldOptions& o,
+                   Scratch& w, std::vector<Entry>& entries) {
+  const int n = w.pts.size();
+  const int np = (n + kBatchPad - 1) / kBatchPad * kBatchPad;
+  for (auto* v : {&w.rx, &w.ry, &w.rz, &w.ax, &w.ay, &w.az, &w.W, &w.N}) v->resize(np);
+  for (auto& v : w.j) v.resize(o.single_layer ? np : 0);
+  for (auto& v : w.k) v.resize(o.double_layer ? np : 0);
+  for (const Segment& s : w.seg) segment_geometry(d, s, x, w);
+  std::copy(w.pts.W.begin(), w.pts.W.end(), w.W.begin());
+  for (int k = n; k < np; ++k)  // padding: away from the target, zero weight
+    w.rx[k] = 1.0, w.ry[k] = w.rz[k] = w.ax[k] = w.ay[k] = w.az[k] = w.W[k] = 0.0;
+  double* jp[6];
+  double* kp[6];
+  for (int c = 0; c < 6; ++c) jp[c] = w.j[c].data(), kp[c] = w.k[c].data();
+  correction_entries(np, w.rx.data(), w.ry.data(), w.rz.data(), w.ax.data(), w.ay.data(),
+                     w.az.data(), w.W.data(), o.single_layer ? jp : nullptr,
+                     o.double_layer ? kp : nullptr);
+  entries.clear();
+  for (const Segment& s : w.seg) segment_reduce(d, s, o.single_layer, o.double_layer, w, entries);
+  for (const Entry& e : entries) w.slot[e.node] = -1;
+  std::sort(entries.begin(), entries.end(),
+            [](const Entry& a, const Entry& b) { return a.node < b.node; });
+}
+
+// The regular rule with negated weights (it is replaced by the accurate one).
+void append_negated(const ReferenceRule& regular, ReferenceRule& out) {
+  for (int g = 0; g < regular.size(); ++g) out.add(regular.xi[g], regular.eta[g], -regular.W[g]);
 }
 
 }  // namespace
@@ -175,83 +248,94 @@ void build_near_field(const Discretization& d, const geo::Points& X,
   const int ne = d.num_elements();
   const int mg = 3 * d.geo_order;
 
-  // Element bounding spheres and a uniform grid of their centres.
+  // Element bounding spheres.
   std::vector<Eigen::Vector3d> centre(ne);
   std::vector<double> rho(ne);
   double reach = 0.0;
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
   for (int e = 0; e < ne; ++e) {
-    centre[e] = map_point(d, e, 1.0 / 3, 1.0 / 3).y;
+    centre[e] = ElementMap(d, e).position(1.0 / 3, 1.0 / 3);
     double r = 0;
     for (int a = 0; a < mg; ++a)
       r = std::max(r, (d.Xg.row(d.Tg(e, a)).transpose() - centre[e]).norm());
     rho[e] = r;
     reach = std::max(reach, r * (1.0 + 2.0 * o.near_ratio));
+    lo = lo.cwiseMin(centre[e]), hi = hi.cwiseMax(centre[e]);
   }
-  const double cell = std::max(reach, 1e-300);
-  auto key_of = [&](long ix, long iy, long iz) {
-    return (static_cast<std::uint64_t>(ix + (1 << 20)) << 42) |
-           (static_cast<std::uint64_t>(iy + (1 << 20)) << 21) |
-           static_cast<std::uint64_t>(iz + (1 << 20));
+  // A dense uniform grid of the centres (cells of side ≥ reach, at most ~8 per element),
+  // counting-sorted so that each cell lists its elements in increasing order.
+  double cell = std::max(reach, 1e-300);
+  long dim[3];
+  for (;;) {
+    for (int k = 0; k < 3; ++k) dim[k] = static_cast<long>((hi(k) - lo(k)) / cell) + 1;
+    if (double(dim[0]) * dim[1] * dim[2] <= 8.0 * ne + 64) break;
+    cell *= 2;
+  }
+  auto coord = [&](double p, int k) {
+    return std::clamp(static_cast<long>(std::floor((p - lo(k)) / cell)), 0L, dim[k] - 1);
   };
-  auto cell_of = [&](const Eigen::Vector3d& p, long c[3]) {
-    for (int k = 0; k < 3; ++k) c[k] = static_cast<long>(std::floor(p(k) / cell));
-  };
-  std::vector<std::pair<std::uint64_t, int>> grid(ne);
+  const long ncell = dim[0] * dim[1] * dim[2];
+  std::vector<int> cell_start(ncell + 1, 0), cell_elem(ne), cell_of(ne);
   for (int e = 0; e < ne; ++e) {
-    long c[3];
-    cell_of(centre[e], c);
-    grid[e] = {key_of(c[0], c[1], c[2]), e};
+    cell_of[e] = static_cast<int>((coord(centre[e](0), 0) * dim[1] + coord(centre[e](1), 1)) * dim[2] +
+                                  coord(centre[e](2), 2));
+    ++cell_start[cell_of[e] + 1];
   }
-  std::sort(grid.begin(), grid.end());
+  for (long c = 0; c < ncell; ++c) cell_start[c + 1] += cell_start[c];
+  {
+    std::vector<int> fill(cell_start.begin(), cell_start.end() - 1);
+    for (int e = 0; e < ne; ++e) cell_elem[fill[cell_of[e]]++] = e;
+  }
 
   nf.target.resize(nn);
   long points = 0;
 #pragma omp parallel reduction(+ : points)
   {
-    TargetAccumulator acc(nf.target[0]);
-    ReferenceRule sub;
-    std::vector<int> holding;
+    Scratch w;
+    w.slot.assign(nn, -1);
 #pragma omp for schedule(dynamic, 16)
     for (int i = 0; i < nn; ++i) {
-      acc.reset(nf.target[i]);
       const Eigen::Vector3d x = X.row(i).transpose();
-      holding.clear();
+      w.pts.clear();
+      w.seg.clear();
+      w.holding.clear();
+      // Singular elements: the Duffy rule minus the regular one.
       for (int k = incidence.offset[i]; k < incidence.offset[i + 1]; ++k) {
         const auto [e, a] = incidence.element_local[k];
-        holding.push_back(e);
+        w.holding.push_back(e);
         const Eigen::Vector2d s = reference_node(d.order, a);
-        // accurate rule minus the regular one, in one pass
-        ReferenceRule rule =
-            duffy_rule(s(0), s(1), o.duffy_radial, o.duffy_angular, d.Xg.row(d.Tg(e, 0)).transpose(),
-                       d.Xg.row(d.Tg(e, 1)).transpose(), d.Xg.row(d.Tg(e, 2)).transpose());
-        points += rule.size();
-        for (int g = 0; g < regular.size(); ++g) rule.add(regular.xi[g], regular.eta[g], -regular.W[g]);
-        acc.add_rule(d, e, x, rule, +1.0, o.single_layer, o.double_layer);
+        const int b = w.pts.size();
+        append_duffy_rule(s(0), s(1), o.duffy_radial, o.duffy_angular,
+                          d.Xg.row(d.Tg(e, 0)).transpose(), d.Xg.row(d.Tg(e, 1)).transpose(),
+                          d.Xg.row(d.Tg(e, 2)).transpose(), w.pts);
+        points += w.pts.size() - b;
+        append_negated(regular, w.pts);
+        w.seg.push_back({e, b, w.pts.size()});
       }
-      // Cells whose centres can be within `reach` of x (2 per axis, as cell = reach).
-      long lo[3], hi[3];
-      cell_of(x - Eigen::Vector3d::Constant(reach), lo);
-      cell_of(x + Eigen::Vector3d::Constant(reach), hi);
-      for (long cx = lo[0]; cx <= hi[0]; ++cx)
-        for (long cy = lo[1]; cy <= hi[1]; ++cy)
-          for (long cz = lo[2]; cz <= hi[2]; ++cz) {
-            const std::uint64_t key = key_of(cx, cy, cz);
-            auto it = std::lower_bound(grid.begin(), grid.end(), std::make_pair(key, -1));
-            for (; it != grid.end() && it->first == key; ++it) {
-              const int e = it->second;
+      // Nearly singular elements: cells whose centres can be within `reach` of x.
+      long c0[3], c1[3];
+      bool none = false;
+      for (int k = 0; k < 3; ++k) {
+        none = none || x(k) + reach < lo(k) - cell || x(k) - reach > hi(k) + cell;
+        c0[k] = coord(x(k) - reach, k), c1[k] = coord(x(k) + reach, k);
+      }
+      for (long cx = c0[0]; !none && cx <= c1[0]; ++cx)
+        for (long cy = c0[1]; cy <= c1[1]; ++cy)
+          for (long cz = c0[2]; cz <= c1[2]; ++cz) {
+            const long c = (cx * dim[1] + cy) * dim[2] + cz;
+            for (int q = cell_start[c]; q < cell_start[c + 1]; ++q) {
+              const int e = cell_elem[q];
               if ((x - centre[e]).norm() >= rho[e] * (1.0 + 2.0 * o.near_ratio)) continue;
-              if (std::find(holding.begin(), holding.end(), e) != holding.end()) continue;
-              sub.clear();
+              if (std::find(w.holding.begin(), w.holding.end(), e) != w.holding.end()) continue;
+              const int b = w.pts.size();
               const double p0[2] = {0, 0}, p1[2] = {1, 0}, p2[2] = {0, 1};
-              subdivide(d, e, x, p0, p1, p2, 0, o, regular, sub);
-              points += sub.size();
-              for (int g = 0; g < regular.size(); ++g)
-                sub.add(regular.xi[g], regular.eta[g], -regular.W[g]);
-              acc.add_rule(d, e, x, sub, +1.0, o.single_layer, o.double_layer);
+              subdivide(ElementMap(d, e), x, p0, p1, p2, 0, o, regular, w.pts);
+              points += w.pts.size() - b;
+              append_negated(regular, w.pts);
+              w.seg.push_back({e, b, w.pts.size()});
             }
           }
-      auto& ent = acc.entries();
-      std::sort(ent.begin(), ent.end(), [](const Entry& a, const Entry& b) { return a.node < b.node; });
+      target_blocks(d, x, o, w, nf.target[i]);
     }
   }
   nf.correction_points = points;

@@ -10,6 +10,7 @@ set(CAPSIM_FLUID_SOURCES
   gmres.cpp
   relaxation.cpp
   kernels/stokeslet_batch.cpp
+  kernels/correction_entries.cpp
   quadrature/reference_rule.cpp
   quadrature/singular.cpp
 )

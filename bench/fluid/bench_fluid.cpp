@@ -5,7 +5,10 @@
 //  - Lambda5, Lambda02 /s/method/threads: one λ = 5 (0.2) evaluation at s = 4, method 0 GMRES,
 //    1 relaxation (iterations reported);
 //  - Adaptive/s/threads, Lambda5Adaptive: the distance-adaptive quadrature mode;
-//  - FlatLambda1: flat facets instead of the default curved single layer.
+//  - FlatLambda1: flat facets instead of the default curved single layer;
+//  - NearField/s/dl: the singular and nearly singular corrections alone (build_near_field) on
+//    the curved lift of the icosphere, single layer (dl 0) or single + double layer (dl 1);
+//    counter correction_points_per_target (accurate-rule points, the regular ones not counted).
 // Counter `interactions_per_s_per_core` = #nodes × 12 #elements / time / threads.
 #include <benchmark/benchmark.h>
 #include <omp.h>
@@ -15,6 +18,8 @@
 
 #include "fluid_solver/bim_solver.hpp"
 #include "fluid_solver/kernels/stokeslet_batch.hpp"
+#include "fluid_solver/near_field.hpp"
+#include "geometry/curved_geometry.hpp"
 #include "geometry/icosphere.hpp"
 
 namespace {
@@ -162,6 +167,32 @@ void FlatLambda1(benchmark::State& state) {
 BENCHMARK(FlatLambda1)
     ->ArgsProduct({{4}, {1, 2}})
     ->ArgNames({"s", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+void NearField(benchmark::State& state) {
+  const geo::Mesh& m = sphere(int(state.range(0)));
+  const geo::EdgeTopology topo(m.T);
+  geo::Triangles Tg;
+  const geo::Points Xg = geo::lift_to_p2(m.X, m.T, topo, Tg);
+  const fluid::Discretization d{Xg, Tg, 2, m.T, 1};
+  const fluid::NodeIncidence inc(m.T, m.num_nodes());
+  const fluid::ReferenceRule regular = fluid::reference_dunavant(6);
+  fluid::NearFieldOptions o;
+  o.double_layer = state.range(1) != 0;
+  fluid::NearField nf;
+  const int saved = omp_get_max_threads();
+  omp_set_num_threads(1);
+  for (auto _ : state) {
+    fluid::build_near_field(d, m.X, inc, regular, o, nf);
+    benchmark::DoNotOptimize(nf.target.data());
+  }
+  omp_set_num_threads(saved);
+  state.counters["correction_points_per_target"] = double(nf.correction_points) / m.num_nodes();
+}
+BENCHMARK(NearField)
+    ->ArgsProduct({{3, 4}, {0, 1}})
+    ->ArgNames({"s", "dl"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -9,16 +9,7 @@
 #include <cmath>
 #include <type_traits>
 
-// GCC 12's AVX-512 headers trip -Wmaybe-uninitialized (_mm512_undefined_pd); not our code.
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#pragma GCC diagnostic ignored "-Wuninitialized"
-#if defined(__AVX512F__)
-#include <immintrin.h>
-#define CAPSIM_FLUID_AVX512 1
-#elif defined(__AVX2__) && defined(__FMA__)
-#include <immintrin.h>
-#define CAPSIM_FLUID_AVX2 1
-#endif
+#include "fluid_solver/kernels/simd.hpp"
 
 namespace capsim::fluid {
 
@@ -34,54 +25,8 @@ const char* batch_kernel_isa() {
 
 namespace {
 
-#if defined(CAPSIM_FLUID_AVX512)
-using Vd = __m512d;
-constexpr int kW = 8;
-inline Vd vload(const double* p) { return _mm512_loadu_pd(p); }
-inline Vd vset(double a) { return _mm512_set1_pd(a); }
-inline Vd vzero() { return _mm512_setzero_pd(); }
-inline Vd vadd(Vd a, Vd b) { return _mm512_add_pd(a, b); }
-inline Vd vsub(Vd a, Vd b) { return _mm512_sub_pd(a, b); }
-inline Vd vmul(Vd a, Vd b) { return _mm512_mul_pd(a, b); }
-inline Vd vfma(Vd a, Vd b, Vd c) { return _mm512_fmadd_pd(a, b, c); }     // a*b + c
-inline Vd vfnma(Vd a, Vd b, Vd c) { return _mm512_fnmadd_pd(a, b, c); }   // c − a*b
-inline double vsum(Vd a) {  // fixed order: (lo + hi) halves, then pairs
-  const __m256d h = _mm256_add_pd(_mm512_castpd512_pd256(a), _mm512_extractf64x4_pd(a, 1));
-  const __m128d s = _mm_add_pd(_mm256_castpd256_pd128(h), _mm256_extractf128_pd(h, 1));
-  return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)));
-}
-inline Vd vrsqrt(Vd r2) {
-  Vd y = _mm512_rsqrt14_pd(r2);
-  const Vd h = vmul(r2, vset(0.5));
-  const Vd th = vset(1.5);
-  y = vmul(y, vfnma(h, vmul(y, y), th));
-  y = vmul(y, vfnma(h, vmul(y, y), th));
-  return y;
-}
-#elif defined(CAPSIM_FLUID_AVX2)
-using Vd = __m256d;
-constexpr int kW = 4;
-inline Vd vload(const double* p) { return _mm256_loadu_pd(p); }
-inline Vd vset(double a) { return _mm256_set1_pd(a); }
-inline Vd vzero() { return _mm256_setzero_pd(); }
-inline Vd vadd(Vd a, Vd b) { return _mm256_add_pd(a, b); }
-inline Vd vsub(Vd a, Vd b) { return _mm256_sub_pd(a, b); }
-inline Vd vmul(Vd a, Vd b) { return _mm256_mul_pd(a, b); }
-inline Vd vfma(Vd a, Vd b, Vd c) { return _mm256_fmadd_pd(a, b, c); }
-inline Vd vfnma(Vd a, Vd b, Vd c) { return _mm256_fnmadd_pd(a, b, c); }
-inline double vsum(Vd a) {
-  const __m128d lo = _mm256_castpd256_pd128(a), hi = _mm256_extractf128_pd(a, 1);
-  const __m128d s = _mm_add_pd(lo, hi);
-  return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)));
-}
-inline Vd vrsqrt(Vd r2) {
-  Vd y = _mm256_cvtps_pd(_mm_rsqrt_ps(_mm256_cvtpd_ps(r2)));
-  const Vd h = vmul(r2, vset(0.5));
-  const Vd th = vset(1.5);
-  y = vmul(y, vfnma(h, vmul(y, y), th));
-  y = vmul(y, vfnma(h, vmul(y, y), th));
-  return y;
-}
+#if defined(CAPSIM_FLUID_AVX512) || defined(CAPSIM_FLUID_AVX2)
+using namespace simd;
 #endif
 
 [[maybe_unused]] void single_layer_scalar(const double t[3], std::ptrdiff_t b, std::ptrdiff_t n, const double* x,

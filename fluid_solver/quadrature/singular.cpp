@@ -25,6 +25,14 @@ const geo::LineRule& gauss(int n) {
 ReferenceRule duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular,
                          const Eigen::Vector3d& c0, const Eigen::Vector3d& c1,
                          const Eigen::Vector3d& c2) {
+  ReferenceRule out;
+  append_duffy_rule(s_xi, s_eta, n_radial, n_angular, c0, c1, c2, out);
+  return out;
+}
+
+void append_duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular,
+                       const Eigen::Vector3d& c0, const Eigen::Vector3d& c1,
+                       const Eigen::Vector3d& c2, ReferenceRule& out) {
   const geo::LineRule& gu = gauss(n_radial);
   const geo::LineRule& gt = gauss(n_angular);
   const double corner[3][2] = {{0, 0}, {1, 0}, {0, 1}};
@@ -32,7 +40,6 @@ ReferenceRule duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular,
     return c0 + xi * (c1 - c0) + eta * (c2 - c0);
   };
   const Eigen::Vector3d S = phys(s_xi, s_eta);
-  ReferenceRule out;
   for (int k = 0; k < 3; ++k) {
     const double* p = corner[k];
     const double* q = corner[(k + 1) % 3];
@@ -57,7 +64,6 @@ ReferenceRule duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular,
       }
     }
   }
-  return out;
 }
 
 ReferenceRule duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular) {

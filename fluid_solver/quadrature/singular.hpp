@@ -27,4 +27,9 @@ ReferenceRule duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular,
                          const Eigen::Vector3d& c0, const Eigen::Vector3d& c1,
                          const Eigen::Vector3d& c2);
 
+/// The same rule appended to `out` (reuses its storage: no allocation once warm).
+void append_duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular,
+                       const Eigen::Vector3d& c0, const Eigen::Vector3d& c1,
+                       const Eigen::Vector3d& c2, ReferenceRule& out);
+
 }  // namespace capsim::fluid
