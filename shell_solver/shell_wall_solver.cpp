@@ -146,7 +146,7 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
         g.frame[a] = frames[m.T(e, a)];
       }
       try {  // no exception may leave an OpenMP region
-        el[e] = mitc3_bending_shear(m.ref[e], g, m.material);
+        el[e] = mitc3_bending_shear(m.ref[e], g, m.material, Mitc3Tangent::kRotations);
       } catch (const std::exception&) {
         thrown[e] = 1;
       }

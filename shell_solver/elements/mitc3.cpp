@@ -380,12 +380,59 @@ Mitc3NonlinearResponse mitc3_nonlinear(const Mitc3Geometry& ref, const Mitc3Geom
   return out;
 }
 
-Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3Geometry& ref, const Mitc3Geometry& cur, const Mitc3Material& m) {
+namespace {
+
+// Value and first variation of one covariant Green–Lagrange strain e_ij at a point (the
+// bending-shear element combines a few of them linearly; their second variations are added
+// once, weighted by the stresses, in add_gl_hessian).
+struct Linear {
+  double v = 0.0;
+  Row15 b = Row15::Zero();
+};
+
+Linear gl_first(const Point& cp, const Point& rp, int i, int j) {
+  Linear e;
+  e.v = 0.5 * (cp.g[i].dot(cp.g[j]) - rp.g[i].dot(rp.g[j]));
+  e.b = 0.5 * (cp.g[i].transpose() * cp.du[j].leftCols<15>() + cp.g[j].transpose() * cp.du[i].leftCols<15>());
+  return e;
+}
+
+// H += lam ∂²e_ij (as green_lagrange's e.h); rotations_only: the rotation–rotation blocks only.
+void add_gl_hessian(Mitc3Matrix& H, double lam, const Point& cp, const Mitc3Geometry& cur, double h, double r,
+                    double s, double t, int i, int j, bool rotations_only) {
+  if (lam == 0.0) return;
+  const Eigen::Matrix<double, 3, 15> di = cp.du[i].leftCols<15>(), dj = cp.du[j].leftCols<15>();
+  if (!rotations_only) {
+    H.noalias() += (0.5 * lam) * (di.transpose() * dj + dj.transpose() * di);
+  } else {
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b)
+        H.block<2, 2>(5 * a + 3, 5 * b + 3).noalias() +=
+            (0.5 * lam) * (di.block<3, 2>(0, 5 * a + 3).transpose() * dj.block<3, 2>(0, 5 * b + 3) +
+                           dj.block<3, 2>(0, 5 * a + 3).transpose() * di.block<3, 2>(0, 5 * b + 3));
+  }
+  const double sh[3] = {1.0 - r - s, r, s};
+  auto coef = [&](int k, int a) {
+    return k == 0 ? 0.5 * t * h * kDr[a] : k == 1 ? 0.5 * t * h * kDs[a] : 0.5 * h * sh[a];
+  };
+  for (int a = 0; a < 3; ++a) {
+    const V3& V = cur.frame[a].vn;
+    const double w = lam * 0.5 * (coef(i, a) * V.dot(cp.g[j]) + coef(j, a) * V.dot(cp.g[i]));
+    H(5 * a + 3, 5 * a + 3) -= w;
+    H(5 * a + 4, 5 * a + 4) -= w;
+  }
+}
+
+}  // namespace
+
+Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3Geometry& ref, const Mitc3Geometry& cur, const Mitc3Material& m,
+                                           Mitc3Tangent tangent) {
   if (m.variant != Mitc3Variant::kMitc3)
     throw std::invalid_argument("mitc3_bending_shear: only the plain MITC3 variant is geometrically nonlinear");
   m.validate();
   const double h = m.thickness;
   if (!(mitc3_area(ref) > 0.0)) throw std::invalid_argument("mitc3_bending_shear: degenerate element (zero area)");
+  const bool rot_only = tangent == Mitc3Tangent::kRotations;
   const Bubble none;
   // Bending rows [κ11, κ22, 2κ12] with (h³/12) C0, shear rows [γ1, γ2] with h k G (Eq. 2.54).
   Eigen::Matrix<double, 5, 5> D = Eigen::Matrix<double, 5, 5>::Zero();
@@ -397,19 +444,24 @@ Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3Geometry& ref, const Mitc3
   D(2, 2) = bend * G;
   D(3, 3) = D(4, 4) = h * m.shear_factor * G;
 
-  auto strain_at = [&](double r, double s, double t, int i, int j) {
-    return green_lagrange(evaluate_point(cur, none, h, r, s, t), evaluate_point(ref, none, h, r, s, t), cur, h, r, s,
-                          t, i, j);
-  };
-  // MITC3 tying of the mid-surface transverse shear (Eq. 2.48: e_α3 = ζ_α, no ξ³ dependence).
-  const Strain ert1 = strain_at(0.5, 0.0, 0.0, 0, 2), est2 = strain_at(0.0, 0.5, 0.0, 1, 2);
-  const Strain cc = est2 - ert1 - strain_at(0.5, 0.5, 0.0, 1, 2) + strain_at(0.5, 0.5, 0.0, 0, 2);
+  // Base strains: the MITC3 tying strains of the mid-surface transverse shear (Eq. 2.48:
+  // e_α3 = ζ_α, no ξ³ dependence): e_rt(½,0), e_st(0,½), e_st(½,½), e_rt(½,½), at t = 0.
+  struct TyingPoint { double r, s; int i; };
+  const TyingPoint tp[4] = {{0.5, 0.0, 0}, {0.0, 0.5, 1}, {0.5, 0.5, 1}, {0.5, 0.5, 0}};
+  Point tcur[4];
+  Linear tying[4];
+  for (int k = 0; k < 4; ++k) {
+    tcur[k] = evaluate_point(cur, none, h, tp[k].r, tp[k].s, 0.0);
+    tying[k] = gl_first(tcur[k], evaluate_point(ref, none, h, tp[k].r, tp[k].s, 0.0), tp[k].i, 2);
+  }
+  double lam_tying[4] = {0.0, 0.0, 0.0, 0.0};
+
   const geo::TriangleRule& tri = geo::dunavant(2);
   Mitc3NonlinearResponse out;
   for (int q = 0; q < tri.size(); ++q) {
     const double r = tri.xi[q], s = tri.eta[q];
     // Reference mid-surface metric: covariant A_αβ, contravariant a^α in the tangent plane and
-    // an orthonormal tangent frame (e1, e2); T(α, m) = a^α · e_m.
+    // an orthonormal tangent frame (e1, e2); T(α, m) = a^α · e_m (A^{αβ} of Eq. 2.49).
     const Point r0 = evaluate_point(ref, none, h, r, s, 0.0);
     const V3 nrm = r0.g[0].cross(r0.g[1]);
     const double dA = nrm.norm();
@@ -424,40 +476,67 @@ Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3Geometry& ref, const Mitc3
       T(a, 0) = ga.dot(e1);
       T(a, 1) = ga.dot(e2);
     }
-    // χ: odd part of e_αβ between the faces t = ±1 (x = x_s + (t h/2) V), per unit ξ³ = t h/2.
-    const Point rp = evaluate_point(ref, none, h, r, s, 1.0), rm = evaluate_point(ref, none, h, r, s, -1.0);
-    const Point cp = evaluate_point(cur, none, h, r, s, 1.0), cm = evaluate_point(cur, none, h, r, s, -1.0);
-    Strain chi[2][2];
-    for (int i = 0; i < 2; ++i)
-      for (int j = i; j < 2; ++j) {
-        chi[i][j] = (1.0 / h) * (green_lagrange(cp, rp, cur, h, r, s, 1.0, i, j) -
-                                 green_lagrange(cm, rm, cur, h, r, s, -1.0, i, j));
-        chi[j][i] = chi[i][j];
-      }
-    // ζ per unit ξ³ (the covariant t-component carries the factor h/2 of g_t).
-    const Strain zeta[2] = {(2.0 / h) * (ert1 + s * cc), (2.0 / h) * (est2 - r * cc)};
-    auto bending = [&](int mm, int nn) {
-      Strain o;
-      for (int a = 0; a < 2; ++a)
-        for (int b = 0; b < 2; ++b) o += (T(a, mm) * T(b, nn)) * chi[a][b];
-      return o;
-    };
-    auto shear = [&](int mm) { return 2.0 * (T(0, mm) * zeta[0] + T(1, mm) * zeta[1]); };
-    const Strain eps[5] = {bending(0, 0), bending(1, 1), 2.0 * bending(0, 1), shear(0), shear(1)};
-    Eigen::Matrix<double, 5, 1> ev;
-    Eigen::Matrix<double, 5, 15> B;
-    for (int a = 0; a < 5; ++a) {
-      ev(a) = eps[a].v;
-      B.row(a) = eps[a].b;
+    // Face strains e_ij(t = ±1), ij = rr, ss, rs: χ_ij = (e_ij(1) − e_ij(−1))/h is the bending
+    // strain per unit ξ³ = t h/2 (the odd part of e_ij, which is quadratic in t).
+    const int comp[3][2] = {{0, 0}, {1, 1}, {0, 1}};
+    Point fcur[2];
+    Linear face[2][3];
+    for (int f = 0; f < 2; ++f) {
+      const double t = f == 0 ? 1.0 : -1.0;
+      fcur[f] = evaluate_point(cur, none, h, r, s, t);
+      const Point fref = evaluate_point(ref, none, h, r, s, t);
+      for (int k = 0; k < 3; ++k) face[f][k] = gl_first(fcur[f], fref, comp[k][0], comp[k][1]);
+    }
+    // eps = Cb · χ (χ = [χ_rr, χ_ss, χ_rs]) and eps = Cs · ζ (ζ per unit ξ³ = (2/h) × tying).
+    Eigen::Matrix<double, 5, 3> Cb = Eigen::Matrix<double, 5, 3>::Zero();
+    for (int row = 0; row < 3; ++row) {
+      const int mm = row == 1 ? 1 : 0, nn = row == 0 ? 0 : 1;
+      const double f = row == 2 ? 2.0 : 1.0;  // engineering in-plane shear 2κ12
+      Cb(row, 0) = f * T(0, mm) * T(0, nn);
+      Cb(row, 1) = f * T(1, mm) * T(1, nn);
+      Cb(row, 2) = f * (T(0, mm) * T(1, nn) + T(1, mm) * T(0, nn));
+    }
+    // ζ_r = (1−s) T1 + s T2 − s T3 + s T4, ζ_s = r T1 + (1−r) T2 + r T3 − r T4 (MITC3 tying).
+    Eigen::Matrix<double, 2, 4> Z;
+    Z << 1.0 - s, s, -s, s, r, 1.0 - r, r, -r;
+    Z *= 2.0 / h;
+    Eigen::Matrix<double, 5, 4> Cs = Eigen::Matrix<double, 5, 4>::Zero();
+    for (int mm = 0; mm < 2; ++mm) Cs.row(3 + mm) = 2.0 * (T(0, mm) * Z.row(0) + T(1, mm) * Z.row(1));
+    Eigen::Matrix<double, 5, 1> ev = Eigen::Matrix<double, 5, 1>::Zero();
+    Eigen::Matrix<double, 5, 15> B = Eigen::Matrix<double, 5, 15>::Zero();
+    for (int k = 0; k < 3; ++k) {
+      const double chi_v = (face[0][k].v - face[1][k].v) / h;
+      const Row15 chi_b = (face[0][k].b - face[1][k].b) / h;
+      ev += Cb.col(k) * chi_v;
+      B.noalias() += Cb.col(k) * chi_b;
+    }
+    for (int k = 0; k < 4; ++k) {
+      ev += Cs.col(k) * tying[k].v;
+      B.noalias() += Cs.col(k) * tying[k].b;
     }
     const Eigen::Matrix<double, 5, 1> S = D * ev;
     const double w = 0.5 * tri.w[q] * dA;
     out.energy += 0.5 * w * ev.dot(S);
     out.gradient.noalias() += w * (B.transpose() * S);
     out.hessian.noalias() += w * (B.transpose() * D * B);
-    for (int a = 0; a < 5; ++a) out.hessian.noalias() += (w * S(a)) * eps[a].h;
+    // Geometric part Σ_a S_a ∂²eps_a = Σ_base λ_base ∂²e_base, λ = w Cᵀ S.
+    const Eigen::Vector3d lam_chi = w * (Cb.transpose() * S) / h;
+    for (int k = 0; k < 3; ++k) {
+      add_gl_hessian(out.hessian, lam_chi(k), fcur[0], cur, h, r, s, 1.0, comp[k][0], comp[k][1], rot_only);
+      add_gl_hessian(out.hessian, -lam_chi(k), fcur[1], cur, h, r, s, -1.0, comp[k][0], comp[k][1], rot_only);
+    }
+    const Eigen::Vector4d lt = w * (Cs.transpose() * S);
+    for (int k = 0; k < 4; ++k) lam_tying[k] += lt(k);
   }
+  for (int k = 0; k < 4; ++k)
+    add_gl_hessian(out.hessian, lam_tying[k], tcur[k], cur, h, tp[k].r, tp[k].s, 0.0, tp[k].i, 2, rot_only);
   out.hessian = 0.5 * (out.hessian + out.hessian.transpose());
+  if (rot_only) {  // only the rotation–rotation blocks are complete: leave nothing else
+    Mitc3Matrix Hr = Mitc3Matrix::Zero();
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) Hr.block<2, 2>(5 * a + 3, 5 * b + 3) = out.hessian.block<2, 2>(5 * a + 3, 5 * b + 3);
+    out.hessian = Hr;
+  }
   return out;
 }
 

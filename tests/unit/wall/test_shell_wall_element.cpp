@@ -98,6 +98,15 @@ TEST(ShellWallElement, GradientAndTangentMatchFiniteDifferences) {
     }
   EXPECT_LT((H - r.hessian).norm(), 1e-5 * r.hessian.norm());
   EXPECT_LT((r.hessian - r.hessian.transpose()).norm(), 1e-12 * r.hessian.norm());
+  // The rotations-only tangent: the same energy, gradient and rotation blocks, nothing else.
+  const Mitc3NonlinearResponse rr = mitc3_bending_shear(ref, cur, material(), Mitc3Tangent::kRotations);
+  EXPECT_EQ(rr.energy, r.energy);
+  EXPECT_LT((rr.gradient - r.gradient).norm(), 1e-14 * r.gradient.norm());
+  for (int i = 0; i < 15; ++i)
+    for (int j = 0; j < 15; ++j) {
+      const bool rot = i % 5 >= 3 && j % 5 >= 3;
+      EXPECT_NEAR(rr.hessian(i, j), rot ? r.hessian(i, j) : 0.0, 1e-12 * r.hessian.norm()) << i << " " << j;
+    }
 }
 
 TEST(ShellWallElement, MatchesTheFullElementOnAnUnstretchedPlate) {
