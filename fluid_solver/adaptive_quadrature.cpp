@@ -81,6 +81,7 @@ void AdaptiveQuadrature::update_patches(const Discretization& d) {
     for (int a = 0; a < mg; ++a) r = std::max(r, (d.Xg.row(d.Tg(e, a)).transpose() - ce[slot]).norm());
     re[slot] = r;
   }
+  cx_.resize(np), cy_.resize(np), cz_.resize(np);
   for (int P = 0; P < np; ++P) {
     const int b = P * PatchLayout::kPatchSize, en = std::min(num_elements_, b + PatchLayout::kPatchSize);
     for (int s = b; s < en; ++s) centre_[P] += ce[s];
@@ -89,6 +90,7 @@ void AdaptiveQuadrature::update_patches(const Discretization& d) {
       radius_[P] = std::max(radius_[P], (ce[s] - centre_[P]).norm() + re[s]);
       rho_[P] = std::max(rho_[P], re[s]);
     }
+    cx_[P] = centre_[P](0), cy_[P] = centre_[P](1), cz_[P] = centre_[P](2);
   }
 }
 
@@ -104,22 +106,44 @@ long AdaptiveQuadrature::runs_for(int nt, const double* tx, const double* ty, co
                                   std::vector<SourceRun>& runs) const {
   runs.clear();
   const int np = layout_.num_patches;
+  const double* cx = cx_.data();
+  const double* cy = cy_.data();
+  const double* cz = cz_.data();
+  const double* radius = radius_.data();
+  const double* rho = rho_.data();
+  const double t6 = t6_, t2 = t2_;
   long points = 0;
-  for (int P = 0; P < np; ++P) {
-    double dmin = 1e300;
-    for (int i = 0; i < nt; ++i)
-      dmin = std::min(dmin, (Eigen::Vector3d(tx[i], ty[i], tz[i]) - centre_[P]).norm());
-    const double d = dmin - radius_[P];
-    const int level = d < t6_ * rho_[P] ? 0 : (d < t2_ * rho_[P] ? 1 : 2);
-    const int G = levels_[level].points_per_element();
-    const std::ptrdiff_t b = std::ptrdiff_t(P) * PatchLayout::kPatchSize * G;
-    std::ptrdiff_t e = std::ptrdiff_t(std::min(num_elements_, (P + 1) * PatchLayout::kPatchSize)) * G;
-    e = (e + kBatchPad - 1) / kBatchPad * kBatchPad;  // only the last patch can be partial
-    if (!runs.empty() && runs.back().level == level && runs.back().end == b)
-      runs.back().end = e;
-    else
-      runs.push_back({b, e, level});
-    points += e - b;
+  // Levels of a chunk of patches in one vectorised pass, then the runs.
+  constexpr int kChunk = 256;
+  int level[kChunk];
+  for (int P0 = 0; P0 < np; P0 += kChunk) {
+    const int n = std::min(kChunk, np - P0);
+    // min over the targets of the distance = sqrt of the min of the squares (sqrt is monotone
+    // and correctly rounded, so this is bitwise the same)
+    const double x0 = tx[0], y0 = ty[0], z0 = tz[0];
+    const double x1 = tx[nt - 1], y1 = ty[nt - 1], z1 = tz[nt - 1];
+#pragma omp simd
+    for (int k = 0; k < n; ++k) {
+      const int P = P0 + k;
+      const double ax = x0 - cx[P], ay = y0 - cy[P], az = z0 - cz[P];
+      const double bx = x1 - cx[P], by = y1 - cy[P], bz = z1 - cz[P];
+      const double d2 = std::min(ax * ax + ay * ay + az * az, bx * bx + by * by + bz * bz);
+      const double d = std::sqrt(d2) - radius[P];
+      level[k] = d < t6 * rho[P] ? 0 : (d < t2 * rho[P] ? 1 : 2);
+    }
+    for (int k = 0; k < n; ++k) {
+      const int P = P0 + k, l = level[k];
+      const int G = levels_[l].points_per_element();
+      const std::ptrdiff_t b = std::ptrdiff_t(P) * PatchLayout::kPatchSize * G;
+      std::ptrdiff_t e =
+          std::ptrdiff_t(std::min(num_elements_, (P + 1) * PatchLayout::kPatchSize)) * G;
+      e = (e + kBatchPad - 1) / kBatchPad * kBatchPad;  // only the last patch can be partial
+      if (!runs.empty() && runs.back().level == l && runs.back().end == b)
+        runs.back().end = e;
+      else
+        runs.push_back({b, e, l});
+      points += e - b;
+    }
   }
   return points;
 }

@@ -62,6 +62,7 @@ class AdaptiveQuadrature {
   int num_elements_;
   std::vector<SurfaceQuadrature> levels_;
   std::vector<Eigen::Vector3d> centre_;
+  std::vector<double> cx_, cy_, cz_;  ///< the patch centres as structure of arrays
   std::vector<double> radius_, rho_;
   double t6_, t2_;
   std::vector<std::vector<SourceRun>> pair_runs_;  ///< capacity kept between evaluations

@@ -89,10 +89,8 @@ ElementMap::ElementMap(const Discretization& d, int e) : order_(d.order), curved
 }
 
 void ElementMap::eval(double xi, double eta, SurfacePoint& p, bool with_normal) const {
-  p.y = position(xi, eta);
-  const Eigen::Vector3d a1 = c_[1] + 2 * xi * c_[3] + eta * c_[4];
-  const Eigen::Vector3d a2 = c_[2] + xi * c_[4] + 2 * eta * c_[5];
-  const Eigen::Vector3d c = a1.cross(a2);
+  Eigen::Vector3d c;
+  geometry(xi, eta, p.y, c);
   p.jac = c.norm();
   if (with_normal) p.n = p.jac > 0 ? Eigen::Vector3d(c / p.jac) : Eigen::Vector3d::Zero();
   shape_functions(order_, xi, eta, p.N.data());

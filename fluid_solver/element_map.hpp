@@ -8,6 +8,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <array>
 
 #include "geometry/mesh.hpp"
@@ -57,6 +58,14 @@ class ElementMap {
   ElementMap(const Discretization& d, int e);
   /// Same result as map_point(d, e, xi, eta). with_normal = false leaves p.n unset.
   void eval(double xi, double eta, SurfacePoint& p, bool with_normal = true) const;
+  /// Position y and a = ∂y/∂ξ × ∂y/∂η (|a| = jac, a/|a| = n) at (ξ, η), inline: the quadrature
+  /// set-up calls it for every point of every element.
+  void geometry(double xi, double eta, Eigen::Vector3d& y, Eigen::Vector3d& a) const {
+    y = position(xi, eta);
+    const Eigen::Vector3d a1 = c_[1] + 2 * xi * c_[3] + eta * c_[4];
+    const Eigen::Vector3d a2 = c_[2] + xi * c_[4] + 2 * eta * c_[5];
+    a = a1.cross(a2);
+  }
   /// Monomial coefficient c_i (i = 0..5) of the map.
   const Eigen::Vector3d& coefficient(int i) const { return c_[i]; }
   Eigen::Vector3d position(double xi, double eta) const {

@@ -33,18 +33,20 @@ void SurfaceQuadrature::update(const Discretization& d) {
   for (int slot = 0; slot < ne; ++slot) {
     const int e = perm_.empty() ? slot : perm_[slot];
     const ElementMap map(d, e);
-    SurfacePoint p;
     for (int g = 0; g < G_; ++g) {
-      map.eval(rule.xi[g], rule.eta[g], p);
+      Eigen::Vector3d y, a;
+      map.geometry(rule.xi[g], rule.eta[g], y, a);
+      const double jac = a.norm();
       const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(slot) * G_ + g;
-      if (!(p.jac > 0.0)) {
+      if (!(jac > 0.0)) {
 #pragma omp critical(capsim_fluid_degenerate)
         { degenerate = true; bad = e; }
       }
-      const double w = rule.W[g] * p.jac;
+      const Eigen::Vector3d n = jac > 0 ? Eigen::Vector3d(a / jac) : Eigen::Vector3d::Zero();
+      const double w = rule.W[g] * jac;
       w_[k] = w;
-      pts_.x[k] = p.y(0), pts_.y[k] = p.y(1), pts_.z[k] = p.y(2);
-      pts_.bx[k] = w * p.n(0), pts_.by[k] = w * p.n(1), pts_.bz[k] = w * p.n(2);
+      pts_.x[k] = y(0), pts_.y[k] = y(1), pts_.z[k] = y(2);
+      pts_.bx[k] = w * n(0), pts_.by[k] = w * n(1), pts_.bz[k] = w * n(2);
     }
   }
   if (degenerate)
