@@ -47,6 +47,26 @@ TEST(ShellCoupled, ShellRunFollowsTheMembraneRun) {
   }
 }
 
+// The directors are the wall state: checkpointed by the orchestrator and sent back as the warm
+// start, so a resumed shell run continues exactly as the uninterrupted one.
+TEST(ShellCoupled, ResumedShellRunContinuesTheSameRun) {
+  const std::string whole = proc::temp_dir("shell-whole"), part = proc::temp_dir("shell-part");
+  const std::vector<std::string> common = {"--quiet", "--set", "wall.model=shell", "--set", "wall.thickness=0.01", "--set",
+                                           "mesh.subdivisions=1", "--set", "solvers.threads=1", "--set",
+                                           "output.every=0.1", "--set", "output.checkpoint_every=0.2"};
+  std::vector<std::string> a = {"run", scene(), "--out", whole, "--set", "time.t_end=0.6"};
+  a.insert(a.end(), common.begin(), common.end());
+  ASSERT_EQ(run_capsim(a), 0);
+  std::vector<std::string> b = {"run", scene(), "--out", part, "--set", "time.t_end=0.4"};
+  b.insert(b.end(), common.begin(), common.end());
+  ASSERT_EQ(run_capsim(b), 0);
+  ASSERT_EQ(run_capsim({"resume", part, "--quiet", "--t-end", "0.6"}), 0);
+  const orch::Table w = orch::read_csv(whole + "/timeseries.csv"), p = orch::read_csv(part + "/timeseries.csv");
+  ASSERT_EQ(w.rows.back()[w.col("t")], p.rows.back()[p.col("t")]);
+  EXPECT_NEAR(p.rows.back()[p.col("Dxy")], w.rows.back()[w.col("Dxy")], 1e-12);
+  EXPECT_NEAR(p.rows.back()[p.col("energy")], w.rows.back()[w.col("energy")], 1e-12);
+}
+
 TEST(ShellCoupled, BadShellParametersAreRefused) {
   const std::string d = proc::temp_dir("shell-bad");
   EXPECT_NE(run_capsim({"run", scene(), "--out", d, "--quiet", "--set", "wall.model=shell", "--set",
