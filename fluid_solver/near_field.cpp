@@ -34,14 +34,13 @@ struct Scratch {
   std::vector<int> holding;
 };
 
-// Recursive subdivision of the reference sub-triangle (p0, p1, p2) of the element `map` until
-// every piece is farther from x than ratio × its size (or max_depth is reached).
+// Recursive subdivision of the reference sub-triangle (p0, p1, p2) of the element `map`, whose
+// corners lie at y0, y1, y2, until every piece is farther from x than ratio × its size (or
+// max_depth is reached). Corner positions are handed down (the children share them).
 void subdivide(const ElementMap& map, const Eigen::Vector3d& x, const double p0[2],
-               const double p1[2], const double p2[2], int depth, const NearFieldOptions& o,
-               const ReferenceRule& base, ReferenceRule& out) {
-  const Eigen::Vector3d y0 = map.position(p0[0], p0[1]);
-  const Eigen::Vector3d y1 = map.position(p1[0], p1[1]);
-  const Eigen::Vector3d y2 = map.position(p2[0], p2[1]);
+               const double p1[2], const double p2[2], const Eigen::Vector3d& y0,
+               const Eigen::Vector3d& y1, const Eigen::Vector3d& y2, int depth,
+               const NearFieldOptions& o, const ReferenceRule& base, ReferenceRule& out) {
   const Eigen::Vector3d c =
       map.position((p0[0] + p1[0] + p2[0]) / 3, (p0[1] + p1[1] + p2[1]) / 3);
   const double rho = std::max({(y0 - c).norm(), (y1 - c).norm(), (y2 - c).norm()});
@@ -53,10 +52,13 @@ void subdivide(const ElementMap& map, const Eigen::Vector3d& x, const double p0[
   const double m01[2] = {(p0[0] + p1[0]) / 2, (p0[1] + p1[1]) / 2};
   const double m12[2] = {(p1[0] + p2[0]) / 2, (p1[1] + p2[1]) / 2};
   const double m20[2] = {(p2[0] + p0[0]) / 2, (p2[1] + p0[1]) / 2};
-  subdivide(map, x, p0, m01, m20, depth + 1, o, base, out);
-  subdivide(map, x, m01, p1, m12, depth + 1, o, base, out);
-  subdivide(map, x, m20, m12, p2, depth + 1, o, base, out);
-  subdivide(map, x, m01, m12, m20, depth + 1, o, base, out);
+  const Eigen::Vector3d y01 = map.position(m01[0], m01[1]);
+  const Eigen::Vector3d y12 = map.position(m12[0], m12[1]);
+  const Eigen::Vector3d y20 = map.position(m20[0], m20[1]);
+  subdivide(map, x, p0, m01, m20, y0, y01, y20, depth + 1, o, base, out);
+  subdivide(map, x, m01, p1, m12, y01, y1, y12, depth + 1, o, base, out);
+  subdivide(map, x, m20, m12, p2, y20, y12, y2, depth + 1, o, base, out);
+  subdivide(map, x, m01, m12, m20, y01, y12, y20, depth + 1, o, base, out);
 }
 
 // r = y − x and a = a1 × a2 at the points of segment s (plain loop, vectorised).
@@ -329,7 +331,9 @@ void build_near_field(const Discretization& d, const geo::Points& X,
               if (std::find(w.holding.begin(), w.holding.end(), e) != w.holding.end()) continue;
               const int b = w.pts.size();
               const double p0[2] = {0, 0}, p1[2] = {1, 0}, p2[2] = {0, 1};
-              subdivide(ElementMap(d, e), x, p0, p1, p2, 0, o, regular, w.pts);
+              const ElementMap map(d, e);
+              subdivide(map, x, p0, p1, p2, map.position(0, 0), map.position(1, 0),
+                        map.position(0, 1), 0, o, regular, w.pts);
               points += w.pts.size() - b;
               append_negated(regular, w.pts);
               w.seg.push_back({e, b, w.pts.size()});

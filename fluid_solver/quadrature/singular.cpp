@@ -54,13 +54,24 @@ void append_duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular,
     const double h = ((P - S) + w0 * E).norm();
     if (!(h > 1e-12 * L)) continue;
     const double t1 = std::asinh(-w0 * L / h), t2 = std::asinh((1.0 - w0) * L / h);
-    for (int j = 0; j < gt.size(); ++j) {
+    const int nr = gu.size(), na = gt.size();
+    const std::size_t base = out.xi.size();
+    for (auto* v : {&out.xi, &out.eta, &out.W}) v->resize(base + std::size_t(nr) * na);
+    double* oxi = out.xi.data() + base;
+    double* oeta = out.eta.data() + base;
+    double* oW = out.W.data() + base;
+    for (int j = 0; j < na; ++j) {
       const double t = t1 + (t2 - t1) * gt.x[j];
-      const double w = w0 + (h / L) * std::sinh(t);
-      const double dw = (h / L) * std::cosh(t) * (t2 - t1) * gt.w[j];
-      for (int i = 0; i < gu.size(); ++i) {
+      // sinh and cosh from one exponential (|t| ≤ asinh(L/h): no overflow; the absolute
+      // error of sinh near t = 0 is ~1e-16, i.e. a shift of the point by 1e-16 (h/L)).
+      const double et = std::exp(t), eti = 1.0 / et;
+      const double w = w0 + (h / L) * (0.5 * (et - eti));
+      const double dw = (h / L) * (0.5 * (et + eti)) * (t2 - t1) * gt.w[j];
+      for (int i = 0; i < nr; ++i) {
         const double u = gu.x[i];
-        out.add(s_xi + u * (ax + w * ex), s_eta + u * (ay + w * ey), gu.w[i] * dw * two_area * u);
+        oxi[j * nr + i] = s_xi + u * (ax + w * ex);
+        oeta[j * nr + i] = s_eta + u * (ay + w * ey);
+        oW[j * nr + i] = gu.w[i] * dw * two_area * u;
       }
     }
   }
