@@ -35,7 +35,9 @@ struct ShellWallOptions {
   double shear_factor = 1.0;   ///< k in D0 = 4 k G A^{αλ}; the seed's Eq. 2.49 has k = 1
   bool lumped_mass = false;    ///< diagonal M instead of the consistent one
   MassLumping lumping = MassLumping::kRowSum;
-  double tolerance = 1e-10;    ///< Newton stops when ‖Δθ‖∞ ≤ tolerance (Eq. 3.22, seed: 1e-7)
+  /// Newton stops once the applied increment has ‖Δθ‖∞ ≤ tolerance (Eq. 3.22, seed: 1e-7); by
+  /// the quadratic convergence the rotations left are then O(tolerance²) off.
+  double tolerance = 1e-8;
   int max_iterations = 25;
   /// Throws std::invalid_argument naming the bad field and value.
   void validate() const;
