@@ -8,6 +8,9 @@ namespace capsim::wall {
 
 void LoadSteppingOptions::validate() const {
   if (steps < 1) throw std::invalid_argument("LoadSteppingOptions.steps must be >= 1, got " + std::to_string(steps));
+  if (!(first_increment > 0.0 && first_increment <= 1.0))
+    throw std::invalid_argument("LoadSteppingOptions.first_increment must be in (0, 1], got " +
+                                std::to_string(first_increment));
   if (max_halvings < 0)
     throw std::invalid_argument("LoadSteppingOptions.max_halvings must be >= 0, got " + std::to_string(max_halvings));
   newton.validate();
@@ -22,7 +25,7 @@ LoadSteppingResult follow_load_path(
   LoadSteppingResult r;
   CholmodSolver solver;  // the sparsity pattern is fixed: analysed once, reused by every Newton
   const double nominal = 1.0 / o.steps;
-  double dlambda = nominal;
+  double dlambda = nominal * o.first_increment;
   int halvings = 0;
   int grid = 0;  // last grid point k/steps reached
   while (grid < o.steps) {
@@ -30,7 +33,11 @@ LoadSteppingResult follow_load_path(
     const bool to_grid = r.lambda + dlambda >= next_grid - 1e-12 * nominal;
     const double target = to_grid ? next_grid : r.lambda + dlambda;
     const ShellConfiguration saved = cur;
-    const NewtonResult nr = solve_newton(model, cur, load_at(target), c, o.newton, solver);
+    // solve_newton's residual is relative to the current load; the round-off floor of the
+    // internal force is not, so measure the residual against the load at λ = 1 (tolerance/λ).
+    NewtonOptions newton = o.newton;
+    newton.tolerance = o.newton.tolerance / target;
+    const NewtonResult nr = solve_newton(model, cur, load_at(target), c, newton, solver);
     r.newton_iterations += nr.iterations;
     if (!nr.converged) {
       cur = saved;

@@ -16,7 +16,11 @@ namespace capsim::wall {
 struct LoadSteppingOptions {
   int steps = 20;         ///< nominal increments Δλ = 1/steps, ≥ 1
   int max_halvings = 10;  ///< consecutive halvings of one increment before giving up, ≥ 0
-  NewtonOptions newton;
+  /// First increment, as a fraction of 1/steps (the increments then double up to 1/steps):
+  /// Newton without a line search does not find the large-rotation state from the flat one.
+  double first_increment = 1.0 / 64.0;
+  /// Newton options; `tolerance` is taken relative to the load at λ = 1 (it is divided by λ).
+  NewtonOptions newton{1e-9, 1e-11, 20};
   void validate() const;  ///< throws std::invalid_argument
 };
 

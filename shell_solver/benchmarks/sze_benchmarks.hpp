@@ -9,6 +9,23 @@
 
 namespace capsim::wall {
 
+/// A nonlinear benchmark problem under a dead load λ·load, λ ∈ [0, 1]; the path records the
+/// displacement components path_dofs[i] (translation DOFs) times path_signs[i].
+struct NonlinearBenchmarkProblem {
+  BenchmarkProblem problem;  ///< model, load at λ = 1, constraints, reference
+  std::vector<std::string> path_names;
+  std::vector<int> path_dofs;
+  std::vector<double> path_signs;
+};
+
+/// The slit annular plate of run_slit_annular_plate (model, load at λ = 1, constraints).
+NonlinearBenchmarkProblem make_slit_annular_plate(const BenchmarkOptions& o);
+/// The hemisphere of run_hemisphere_nonlinear.
+NonlinearBenchmarkProblem make_hemisphere_nonlinear(const BenchmarkOptions& o);
+/// Follow the load path of `p` with o.steps nominal increments (load_stepping.hpp).
+BenchmarkResult run_nonlinear_benchmark(const std::string& name, const BenchmarkOptions& o,
+                                        const NonlinearBenchmarkProblem& p);
+
 /// Slit annular plate: R_i = 6, R_o = 10, t = 0.03, E = 21e6, ν = 0, slit along θ = 0; the
 /// θ = 0 side clamped, the θ = 2π side carries a vertical (dead) line force λ q_max per unit
 /// length, q_max = 0.8 (total 3.2). Polar grid: o.n radial × 8·o.n circumferential cells.

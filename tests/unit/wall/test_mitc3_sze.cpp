@@ -64,6 +64,7 @@ double nonlinear_over_load(const BenchmarkProblem& p, double s, int steps, doubl
   LoadSteppingOptions o;
   o.steps = steps;
   o.newton.tolerance = tolerance;
+  if (steps == 1) o.first_increment = 1.0;  // small loads: one Newton solve
   const Eigen::VectorXd f = s * p.load;
   const LoadSteppingResult r = follow_load_path(
       p.model, cur, p.constraints,
@@ -127,6 +128,11 @@ TEST(Mitc3Sze, LoadSteppingRejectsBadOptions) {
   EXPECT_THROW(o.validate(), std::invalid_argument);
   o.steps = 4;
   o.max_halvings = -1;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  o.max_halvings = 2;
+  o.first_increment = 0.0;
+  EXPECT_THROW(o.validate(), std::invalid_argument);
+  o.first_increment = 1.5;
   EXPECT_THROW(o.validate(), std::invalid_argument);
 }
 
