@@ -11,7 +11,7 @@ namespace capsim::orch {
 namespace {
 
 constexpr char kMagic[8] = {'C', 'A', 'P', 'S', 'I', 'M', 'C', 'K'};
-constexpr uint32_t kFormat = 3;
+constexpr uint32_t kFormat = 4;  // 4: + RKC spectral radius and its step
 
 class Writer {
  public:
@@ -85,6 +85,8 @@ std::string encode_checkpoint(const RunState& s, uint64_t scene_hash) {
     w.put<int64_t>(v);
   w.put(s.wall_time_s);
   w.put(s.last_row_t);
+  w.put(s.spectral_radius);
+  w.put<int64_t>(s.spectral_radius_step);
   const uint64_t sum = fnv1a64(w.bytes.data(), w.bytes.size());
   w.put(sum);
   return w.bytes;
@@ -115,6 +117,8 @@ RunState decode_checkpoint(const std::string& bytes, uint64_t scene_hash) {
     *p = static_cast<long>(r.get<int64_t>());
   s.wall_time_s = r.get<double>();
   s.last_row_t = r.get<double>();
+  s.spectral_radius = r.get<double>();
+  s.spectral_radius_step = static_cast<long>(r.get<int64_t>());
   if (r.pos() + 8 != bytes.size()) throw std::runtime_error("unexpected trailing bytes");
   return s;
 }

@@ -30,6 +30,8 @@ struct RunState {
   long good_steps_since_rejection = 0;  ///< fixed-step runs: dt doubles back after 50
   double wall_time_s = 0.0;     ///< accumulated over all sessions of the run
   double last_row_t = -1.0;     ///< time of the last timeseries row (−1: none yet)
+  double spectral_radius = 0.0; ///< RKC: last estimate of ρ(∂v/∂x) (0: none yet)
+  long spectral_radius_step = -1;  ///< step at which it was estimated
 };
 
 uint64_t fnv1a64(const void* data, size_t size, uint64_t seed = 1469598103934665603ull);

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,7 +15,13 @@ namespace capsim::orch {
 
 /// kAdaptive: Heun's RK2 with the embedded Euler solution as error estimate (a 1(2) pair, the
 /// same two stages as kRk2), dt controlled to keep the local error below time.tolerance.
-enum class Integrator { kEuler, kRk2, kAdaptive };
+/// kRkc2: the second-order Runge–Kutta–Chebyshev method (Sommeijer, Shampine & Verwer 1997,
+/// damping ε = 2/13) at a fixed dt: s stages, stable for dt·ρ ≤ β(s) ≈ 0.653 s², so the
+/// stability-limited step grows like s² while the cost grows like s. The membrane's stiff modes
+/// (seed appendix A: eigenvalues ~ −1/(Δx Ca_s), near the real axis) are what limits RK2;
+/// s is chosen from an estimate ρ of the spectral radius of ∂v/∂x (spectral_radius()).
+/// kAdaptiveRkc2: the same with dt controlled by the method's embedded error estimate.
+enum class Integrator { kEuler, kRk2, kAdaptive, kRkc2, kAdaptiveRkc2 };
 Integrator parse_integrator(const std::string& name);
 
 /// Everything one evaluation of v(x, t) produced.
@@ -35,7 +42,11 @@ struct StepResult {
   std::vector<double> wall_state; ///< wall state to carry to the next step
   geo::Points last_velocity;      ///< velocity of the last stage (next warm start)
   int stages = 0;                 ///< stage evaluations done here (the first is given)
-  double error_estimate = 0.0;    ///< max over nodes of |x_Heun − x_Euler| (RK2, adaptive)
+  double error_estimate = 0.0;    ///< max over nodes of |x_Heun − x_Euler| (RK2, adaptive); RKC2: of
+                                  ///< (12 (x_n − x_n+1) + 6 dt (v_n + v_n+1))/15
+  /// RKC2: the stage at (t + dt, X) (its velocity enters the error estimate): the next step's
+  /// first stage.
+  std::optional<Stage> next_first;
 };
 
 /// Step-size controller of the adaptive pair: accept when error ≤ tolerance; the next dt is
@@ -45,12 +56,27 @@ struct StepControl {
   double next_dt = 0.0;
 };
 StepControl control_step(double dt, double error, double tolerance);
+/// The same for the RKC2 estimate (local error O(dt³)): factor 0.8·(tolerance/error)^(1/3).
+StepControl control_step_rkc(double dt, double error, double tolerance);
+
+bool is_rkc(Integrator method);
+bool is_adaptive(Integrator method);
+
+/// Stages RKC2 needs for dt·ρ: the smallest s ≥ 2 with β(s) = (2/3)(s² − 1)(1 − 2ε/15) ≥ dt·ρ.
+int rkc_stages(double dt_rho);
+/// β(s) of RKC2 (real stability boundary, damping ε = 2/13).
+double rkc_stability_boundary(int stages);
+
+/// Spectral radius of ∂v/∂x at (t, X) by the nonlinear power method on finite differences
+/// (v(X + δ w) − v(X))/δ, from a fixed pseudo-random start (deterministic: a resumed run gets the
+/// same estimate), until two estimates agree to 1 % or 12 evaluations. `first` = v(t, X).
+/// evaluations: receives the number of stage evaluations spent.
+double spectral_radius(const StageFunction& f, double t, const geo::Points& X, const Stage& first, int* evaluations);
 
 /// One step from (t, X) whose first stage `first` (= f(t, X, …)) is already known.
+/// rkc_stages: the stage count s of the RKC methods (ignored by the others).
 StepResult advance(Integrator method, const StageFunction& f, double t, double dt, const geo::Points& X,
-                   const Stage& first);
+                   const Stage& first, int rkc_stages = 2);
 
-/// Number of stage evaluations per step (1 for Euler, 2 for RK2).
-int stages_per_step(Integrator method);
 
 }  // namespace capsim::orch

@@ -124,6 +124,7 @@ void RemoteFluid::setup(const FluidSetupData& d) {
   using O = capsim::v1::FluidOptions;
   o->set_method(d.method == "gmres" ? O::GMRES : d.method == "relaxation" ? O::RELAXATION : O::DEFAULT_METHOD);
   o->set_quadrature(d.quadrature == "full" ? O::FULL : d.quadrature == "adaptive" ? O::ADAPTIVE : O::DEFAULT_QUADRATURE);
+  o->set_geometry(d.geometry == "flat" ? O::FLAT : d.geometry == "curved" ? O::CURVED : O::DEFAULT_GEOMETRY);
   o->set_tolerance(d.tolerance);
   conn_.setup(std::move(e));
 }

@@ -195,7 +195,9 @@ double automatic_dt(const Scene& s, const geo::Mesh& mesh) {
   // (0.4–0.7)·Δx·Ca_s for NH, Euler and RK2 alike (docs/validation.md, "Stability"); take 0.12,
   // a factor 2 below the smallest measured.
   double dt = 0.12 * dx * s.flow.capillary;
-  if (s.solvers.wall_physics != "finite-element") dt = 0.5 * dx;
+  // RKC2 takes as many stages as the stiffness needs: its dt is an accuracy choice, half an
+  // element of travel at unit shear rate (the adaptive methods start from the stable RK2 dt).
+  if (s.solvers.wall_physics != "finite-element" || s.time.integrator == "rkc2") dt = 0.5 * dx;
   dt = std::min(dt, s.output.every);
   // Land exactly on the output grid: an integer number of steps per output interval.
   const double n = std::ceil(s.output.every / dt - 1e-9);
@@ -271,7 +273,8 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
     fluid = factory.make_fluid(scene, dir, sid);
     wall = factory.make_wall(scene, dir, sid);
     FluidSetupData fd{mesh, flow_of(scene), scene.flow.viscosity_ratio, scene.solvers.fluid_model,
-                      scene.solvers.fluid_method, scene.solvers.fluid_quadrature, scene.solvers.fluid_tolerance};
+                      scene.solvers.fluid_method, scene.solvers.fluid_quadrature, scene.solvers.fluid_tolerance,
+                      scene.solvers.fluid_geometry};
     fluid->setup(fd);
     WallSetupData wd;
     wd.mesh = mesh;
@@ -336,6 +339,8 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
   std::optional<RunState> previous;  // state before the last step, for rejection
   const double dt_min = dt_nominal / 1024.0;
   std::string status = "completed";
+  constexpr long kRhoEvery = 25;  // steps between spectral-radius estimates (RKC)
+  int max_rkc_stages = 0;
 
   auto save_checkpoint = [&] {
     st.wall_time_s = wall_time();
@@ -344,7 +349,7 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
   };
 
   std::optional<Stage> cached_first;  // stage 1 at (st.t, st.X), kept across an error-test rejection
-  const bool adaptive = method == Integrator::kAdaptive;
+  const bool adaptive = is_adaptive(method);
   const double dt_max = scene.output.every;
   while (true) {
     try {
@@ -393,9 +398,23 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
       const bool hit = t_event - st.t <= st.dt * (1 + 1e-9);
       const double h = hit ? t_event - st.t : st.dt;
       previous = st;
-      StepResult r = advance(method, f, st.t, h, st.X, first);
+      int rkc_stage_count = 2;
+      if (is_rkc(method)) {
+        // ρ(∂v/∂x) by the power method every kRhoEvery steps (and at the first): it moves
+        // slowly with the deformation. Margin 1.25: the power method approaches ρ from below.
+        if (st.spectral_radius_step < 0 || st.step - st.spectral_radius_step >= kRhoEvery) {
+          int n = 0;
+          st.spectral_radius = spectral_radius(f, st.t, st.X, first, &n);
+          st.spectral_radius_step = st.step;
+          spdlog::debug("spectral radius {} at t = {} ({} evaluations)", st.spectral_radius, st.t, n);
+        }
+        rkc_stage_count = rkc_stages(1.25 * h * st.spectral_radius);
+        max_rkc_stages = std::max(max_rkc_stages, rkc_stage_count);
+      }
+      StepResult r = advance(method, f, st.t, h, st.X, first, rkc_stage_count);
       if (adaptive) {
-        const StepControl c = control_step(h, r.error_estimate, scene.time.tolerance);
+        const StepControl c = is_rkc(method) ? control_step_rkc(h, r.error_estimate, scene.time.tolerance)
+                                             : control_step(h, r.error_estimate, scene.time.tolerance);
         if (!c.accept) {
           st.dt = std::max(c.next_dt, dt_min);
           ++st.rejected_steps;
@@ -412,12 +431,22 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
       const double verr = std::abs(vol - obs.volume0) / obs.volume0;
       if (verr > scene.time.max_volume_error)
         throw SideError(FailureKind::kNumerical, "relative volume error " + std::to_string(verr) + " exceeds time.max_volume_error = " + std::to_string(scene.time.max_volume_error) + " at t = " + std::to_string(st.t + h) + ": unstable or under-resolved; reduce time.dt");
+      if (scene.time.volume_correction) {
+        // The stages' flux removal makes dV/dt = 0 at each stage; what is left is the step's
+        // O(dt²) volume change (the volume is not linear in X). One Newton step along ∂V/∂X
+        // puts it back to O(ΔV²): a displacement ~ΔV/A normal to the wall, far below the
+        // time error (large RKC2 steps: 1e-4 → 1e-8).
+        const geo::Points G = geo::volume_gradient(r.X, mesh.T);
+        const double g2 = G.squaredNorm();
+        if (g2 > 0) r.X += ((obs.volume0 - vol) / g2) * G;
+      }
       st.X = std::move(r.X);
       st.wall_state = std::move(r.wall_state);
       st.last_velocity = std::move(r.last_velocity);
       st.t = hit ? t_event : st.t + h;
       ++st.step;
       cached_first.reset();
+      if (r.next_first) cached_first = std::move(r.next_first);  // RKC: v at the new point is known
       ++steps_session;
       // After a rejection, a fixed-step run earns its nominal dt back: double it after 50
       // good steps, so one transient failure does not slow the rest of the run.
@@ -451,6 +480,9 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
     }
   }
   progress.finish();
+  if (is_rkc(method))
+    spdlog::info("RKC2: up to {} stages per step this session; last spectral radius estimate {:.4g} at step {}",
+                 max_rkc_stages, st.spectral_radius, st.spectral_radius_step);
   restarts = count_restarts();
   timing.fluid_peak_mb = fluid->peak_memory_bytes() / 1048576.0;
   timing.wall_peak_mb = wall->peak_memory_bytes() / 1048576.0;

@@ -36,14 +36,14 @@ const std::vector<KeySpec>& schema() {
       {"wall.skalak_c", Type::kNumber, 1.0, {}, -0.5, INFINITY, true, "C of the Skalak law (> -1/2)"},
       {"wall.poisson", Type::kNumber, 0.5, {}, -1.0, 1.0, true, "nu_s (membrane Hooke, < 1) or nu (shell, <= 0.5)"},
       {"wall.thickness", Type::kNumber, 0.01, {}, 0.0, 0.5, true, "alpha = h/l (shell)"},
-      {"wall.mass_matrix", Type::kString, std::string("consistent"), {"consistent", "row-sum", "voronoi"}, -INFINITY, INFINITY, false, "membrane: mass matrix of M q = dW/dx (row-sum and voronoi: diagonal, p1 only)"},
+      {"wall.mass_matrix", Type::kString, std::string("default"), {"default", "consistent", "row-sum", "voronoi"}, -INFINITY, INFINITY, false, "membrane: mass matrix of M q = dW/dx (default: row-sum on p1, consistent on p2; consistent is the seed's Eq. 3.7; row-sum and voronoi: diagonal, p1 only)"},
       {"flow.kind", Type::kString, std::string("shear"), {"shear", "hyperbolic", "quiescent", "linear", "poiseuille"}, -INFINITY, INFINITY, false, "background flow"},
       {"flow.capillary", Type::kNumber, 0.6, {}, 0.0, INFINITY, true, "Ca_s = mu*gamma_dot*l/G_s"},
       {"flow.viscosity_ratio", Type::kNumber, 1.0, {}, 0.0, INFINITY, true, "lambda = inner/outer viscosity"},
       {"flow.gradient", Type::kNumberList, std::vector<double>{}, {}, -INFINITY, INFINITY, false, "9 values, row-major traceless A (linear flow)"},
       {"flow.centerline_velocity", Type::kNumber, 1.0, {}, -INFINITY, INFINITY, false, "U (poiseuille)"},
       {"flow.tube_radius", Type::kNumber, 10.0, {}, 0.0, INFINITY, true, "R (poiseuille)"},
-      {"time.integrator", Type::kString, std::string("rk2"), {"euler", "rk2", "adaptive"}, -INFINITY, INFINITY, false, "time integrator"},
+      {"time.integrator", Type::kString, std::string("adaptive-rkc2"), {"euler", "rk2", "adaptive", "rkc2", "adaptive-rkc2"}, -INFINITY, INFINITY, false, "time integrator (adaptive: Heun-Euler pair; rkc2: Runge-Kutta-Chebyshev, stages from the spectral radius)"},
       {"time.dt", Type::kNumber, 0.0, {}, 0.0, INFINITY, false, "time step (0 = automatic from the stability limit)"},
       {"time.t_end", Type::kNumber, 10.0, {}, 0.0, INFINITY, true, "end time (units of 1/gamma_dot)"},
       {"time.tolerance", Type::kNumber, 1e-4, {}, 0.0, 1.0, true, "adaptive: max local position error per step (units of l)"},
@@ -60,7 +60,8 @@ const std::vector<KeySpec>& schema() {
       {"solvers.fluid_model", Type::kString, std::string("boundary-integral"), {"boundary-integral", "free-flow"}, -INFINITY, INFINITY, false, "physics the fluid server runs (free-flow: v = v_inf, a test stub)"},
       {"solvers.wall_physics", Type::kString, std::string("finite-element"), {"finite-element", "springs", "zero-load"}, -INFINITY, INFINITY, false, "physics the shell server runs (springs/zero-load: test stubs)"},
       {"solvers.fluid_method", Type::kString, std::string("default"), {"default", "gmres", "relaxation"}, -INFINITY, INFINITY, false, "iterative method for lambda != 1"},
-      {"solvers.fluid_quadrature", Type::kString, std::string("default"), {"default", "full", "adaptive"}, -INFINITY, INFINITY, false, "quadrature on regular elements"},
+      {"solvers.fluid_quadrature", Type::kString, std::string("adaptive"), {"default", "full", "adaptive"}, -INFINITY, INFINITY, false, "quadrature on regular elements: distance-adaptive, or full = the seed's 12 points everywhere (default = the server's: full)"},
+      {"solvers.fluid_geometry", Type::kString, std::string("curved"), {"default", "curved", "flat"}, -INFINITY, INFINITY, false, "integration surface of P1 walls: curved through the nodes, or the flat facets (the seed's)"},
       {"solvers.fluid_tolerance", Type::kNumber, 0.0, {}, 0.0, 1.0, false, "relative residual for lambda != 1 (0 = server default)"},
       {"solvers.threads", Type::kInteger, 0.0, {}, 0, 1024, false, "threads per spawned server (0 = all cores)"},
       {"solvers.timeout_s", Type::kNumber, 120.0, {}, 0.0, INFINITY, true, "seconds to wait for one reply"},
@@ -281,7 +282,8 @@ void SceneConfig::validate() const {
   }
   if (get<std::string>(m, "mesh.element") == "p2" && get<std::string>(m, "wall.model") != "membrane")
     fail("scene key 'mesh.element' = \"p2\": curved P2 elements are for wall.model = \"membrane\"; the shell uses \"p1\" (MITC3)");
-  if (get<std::string>(m, "mesh.element") == "p2" && get<std::string>(m, "wall.mass_matrix") != "consistent")
+  if (get<std::string>(m, "mesh.element") == "p2" && get<std::string>(m, "wall.mass_matrix") != "consistent" &&
+      get<std::string>(m, "wall.mass_matrix") != "default")
     fail("scene key 'wall.mass_matrix' = " + show(m.at("wall.mass_matrix")) + ": diagonal mass matrices are P1 only; use \"consistent\" with mesh.element = \"p2\"");
 }
 
@@ -301,6 +303,9 @@ Scene SceneConfig::scene() const {
   s.wall.poisson = get<double>(m, "wall.poisson");
   s.wall.thickness = get<double>(m, "wall.thickness");
   s.wall.mass_matrix = get<std::string>(m, "wall.mass_matrix");
+  // Row-sum lumping is 5–8× more accurate than the consistent mass in coupled P1 runs and 3.6×
+  // less stiff (docs/validation.md, "Mass matrix and shape measure"); P2 needs the consistent one.
+  if (s.wall.mass_matrix == "default") s.wall.mass_matrix = s.mesh.element == "p2" ? "consistent" : "row-sum";
   s.flow.kind = get<std::string>(m, "flow.kind");
   s.flow.capillary = get<double>(m, "flow.capillary");
   s.flow.viscosity_ratio = get<double>(m, "flow.viscosity_ratio");
@@ -325,6 +330,7 @@ Scene SceneConfig::scene() const {
   s.solvers.wall_physics = get<std::string>(m, "solvers.wall_physics");
   s.solvers.fluid_method = get<std::string>(m, "solvers.fluid_method");
   s.solvers.fluid_quadrature = get<std::string>(m, "solvers.fluid_quadrature");
+  s.solvers.fluid_geometry = get<std::string>(m, "solvers.fluid_geometry");
   s.solvers.fluid_tolerance = get<double>(m, "solvers.fluid_tolerance");
   s.solvers.threads = static_cast<int>(get<double>(m, "solvers.threads"));
   s.solvers.timeout_s = get<double>(m, "solvers.timeout_s");

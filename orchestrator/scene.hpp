@@ -37,7 +37,7 @@ struct Scene {
     double skalak_c = 1.0;
     double poisson = 0.5;
     double thickness = 0.01;
-    std::string mass_matrix = "consistent";
+    std::string mass_matrix = "row-sum";  ///< resolved: "default" becomes row-sum (P1) or consistent (P2)
   } wall;
   struct {
     std::string kind = "shear";
@@ -48,7 +48,7 @@ struct Scene {
     double tube_radius = 10.0;
   } flow;
   struct {
-    std::string integrator = "rk2";
+    std::string integrator = "adaptive-rkc2";
     double dt = 0.0;  ///< 0 = automatic from the stability limit
     double t_end = 10.0;
     double tolerance = 1e-4;
@@ -70,7 +70,8 @@ struct Scene {
     std::string fluid_model = "boundary-integral";
     std::string wall_physics = "finite-element";
     std::string fluid_method = "default";
-    std::string fluid_quadrature = "default";
+    std::string fluid_quadrature = "adaptive";
+    std::string fluid_geometry = "curved";
     double fluid_tolerance = 0.0;
     int threads = 0;
     double timeout_s = 120.0;

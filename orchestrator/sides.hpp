@@ -38,6 +38,7 @@ struct FluidSetupData {
   std::string model = "boundary-integral";  ///< or "free-flow"
   std::string method = "default", quadrature = "default";
   double tolerance = 0.0;
+  std::string geometry = "default";  ///< "default" | "curved" | "flat"
 };
 
 struct FluidOutput {

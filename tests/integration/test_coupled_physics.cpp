@@ -42,8 +42,10 @@ TEST(CoupledPhysics, SmallDeformationLimit) {
 
 TEST(CoupledPhysics, UnstableStepIsCaughtOrHalved) {
   const std::string stop = proc::temp_dir("unstable-stop"), halve = proc::temp_dir("unstable-halve");
+  // Fixed-step RK2 with the consistent mass at 5× its stability limit (dt_max ≈ 0.05 here).
   const std::vector<std::string> common = {"--quiet", "--set", "mesh.subdivisions=2", "--set", "time.dt=0.25", "--set",
-                                           "output.every=0.25", "--set", "time.t_end=2"};
+                                           "output.every=0.25", "--set", "time.t_end=2", "--set", "time.integrator=rk2",
+                                           "--set", "wall.mass_matrix=consistent"};
   std::vector<std::string> a = {"run", scene(), "--out", stop, "--set", "time.on_failure=stop"};
   a.insert(a.end(), common.begin(), common.end());
   EXPECT_EQ(run_capsim(a), 2);
@@ -58,6 +60,26 @@ TEST(CoupledPhysics, UnstableStepIsCaughtOrHalved) {
   EXPECT_EQ(h.find("\"rejected_steps\": 0,"), std::string::npos) << h;
   const orch::Table t = orch::read_csv(halve + "/timeseries.csv");
   EXPECT_LT(t.rows.back()[t.col("volume_error")], 0.05);
+}
+
+TEST(CoupledPhysics, Rkc2IsStableAtTheStepWhereRk2BlowsUp) {
+  // The same dt = 0.25 with RKC2: the stage count follows the measured spectral radius, the run
+  // stays stable and lands near the fine-dt RK2 solution (the time error of dt = 0.25 remains).
+  const std::string rkc = proc::temp_dir("rkc"), fine = proc::temp_dir("rk2-fine");
+  const std::vector<std::string> common = {"--quiet", "--set", "mesh.subdivisions=2", "--set", "output.every=0.25",
+                                           "--set", "time.t_end=2", "--set", "wall.mass_matrix=consistent"};
+  std::vector<std::string> a = {"run", scene(), "--out", rkc, "--set", "time.integrator=rkc2", "--set", "time.dt=0.25"};
+  a.insert(a.end(), common.begin(), common.end());
+  ASSERT_EQ(run_capsim(a), 0);
+  std::vector<std::string> b = {"run", scene(), "--out", fine, "--set", "time.integrator=rk2", "--set", "time.dt=0.01"};
+  b.insert(b.end(), common.begin(), common.end());
+  ASSERT_EQ(run_capsim(b), 0);
+  const orch::Table x = orch::read_csv(rkc + "/timeseries.csv"), y = orch::read_csv(fine + "/timeseries.csv");
+  const double d1 = x.rows.back()[x.col("Dxy")], d2 = y.rows.back()[y.col("Dxy")];
+  EXPECT_NEAR(d1, d2, 0.02 * d2);
+  EXPECT_LT(x.rows.back()[x.col("volume_error")], 5e-3);  // O(dt²) per step: 3.4e-3 measured
+  const std::string log = proc::slurp(rkc + "/capsim.log");
+  EXPECT_NE(log.find("RKC2: up to"), std::string::npos);
 }
 
 TEST(CoupledPhysics, CurvedP2WallAgreesWithFlatP1) {

@@ -38,6 +38,7 @@ kind = "hyperbolic"
 integrator = "rk2"
 dt = {dt}
 t_end = {t_end}
+volume_correction = false  # keep the exact discrete RK2 map of the affine flow
 
 [output]
 every = {every}
