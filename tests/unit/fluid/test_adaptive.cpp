@@ -1,11 +1,14 @@
 // Verify that the distance-adaptive quadrature (QuadratureMode::kAdaptive, 12/6/3-point rules
 // chosen per patch by distance) keeps the accuracy of the full 12-point rule on the exact
 // solutions: its difference to the full rule stays below 5% of the discretisation error at
-// s = 2, 3, 4 for λ = 1 and λ = 5, with far fewer kernel evaluations.
+// s = 2, 3, 4 for λ = 1 and λ = 5, with far fewer kernel evaluations. The runs cached for the
+// iterations of one evaluation give bitwise the results of runs computed per application.
 #include <gtest/gtest.h>
 
 #include <cstdio>
 
+#include "fluid_solver/double_layer.hpp"
+#include "fluid_solver/single_layer.hpp"
 #include "fluid_test_support.hpp"
 
 namespace capsim::fluid::testing {
@@ -56,6 +59,31 @@ TEST(AdaptiveQuadrature, ThreadCountIndependentAndTighterToleranceConverges) {
     EXPECT_LE(d, last * 1.01) << tol;
     last = d;
   }
+}
+
+// λ ≠ 1 applies the double layer once per iteration with runs cached by cache_runs; they must
+// be exactly the per-application ones, and an update() to new positions must drop them.
+TEST(AdaptiveQuadrature, CachedRunsGiveBitwiseTheSameLayers) {
+  const geo::Mesh& m = sphere(3);
+  const Discretization d{m.X, m.T, 1, m.T, 1};
+  const PatchLayout layout(m.X, m.T);
+  AdaptiveQuadrature aq(d, layout, 1e-4);
+  NearFieldOptions no;
+  no.double_layer = true;
+  const NearField nf = build_near_field(d, m.X, NodeIncidence(m.T, m.num_nodes()),
+                                        reference_dunavant(6), no);
+  const geo::Points v = apply(strain_matrix(), m.X) + cross(Eigen::Vector3d(0.1, -0.3, 0.2), m.X);
+  const geo::Points q = apply(strain_matrix(), normals(m.X));
+  const geo::Points D0 = apply_double_layer(aq, nf, m.X, v);
+  const geo::Points S0 = apply_single_layer(aq, nf, m.X, q);
+  aq.cache_runs(m.X);
+  ASSERT_NE(aq.cached_runs(0), nullptr);
+  EXPECT_EQ((apply_double_layer(aq, nf, m.X, v) - D0).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ((apply_single_layer(aq, nf, m.X, q) - S0).cwiseAbs().maxCoeff(), 0.0);
+  const geo::Points X2 = 1.1 * m.X;
+  const Discretization d2{X2, m.T, 1, m.T, 1};
+  aq.update(d2);
+  EXPECT_EQ(aq.cached_runs(0), nullptr);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 // Verify that the vectorised Stokeslet/stresslet batch sums (hardware rsqrt + Newton) agree
-// with the scalar kernels of seed Eq. 2.64 to 1e-14, that the Duffy rule integrates the 1/r
+// with the scalar kernels of seed Eq. 2.64 to 1e-14 (so do the near-field correction entries),
+// that the Duffy rule integrates the 1/r
 // singularity of a flat triangle to the analytic value, and that the adaptive subdivision of
 // nearly singular elements converges.
 #include <gtest/gtest.h>
@@ -10,6 +11,7 @@
 #include <random>
 
 #include "fluid_solver/element_map.hpp"
+#include "fluid_solver/kernels/correction_entries.hpp"
 #include "fluid_solver/kernels/stokeslet.hpp"
 #include "fluid_solver/kernels/stokeslet_batch.hpp"
 #include "fluid_solver/quadrature/singular.hpp"
@@ -50,6 +52,45 @@ TEST(StokesletBatch, MatchesScalarKernels) {
       EXPECT_NEAR(dl[3 * i + k], rd(k), 1e-14 * sd) << batch_kernel_isa();
     }
   }
+}
+
+// The near-field kernel entries (one vectorised pass, hardware rsqrt + Newton) against the
+// scalar 3×3 kernels: J_p = W|a| J(r), K_p = W (K(r)·a), per entry to 1e-14 of the block norm.
+TEST(CorrectionEntries, MatchScalarKernels) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> U(-1.0, 1.0);
+  const int n = 3 * kBatchPad;
+  std::vector<double> rx(n), ry(n), rz(n), ax(n), ay(n), az(n), W(n);
+  for (int p = 0; p < n; ++p) {
+    // distances from 1e-3 to 2: the nearly singular range of the corrections
+    const double scale = std::pow(10.0, -3.0 + 3.3 * (p + 0.5) / n);
+    rx[p] = scale * U(rng), ry[p] = scale * U(rng), rz[p] = scale * (1.0 + U(rng));
+    ax[p] = U(rng), ay[p] = U(rng), az[p] = U(rng), W[p] = U(rng);
+  }
+  std::vector<double> jb[6], kb[6];
+  double *j[6], *k[6];
+  for (int c = 0; c < 6; ++c)
+    jb[c].assign(n, 0.0), kb[c].assign(n, 0.0), j[c] = jb[c].data(), k[c] = kb[c].data();
+  correction_entries(n, rx.data(), ry.data(), rz.data(), ax.data(), ay.data(), az.data(), W.data(),
+                     j, k);
+  const int rows[6] = {0, 1, 2, 0, 1, 0}, cols[6] = {0, 1, 2, 1, 2, 2};
+  for (int p = 0; p < n; ++p) {
+    const Eigen::Vector3d r(rx[p], ry[p], rz[p]), a(ax[p], ay[p], az[p]);
+    const Eigen::Matrix3d J = W[p] * a.norm() * stokeslet_matrix(r);
+    const Eigen::Matrix3d K = W[p] * a.norm() * stresslet_normal_matrix(r, a.normalized());
+    for (int c = 0; c < 6; ++c) {
+      EXPECT_NEAR(jb[c][p], J(rows[c], cols[c]), 1e-14 * J.norm()) << batch_kernel_isa() << " " << p;
+      EXPECT_NEAR(kb[c][p], K(rows[c], cols[c]), 1e-14 * K.norm()) << batch_kernel_isa() << " " << p;
+    }
+  }
+  // the single layer alone gives the same values (the double-layer branch is skipped)
+  std::vector<double> buf[6];
+  double* jc[6];
+  for (int c = 0; c < 6; ++c) buf[c].assign(n, 0.0), jc[c] = buf[c].data();
+  correction_entries(n, rx.data(), ry.data(), rz.data(), ax.data(), ay.data(), az.data(), W.data(),
+                     jc, nullptr);
+  for (int c = 0; c < 6; ++c)
+    for (int p = 0; p < n; ++p) EXPECT_EQ(buf[c][p], jb[c][p]);
 }
 
 // ∫_T dS/|y − x0| over a flat triangle with the singular point at vertex x0: in polar
