@@ -18,3 +18,4 @@ capsim_add_test(wall_mitc3_sze SOURCES test_mitc3_sze.cpp LIBS capsim::wall LABE
 capsim_add_test(wall_mitc3_sze_slow SOURCES test_mitc3_sze_slow.cpp LIBS capsim::wall LABELS slow TIMEOUT 1200)
 capsim_add_test(wall_shell_coupled SOURCES test_shell_coupled.cpp LIBS capsim::orch LABELS integration TIMEOUT 120)
 add_dependencies(wall_shell_coupled capsim capsim-fluid capsim-shell)
+capsim_add_test(wall_shell_service SOURCES test_shell_service.cpp LIBS capsim_wall_service LABELS unit)
