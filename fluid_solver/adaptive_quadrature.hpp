@@ -50,7 +50,16 @@ class AdaptiveQuadrature {
   /// so the double layer, applied once per GMRES/relaxation iteration of one evaluation,
   /// computes them once. Dropped by update().
   void cache_runs(const geo::Points& X);
-  /// Cached runs of pair p (targets 2p, 2p+1), or nullptr when none are cached.
+  /// Sources per tile of the tiled run sums (stokeslet_batch.hpp) in each level: kTilePatches
+  /// patches, so that one tile of all three levels (~100–200 kB) stays in L2 while the pairs
+  /// of a target block sweep it.
+  static constexpr int kTilePatches = 16;
+  void tile_points(std::ptrdiff_t tile[3]) const {
+    for (int l = 0; l < 3; ++l)
+      tile[l] = std::ptrdiff_t(kTilePatches) * PatchLayout::kPatchSize * levels_[l].points_per_element();
+  }
+  /// Cached runs of pair p (targets 2p, 2p+1), or nullptr when none are cached; the runs of
+  /// pairs p, p+1, ... follow at cached_runs(p) + 1, ...
   const std::vector<SourceRun>* cached_runs(int p) const {
     return pair_runs_valid_ ? &pair_runs_[p] : nullptr;
   }

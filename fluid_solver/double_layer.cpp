@@ -36,15 +36,19 @@ geo::Points apply_double_layer(AdaptiveQuadrature& aq, const NearField& nf, cons
   const TargetArrays t(X);
   const geo::Points vt = subtract ? v : geo::Points(geo::Points::Zero(nn, 3));
   geo::Points out = geo::Points::Zero(nn, 3);
-  for_each_target_block<std::vector<SourceRun>>(nn, [&](std::vector<SourceRun>& runs, int i0, int i1) {
-    for (int i = i0; i < i1; i += 2) {
-      const int nt = std::min(2, i1 - i);
-      const std::vector<SourceRun>* cached = aq.cached_runs(i / 2);
-      if (!cached) aq.runs_for(nt, &t.x[i], &t.y[i], &t.z[i], runs);
-      const std::vector<SourceRun>& r = cached ? *cached : runs;
-      sum_double_layer_runs(nt, &t.x[i], &t.y[i], &t.z[i], vt.data() + 3 * i, L, r.data(),
-                            static_cast<int>(r.size()), out.data() + 3 * i);
+  std::ptrdiff_t tile[3];
+  aq.tile_points(tile);
+  using Runs = std::vector<std::vector<SourceRun>>;
+  for_each_target_block<Runs>(nn, [&](Runs& scratch, int i0, int i1) {
+    const std::vector<SourceRun>* runs = aq.cached_runs(i0 / 2);
+    if (!runs) {
+      scratch.resize(kTargetBlock / 2);
+      for (int i = i0; i < i1; i += 2)
+        aq.runs_for(std::min(2, i1 - i), &t.x[i], &t.y[i], &t.z[i], scratch[(i - i0) / 2]);
+      runs = scratch.data();
     }
+    sum_double_layer_runs_tiled(i1 - i0, &t.x[i0], &t.y[i0], &t.z[i0], vt.data() + 3 * i0, L,
+                                runs, tile, out.data() + 3 * i0);
     for (int i = i0; i < i1; ++i) add_near_double_layer(nf, v, vt, i, out);
   });
   return out;

@@ -33,15 +33,19 @@ geo::Points apply_single_layer(AdaptiveQuadrature& aq, const NearField& nf, cons
   const int nn = static_cast<int>(X.rows());
   const TargetArrays t(X);
   geo::Points out = geo::Points::Zero(nn, 3);
-  for_each_target_block<std::vector<SourceRun>>(nn, [&](std::vector<SourceRun>& runs, int i0, int i1) {
-    for (int i = i0; i < i1; i += 2) {
-      const int nt = std::min(2, i1 - i);
-      const std::vector<SourceRun>* cached = aq.cached_runs(i / 2);
-      if (!cached) aq.runs_for(nt, &t.x[i], &t.y[i], &t.z[i], runs);
-      const std::vector<SourceRun>& r = cached ? *cached : runs;
-      sum_single_layer_runs(nt, &t.x[i], &t.y[i], &t.z[i], L, r.data(), static_cast<int>(r.size()),
-                            out.data() + 3 * i);
+  std::ptrdiff_t tile[3];
+  aq.tile_points(tile);
+  using Runs = std::vector<std::vector<SourceRun>>;
+  for_each_target_block<Runs>(nn, [&](Runs& scratch, int i0, int i1) {
+    const std::vector<SourceRun>* runs = aq.cached_runs(i0 / 2);
+    if (!runs) {
+      scratch.resize(kTargetBlock / 2);
+      for (int i = i0; i < i1; i += 2)
+        aq.runs_for(std::min(2, i1 - i), &t.x[i], &t.y[i], &t.z[i], scratch[(i - i0) / 2]);
+      runs = scratch.data();
     }
+    sum_single_layer_runs_tiled(i1 - i0, &t.x[i0], &t.y[i0], &t.z[i0], L, runs, tile,
+                                out.data() + 3 * i0);
     for (int i = i0; i < i1; ++i) add_near_single_layer(nf, q, i, out);
   });
   return out;

@@ -275,4 +275,94 @@ void sum_double_layer_runs(int nt, const double* tx, const double* ty, const dou
 #endif
 }
 
+#if defined(CAPSIM_FLUID_AVX512) || defined(CAPSIM_FLUID_AVX2)
+namespace {
+
+// The tile sweep shared by the tiled run sums: block(pair, t, acc, level arrays, b, e) adds the
+// sources [b, e) of one level to the pair's accumulators.
+template <bool kDl>
+void runs_tiled(int nt, const double* tx, const double* ty, const double* tz, const double* vt,
+                const SourceArrays* L, const std::vector<SourceRun>* runs,
+                const std::ptrdiff_t tile[3], double* out) {
+  constexpr int kMaxPairs = kGroup / 2;
+  const int np = (nt + 1) / 2;
+  assert(np <= kMaxPairs);
+  Vd t[kGroup][3], acc[kGroup][3], u[kGroup][3];
+  for (int i = 0; i < nt; ++i) {
+    t[i][0] = vset(tx[i]), t[i][1] = vset(ty[i]), t[i][2] = vset(tz[i]);
+    for (int k = 0; k < 3; ++k) acc[i][k] = vzero(), u[i][k] = kDl ? vset(vt[3 * i + k]) : vzero();
+  }
+  std::size_t cursor[kMaxPairs] = {};
+  for (std::ptrdiff_t j = 0;; ++j) {
+    bool more = false;
+    for (int k = 0; k < np; ++k) {
+      const std::vector<SourceRun>& r = runs[k];
+      const int i = 2 * k, n = std::min(2, nt - i);
+      while (cursor[k] < r.size()) {
+        const SourceRun& run = r[cursor[k]];
+        const std::ptrdiff_t lo = j * tile[run.level], hi = lo + tile[run.level];
+        more = true;
+        if (run.begin >= hi) break;  // starts in a later tile
+        const std::ptrdiff_t b = std::max(run.begin, lo), e = std::min(run.end, hi);
+        const SourceArrays& a = L[run.level];
+        auto go = [&](auto NTc) {
+          constexpr int NT = decltype(NTc)::value;
+          Vd tt[NT][3], aa[NT][3], uu[NT][3];
+          for (int q = 0; q < NT; ++q)
+            for (int c = 0; c < 3; ++c) tt[q][c] = t[i + q][c], aa[q][c] = acc[i + q][c], uu[q][c] = u[i + q][c];
+          if constexpr (kDl)
+            dl_block<NT>(tt, uu, aa, b, e, a.x, a.y, a.z, a.ax, a.ay, a.az, a.bx, a.by, a.bz);
+          else
+            sl_block<NT>(tt, aa, b, e, a.x, a.y, a.z, a.ax, a.ay, a.az);
+          for (int q = 0; q < NT; ++q)
+            for (int c = 0; c < 3; ++c) acc[i + q][c] = aa[q][c];
+        };
+        if (b < e) {
+          if (n == 2) go(std::integral_constant<int, 2>{});
+          else go(std::integral_constant<int, 1>{});
+        }
+        if (run.end > hi) break;  // continues in the next tile
+        ++cursor[k];
+      }
+    }
+    if (!more) break;
+  }
+  for (int i = 0; i < nt; ++i)
+    for (int k = 0; k < 3; ++k) out[3 * i + k] += vsum(acc[i][k]);
+}
+
+}  // namespace
+#endif
+
+void sum_single_layer_runs_tiled(int nt, const double* tx, const double* ty, const double* tz,
+                                 const SourceArrays* L, const std::vector<SourceRun>* runs,
+                                 const std::ptrdiff_t tile[3], double* out) {
+#if defined(CAPSIM_FLUID_AVX512) || defined(CAPSIM_FLUID_AVX2)
+  runs_tiled<false>(nt, tx, ty, tz, nullptr, L, runs, tile, out);
+#else
+  (void)tile;
+  for (int i = 0; i < nt; i += 2) {
+    const std::vector<SourceRun>& r = runs[i / 2];
+    sum_single_layer_runs(std::min(2, nt - i), tx + i, ty + i, tz + i, L, r.data(),
+                          static_cast<int>(r.size()), out + 3 * i);
+  }
+#endif
+}
+
+void sum_double_layer_runs_tiled(int nt, const double* tx, const double* ty, const double* tz,
+                                 const double* vt, const SourceArrays* L,
+                                 const std::vector<SourceRun>* runs, const std::ptrdiff_t tile[3],
+                                 double* out) {
+#if defined(CAPSIM_FLUID_AVX512) || defined(CAPSIM_FLUID_AVX2)
+  runs_tiled<true>(nt, tx, ty, tz, vt, L, runs, tile, out);
+#else
+  (void)tile;
+  for (int i = 0; i < nt; i += 2) {
+    const std::vector<SourceRun>& r = runs[i / 2];
+    sum_double_layer_runs(std::min(2, nt - i), tx + i, ty + i, tz + i, vt + 3 * i, L, r.data(),
+                          static_cast<int>(r.size()), out + 3 * i);
+  }
+#endif
+}
+
 }  // namespace capsim::fluid

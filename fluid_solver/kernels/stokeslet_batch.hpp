@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 namespace capsim::fluid {
 
@@ -49,6 +50,21 @@ struct SourceRun {
 void sum_single_layer_runs(int nt, const double* tx, const double* ty, const double* tz,
                            const SourceArrays* levels, const SourceRun* runs, int num_runs,
                            double* out);
+
+/// Single-layer sums of up to 16 targets, pair k = targets (2k, 2k+1) (the last one alone if nt
+/// is odd) summing over runs[k], sweeping the sources in tiles: tile j of level l is the
+/// sources [j·tile[l], (j+1)·tile[l]) (tile[l] a multiple of kBatchPad), which all pairs sum
+/// before the next, so a tile stays in cache for all of them. Every target adds its sources
+/// in the same order into the same vector lanes as sum_single_layer_runs: bitwise the same.
+void sum_single_layer_runs_tiled(int nt, const double* tx, const double* ty, const double* tz,
+                                 const SourceArrays* levels, const std::vector<SourceRun>* runs,
+                                 const std::ptrdiff_t tile[3], double* out);
+
+/// The double layer (with subtraction, vt: nt×3) in the same way.
+void sum_double_layer_runs_tiled(int nt, const double* tx, const double* ty, const double* tz,
+                                 const double* vt, const SourceArrays* levels,
+                                 const std::vector<SourceRun>* runs, const std::ptrdiff_t tile[3],
+                                 double* out);
 
 /// Double-layer sums (with subtraction, vt: nt×3) of 1 or 2 targets over a list of runs.
 void sum_double_layer_runs(int nt, const double* tx, const double* ty, const double* tz,

@@ -2,7 +2,8 @@
 // chosen per patch by distance) keeps the accuracy of the full 12-point rule on the exact
 // solutions: its difference to the full rule stays below 5% of the discretisation error at
 // s = 2, 3, 4 for λ = 1 and λ = 5, with far fewer kernel evaluations. The runs cached for the
-// iterations of one evaluation give bitwise the results of runs computed per application.
+// iterations of one evaluation give bitwise the results of runs computed per application, and
+// the tiled sweep of a target block gives bitwise the sums of each pair alone.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -76,6 +77,28 @@ TEST(AdaptiveQuadrature, CachedRunsGiveBitwiseTheSameLayers) {
   const geo::Points q = apply(strain_matrix(), normals(m.X));
   const geo::Points D0 = apply_double_layer(aq, nf, m.X, v);
   const geo::Points S0 = apply_single_layer(aq, nf, m.X, q);
+  // The tiled run sums (all pairs of a target block sweep the sources tile by tile) against
+  // the plain run sums pair by pair, without near field: bitwise equal.
+  {
+    NearField none;
+    none.target.resize(m.num_nodes());
+    const geo::Points Dt = apply_double_layer(aq, none, m.X, v);  // loads v into the levels
+    SourceArrays L[3];
+    aq.arrays(L);
+    geo::Points Dp = geo::Points::Zero(m.num_nodes(), 3);
+    std::vector<SourceRun> runs;
+    for (int i = 0; i < m.num_nodes(); i += 2) {
+      const int nt = std::min(2, m.num_nodes() - i);
+      const double tx[2] = {m.X(i, 0), m.X(i + nt - 1, 0)}, ty[2] = {m.X(i, 1), m.X(i + nt - 1, 1)},
+                   tz[2] = {m.X(i, 2), m.X(i + nt - 1, 2)};
+      const double vt[6] = {v(i, 0), v(i, 1), v(i, 2), v(i + nt - 1, 0), v(i + nt - 1, 1), v(i + nt - 1, 2)};
+      aq.runs_for(nt, tx, ty, tz, runs);
+      double o[6] = {0, 0, 0, 0, 0, 0};
+      sum_double_layer_runs(nt, tx, ty, tz, vt, L, runs.data(), static_cast<int>(runs.size()), o);
+      for (int k = 0; k < nt; ++k) Dp.row(i + k) << o[3 * k], o[3 * k + 1], o[3 * k + 2];
+    }
+    EXPECT_EQ((Dt - Dp).cwiseAbs().maxCoeff(), 0.0);
+  }
   aq.cache_runs(m.X);
   ASSERT_NE(aq.cached_runs(0), nullptr);
   EXPECT_EQ((apply_double_layer(aq, nf, m.X, v) - D0).cwiseAbs().maxCoeff(), 0.0);
