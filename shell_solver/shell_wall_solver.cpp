@@ -49,7 +49,7 @@ struct ShellWallSolver::Impl {
   int n = 0;
   geo::Points X;                       // reference positions
   geo::Points V0;                      // reference directors
-  std::vector<Mitc3Geometry> ref;      // per element reference geometry
+  std::vector<Mitc3BendingReference> ref;  // per element reference quantities
   Mitc3Material material;
   std::optional<MembraneSolver> membrane;
   MassPattern pattern;
@@ -87,12 +87,15 @@ ShellWallSolver::ShellWallSolver(const geo::Mesh& reference, const ShellWallOpti
   m.V0 = geo::vertex_normals(reference.X, reference.T);
   const int ne = reference.num_elements();
   m.ref.resize(ne);
-  for (int e = 0; e < ne; ++e)
+  for (int e = 0; e < ne; ++e) {
+    Mitc3Geometry g;
     for (int a = 0; a < 3; ++a) {
       const int i = m.T(e, a);
-      m.ref[e].X[a] = m.X.row(i).transpose();
-      m.ref[e].frame[a] = make_director_frame(m.V0.row(i).transpose());
+      g.X[a] = m.X.row(i).transpose();
+      g.frame[a] = make_director_frame(m.V0.row(i).transpose());
     }
+    m.ref[e] = mitc3_bending_reference(g, options.thickness);
+  }
   if (!options.lumped_mass) {
     m.pattern = make_mass_pattern(m.T, m.n);
     const SparseStatus s = m.mass_solver.analyse(m.n, m.pattern.col_ptr.data(), m.pattern.row_ind.data());

@@ -390,9 +390,9 @@ struct Linear {
   Row15 b = Row15::Zero();
 };
 
-Linear gl_first(const Point& cp, const Point& rp, int i, int j) {
+Linear gl_first(const Point& cp, double ref_gij, int i, int j) {
   Linear e;
-  e.v = 0.5 * (cp.g[i].dot(cp.g[j]) - rp.g[i].dot(rp.g[j]));
+  e.v = 0.5 * (cp.g[i].dot(cp.g[j]) - ref_gij);
   e.b = 0.5 * (cp.g[i].transpose() * cp.du[j].leftCols<15>() + cp.g[j].transpose() * cp.du[i].leftCols<15>());
   return e;
 }
@@ -425,13 +425,83 @@ void add_gl_hessian(Mitc3Matrix& H, double lam, const Point& cp, const Mitc3Geom
 
 }  // namespace
 
+namespace {
+struct TyingPoint { double r, s; int i; };
+// MITC3 tying strains of the mid-surface transverse shear (Eq. 2.48: e_α3 = ζ_α, no ξ³
+// dependence): e_rt(½,0), e_st(0,½), e_st(½,½), e_rt(½,½), at t = 0.
+constexpr TyingPoint kTying[4] = {{0.5, 0.0, 0}, {0.0, 0.5, 1}, {0.5, 0.5, 1}, {0.5, 0.5, 0}};
+constexpr int kComp[3][2] = {{0, 0}, {1, 1}, {0, 1}};  // in-plane components rr, ss, rs
+}  // namespace
+
+Mitc3BendingReference mitc3_bending_reference(const Mitc3Geometry& ref, double h) {
+  if (!(h > 0.0)) throw std::invalid_argument("mitc3_bending_reference: thickness must be > 0, got " + std::to_string(h));
+  if (!(mitc3_area(ref) > 0.0)) throw std::invalid_argument("mitc3_bending_shear: degenerate element (zero area)");
+  const Bubble none;
+  Mitc3BendingReference out;
+  out.thickness = h;
+  for (int k = 0; k < 4; ++k) {
+    const Point p = evaluate_point(ref, none, h, kTying[k].r, kTying[k].s, 0.0);
+    out.tying[k] = p.g[kTying[k].i].dot(p.g[2]);
+  }
+  const geo::TriangleRule& tri = geo::dunavant(2);
+  for (int q = 0; q < 3; ++q) {
+    const double r = tri.xi[q], s = tri.eta[q];
+    Mitc3BendingReference::Gauss& gp = out.gauss[q];
+    // Reference mid-surface metric: covariant A_αβ, contravariant a^α in the tangent plane and
+    // an orthonormal tangent frame (e1, e2); T(α, m) = a^α · e_m (A^{αβ} of Eq. 2.49).
+    const Point r0 = evaluate_point(ref, none, h, r, s, 0.0);
+    const V3 nrm = r0.g[0].cross(r0.g[1]);
+    const double dA = nrm.norm();
+    if (!(dA > 0.0)) throw std::invalid_argument("mitc3_bending_shear: singular mid-surface metric");
+    gp.weight = 0.5 * tri.w[q] * dA;
+    Eigen::Matrix2d A;
+    A << r0.g[0].dot(r0.g[0]), r0.g[0].dot(r0.g[1]), r0.g[1].dot(r0.g[0]), r0.g[1].dot(r0.g[1]);
+    const Eigen::Matrix2d Ainv = A.inverse();
+    const V3 e1 = r0.g[0].normalized(), e2 = (nrm / dA).cross(e1);
+    Eigen::Matrix2d T;
+    for (int a = 0; a < 2; ++a) {
+      const V3 ga = Ainv(a, 0) * r0.g[0] + Ainv(a, 1) * r0.g[1];
+      T(a, 0) = ga.dot(e1);
+      T(a, 1) = ga.dot(e2);
+    }
+    // eps = Cb · χ (χ = [χ_rr, χ_ss, χ_rs]) and eps = Cs · (tying strains).
+    gp.Cb.setZero();
+    for (int row = 0; row < 3; ++row) {
+      const int mm = row == 1 ? 1 : 0, nn = row == 0 ? 0 : 1;
+      const double f = row == 2 ? 2.0 : 1.0;  // engineering in-plane shear 2κ12
+      gp.Cb(row, 0) = f * T(0, mm) * T(0, nn);
+      gp.Cb(row, 1) = f * T(1, mm) * T(1, nn);
+      gp.Cb(row, 2) = f * (T(0, mm) * T(1, nn) + T(1, mm) * T(0, nn));
+    }
+    // ζ_r = (1−s) T1 + s T2 − s T3 + s T4, ζ_s = r T1 + (1−r) T2 + r T3 − r T4 (MITC3 tying),
+    // per unit ξ³: × 2/h (g_t = (h/2) V).
+    Eigen::Matrix<double, 2, 4> Z;
+    Z << 1.0 - s, s, -s, s, r, 1.0 - r, r, -r;
+    Z *= 2.0 / h;
+    gp.Cs.setZero();
+    for (int mm = 0; mm < 2; ++mm) gp.Cs.row(3 + mm) = 2.0 * (T(0, mm) * Z.row(0) + T(1, mm) * Z.row(1));
+    for (int f = 0; f < 2; ++f) {
+      const Point fref = evaluate_point(ref, none, h, r, s, f == 0 ? 1.0 : -1.0);
+      for (int k = 0; k < 3; ++k) gp.face[f][k] = fref.g[kComp[k][0]].dot(fref.g[kComp[k][1]]);
+    }
+  }
+  return out;
+}
+
 Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3Geometry& ref, const Mitc3Geometry& cur, const Mitc3Material& m,
                                            Mitc3Tangent tangent) {
+  m.validate();
+  return mitc3_bending_shear(mitc3_bending_reference(ref, m.thickness), cur, m, tangent);
+}
+
+Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3BendingReference& ref, const Mitc3Geometry& cur,
+                                           const Mitc3Material& m, Mitc3Tangent tangent) {
   if (m.variant != Mitc3Variant::kMitc3)
     throw std::invalid_argument("mitc3_bending_shear: only the plain MITC3 variant is geometrically nonlinear");
-  m.validate();
   const double h = m.thickness;
-  if (!(mitc3_area(ref) > 0.0)) throw std::invalid_argument("mitc3_bending_shear: degenerate element (zero area)");
+  if (h != ref.thickness)
+    throw std::invalid_argument("mitc3_bending_shear: the reference was built for thickness " +
+                                std::to_string(ref.thickness) + ", the material has " + std::to_string(h));
   const bool rot_only = tangent == Mitc3Tangent::kRotations;
   const Bubble none;
   // Bending rows [κ11, κ22, 2κ12] with (h³/12) C0, shear rows [γ1, γ2] with h k G (Eq. 2.54).
@@ -444,99 +514,64 @@ Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3Geometry& ref, const Mitc3
   D(2, 2) = bend * G;
   D(3, 3) = D(4, 4) = h * m.shear_factor * G;
 
-  // Base strains: the MITC3 tying strains of the mid-surface transverse shear (Eq. 2.48:
-  // e_α3 = ζ_α, no ξ³ dependence): e_rt(½,0), e_st(0,½), e_st(½,½), e_rt(½,½), at t = 0.
-  struct TyingPoint { double r, s; int i; };
-  const TyingPoint tp[4] = {{0.5, 0.0, 0}, {0.0, 0.5, 1}, {0.5, 0.5, 1}, {0.5, 0.5, 0}};
   Point tcur[4];
   Linear tying[4];
   for (int k = 0; k < 4; ++k) {
-    tcur[k] = evaluate_point(cur, none, h, tp[k].r, tp[k].s, 0.0);
-    tying[k] = gl_first(tcur[k], evaluate_point(ref, none, h, tp[k].r, tp[k].s, 0.0), tp[k].i, 2);
+    tcur[k] = evaluate_point(cur, none, h, kTying[k].r, kTying[k].s, 0.0);
+    tying[k] = gl_first(tcur[k], ref.tying[k], kTying[k].i, 2);
   }
   double lam_tying[4] = {0.0, 0.0, 0.0, 0.0};
 
   const geo::TriangleRule& tri = geo::dunavant(2);
   Mitc3NonlinearResponse out;
-  for (int q = 0; q < tri.size(); ++q) {
+  for (int q = 0; q < 3; ++q) {
     const double r = tri.xi[q], s = tri.eta[q];
-    // Reference mid-surface metric: covariant A_αβ, contravariant a^α in the tangent plane and
-    // an orthonormal tangent frame (e1, e2); T(α, m) = a^α · e_m (A^{αβ} of Eq. 2.49).
-    const Point r0 = evaluate_point(ref, none, h, r, s, 0.0);
-    const V3 nrm = r0.g[0].cross(r0.g[1]);
-    const double dA = nrm.norm();
-    if (!(dA > 0.0)) throw std::invalid_argument("mitc3_bending_shear: singular mid-surface metric");
-    Eigen::Matrix2d A;
-    A << r0.g[0].dot(r0.g[0]), r0.g[0].dot(r0.g[1]), r0.g[1].dot(r0.g[0]), r0.g[1].dot(r0.g[1]);
-    const Eigen::Matrix2d Ainv = A.inverse();
-    const V3 e1 = r0.g[0].normalized(), e2 = (nrm / dA).cross(e1);
-    Eigen::Matrix2d T;
-    for (int a = 0; a < 2; ++a) {
-      const V3 ga = Ainv(a, 0) * r0.g[0] + Ainv(a, 1) * r0.g[1];
-      T(a, 0) = ga.dot(e1);
-      T(a, 1) = ga.dot(e2);
-    }
+    const Mitc3BendingReference::Gauss& gp = ref.gauss[q];
     // Face strains e_ij(t = ±1), ij = rr, ss, rs: χ_ij = (e_ij(1) − e_ij(−1))/h is the bending
     // strain per unit ξ³ = t h/2 (the odd part of e_ij, which is quadratic in t).
-    const int comp[3][2] = {{0, 0}, {1, 1}, {0, 1}};
     Point fcur[2];
     Linear face[2][3];
     for (int f = 0; f < 2; ++f) {
-      const double t = f == 0 ? 1.0 : -1.0;
-      fcur[f] = evaluate_point(cur, none, h, r, s, t);
-      const Point fref = evaluate_point(ref, none, h, r, s, t);
-      for (int k = 0; k < 3; ++k) face[f][k] = gl_first(fcur[f], fref, comp[k][0], comp[k][1]);
+      fcur[f] = evaluate_point(cur, none, h, r, s, f == 0 ? 1.0 : -1.0);
+      for (int k = 0; k < 3; ++k) face[f][k] = gl_first(fcur[f], gp.face[f][k], kComp[k][0], kComp[k][1]);
     }
-    // eps = Cb · χ (χ = [χ_rr, χ_ss, χ_rs]) and eps = Cs · ζ (ζ per unit ξ³ = (2/h) × tying).
-    Eigen::Matrix<double, 5, 3> Cb = Eigen::Matrix<double, 5, 3>::Zero();
-    for (int row = 0; row < 3; ++row) {
-      const int mm = row == 1 ? 1 : 0, nn = row == 0 ? 0 : 1;
-      const double f = row == 2 ? 2.0 : 1.0;  // engineering in-plane shear 2κ12
-      Cb(row, 0) = f * T(0, mm) * T(0, nn);
-      Cb(row, 1) = f * T(1, mm) * T(1, nn);
-      Cb(row, 2) = f * (T(0, mm) * T(1, nn) + T(1, mm) * T(0, nn));
-    }
-    // ζ_r = (1−s) T1 + s T2 − s T3 + s T4, ζ_s = r T1 + (1−r) T2 + r T3 − r T4 (MITC3 tying).
-    Eigen::Matrix<double, 2, 4> Z;
-    Z << 1.0 - s, s, -s, s, r, 1.0 - r, r, -r;
-    Z *= 2.0 / h;
-    Eigen::Matrix<double, 5, 4> Cs = Eigen::Matrix<double, 5, 4>::Zero();
-    for (int mm = 0; mm < 2; ++mm) Cs.row(3 + mm) = 2.0 * (T(0, mm) * Z.row(0) + T(1, mm) * Z.row(1));
     Eigen::Matrix<double, 5, 1> ev = Eigen::Matrix<double, 5, 1>::Zero();
     Eigen::Matrix<double, 5, 15> B = Eigen::Matrix<double, 5, 15>::Zero();
     for (int k = 0; k < 3; ++k) {
       const double chi_v = (face[0][k].v - face[1][k].v) / h;
       const Row15 chi_b = (face[0][k].b - face[1][k].b) / h;
-      ev += Cb.col(k) * chi_v;
-      B.noalias() += Cb.col(k) * chi_b;
+      ev += gp.Cb.col(k) * chi_v;
+      B.noalias() += gp.Cb.col(k) * chi_b;
     }
     for (int k = 0; k < 4; ++k) {
-      ev += Cs.col(k) * tying[k].v;
-      B.noalias() += Cs.col(k) * tying[k].b;
+      ev += gp.Cs.col(k) * tying[k].v;
+      B.noalias() += gp.Cs.col(k) * tying[k].b;
     }
     const Eigen::Matrix<double, 5, 1> S = D * ev;
-    const double w = 0.5 * tri.w[q] * dA;
+    const double w = gp.weight;
     out.energy += 0.5 * w * ev.dot(S);
     out.gradient.noalias() += w * (B.transpose() * S);
-    out.hessian.noalias() += w * (B.transpose() * D * B);
-    // Geometric part Σ_a S_a ∂²eps_a = Σ_base λ_base ∂²e_base, λ = w Cᵀ S.
-    const Eigen::Vector3d lam_chi = w * (Cb.transpose() * S) / h;
-    for (int k = 0; k < 3; ++k) {
-      add_gl_hessian(out.hessian, lam_chi(k), fcur[0], cur, h, r, s, 1.0, comp[k][0], comp[k][1], rot_only);
-      add_gl_hessian(out.hessian, -lam_chi(k), fcur[1], cur, h, r, s, -1.0, comp[k][0], comp[k][1], rot_only);
+    if (rot_only) {
+      Eigen::Matrix<double, 5, 6> Br;
+      for (int a = 0; a < 3; ++a) Br.middleCols<2>(2 * a) = B.middleCols<2>(5 * a + 3);
+      const Eigen::Matrix<double, 6, 6> Kr = w * (Br.transpose() * D * Br);
+      for (int a = 0; a < 3; ++a)
+        for (int b = 0; b < 3; ++b) out.hessian.block<2, 2>(5 * a + 3, 5 * b + 3) += Kr.block<2, 2>(2 * a, 2 * b);
+    } else {
+      out.hessian.noalias() += w * (B.transpose() * D * B);
     }
-    const Eigen::Vector4d lt = w * (Cs.transpose() * S);
+    // Geometric part Σ_a S_a ∂²eps_a = Σ_base λ_base ∂²e_base, λ = w Cᵀ S.
+    const Eigen::Vector3d lam_chi = w * (gp.Cb.transpose() * S) / h;
+    for (int k = 0; k < 3; ++k) {
+      add_gl_hessian(out.hessian, lam_chi(k), fcur[0], cur, h, r, s, 1.0, kComp[k][0], kComp[k][1], rot_only);
+      add_gl_hessian(out.hessian, -lam_chi(k), fcur[1], cur, h, r, s, -1.0, kComp[k][0], kComp[k][1], rot_only);
+    }
+    const Eigen::Vector4d lt = w * (gp.Cs.transpose() * S);
     for (int k = 0; k < 4; ++k) lam_tying[k] += lt(k);
   }
   for (int k = 0; k < 4; ++k)
-    add_gl_hessian(out.hessian, lam_tying[k], tcur[k], cur, h, tp[k].r, tp[k].s, 0.0, tp[k].i, 2, rot_only);
+    add_gl_hessian(out.hessian, lam_tying[k], tcur[k], cur, h, kTying[k].r, kTying[k].s, 0.0, kTying[k].i, 2, rot_only);
   out.hessian = 0.5 * (out.hessian + out.hessian.transpose());
-  if (rot_only) {  // only the rotation–rotation blocks are complete: leave nothing else
-    Mitc3Matrix Hr = Mitc3Matrix::Zero();
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) Hr.block<2, 2>(5 * a + 3, 5 * b + 3) = out.hessian.block<2, 2>(5 * a + 3, 5 * b + 3);
-    out.hessian = Hr;
-  }
   return out;
 }
 

@@ -106,4 +106,24 @@ enum class Mitc3Tangent { kFull, kRotations };
 Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3Geometry& reference, const Mitc3Geometry& current,
                                            const Mitc3Material& m, Mitc3Tangent tangent = Mitc3Tangent::kFull);
 
+/// What mitc3_bending_shear needs of the reference element, computed once per element and
+/// thickness: Gauss weights (mid-surface area), the maps from the covariant bending and tying
+/// strains to the local Cartesian ones (A^{αβ}), and the reference metric at faces and tying points.
+struct Mitc3BendingReference {
+  double thickness = 0.0;
+  std::array<double, 4> tying{};  ///< G_i · G_t at the four MITC3 tying points
+  struct Gauss {
+    double weight = 0.0;                 ///< quadrature weight × reference mid-surface area element
+    Eigen::Matrix<double, 5, 3> Cb;      ///< local strains per covariant χ (rr, ss, rs)
+    Eigen::Matrix<double, 5, 4> Cs;      ///< local strains per tying strain
+    double face[2][3] = {};              ///< G_i · G_j (rr, ss, rs) at t = +1, −1
+  };
+  std::array<Gauss, 3> gauss;
+};
+/// Throws std::invalid_argument for a degenerate element or thickness ≤ 0.
+Mitc3BendingReference mitc3_bending_reference(const Mitc3Geometry& reference, double thickness);
+/// Same as above with the reference precomputed (m.thickness must equal the reference's).
+Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3BendingReference& reference, const Mitc3Geometry& current,
+                                           const Mitc3Material& m, Mitc3Tangent tangent = Mitc3Tangent::kFull);
+
 }  // namespace capsim::wall
