@@ -1,9 +1,14 @@
 #include "protocol/transport.hpp"
 
 #include <algorithm>
+#include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <csignal>
 #include <stdexcept>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "protocol/endpoint.hpp"
 
@@ -36,6 +41,31 @@ uint64_t peak_rss_bytes() {
   return 0;
 }
 
+zmq::message_t to_frame(const Envelope& envelope) {
+  zmq::message_t frame(envelope.ByteSizeLong());
+  // ByteSizeLong() above cached the sizes, as SerializeAsString() does before the same call.
+  envelope.SerializeWithCachedSizesToArray(static_cast<uint8_t*>(frame.data()));
+  return frame;
+}
+
+void keep_heap_between_messages() {
+#if defined(__GLIBC__)
+  // Why (docs/performance.md, "the cost of the split"): with glibc's default 128 KiB trim
+  // threshold, freeing the arrays of one evaluation (2562 nodes: 61 KB per array, 123 KB per
+  // request frame) hands the top of the heap back to the kernel, and the next request faults
+  // every page in again: ~120 minor faults per exchange at 2562 nodes, 4 ms on the
+  // virtualised build machine, against 0.09 ms without them. Keep up to 64 MiB free at the
+  // top of the heap and serve blocks below 32 MiB (glibc's own dynamic maximum) from it.
+  static const bool done = [] {
+    if (std::getenv("MALLOC_TRIM_THRESHOLD_") || std::getenv("MALLOC_MMAP_THRESHOLD_")) return false;
+    mallopt(M_TRIM_THRESHOLD, 64 << 20);
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    return true;
+  }();
+  (void)done;
+#endif
+}
+
 void ServerOptions::validate() const {
   validate_endpoint(endpoint);
   if (!allow_remote && !is_local_endpoint(endpoint))
@@ -47,15 +77,23 @@ void ServerOptions::validate() const {
 Envelope answer_frames(const std::vector<std::string>& frames, const Handler& handler,
                        const ServerOptions& options, const std::vector<std::string>& capabilities,
                        bool* shutdown) {
+  return answer_frame_views(std::vector<std::string_view>(frames.begin(), frames.end()), handler, options,
+                            capabilities, shutdown);
+}
+
+Envelope answer_frame_views(const std::vector<std::string_view>& frames, const Handler& handler,
+                            const ServerOptions& options, const std::vector<std::string>& capabilities,
+                            bool* shutdown) {
   *shutdown = false;
   if (frames.size() != 1)
     return bare_error(capsim::v1::Error::BAD_MESSAGE,
                       "expected exactly one frame holding one Envelope, got " +
                           std::to_string(frames.size()) + " frames (no empty delimiter frame: use DEALER, not REQ)");
-  const std::string& payload = frames[0];
+  const std::string_view payload = frames[0];
   if (payload.size() > options.max_message_bytes) return oversize_error(payload.size(), options.max_message_bytes);
   Envelope request;
-  if (payload.empty() || !request.ParseFromString(payload))
+  if (payload.empty() || payload.size() > static_cast<size_t>(std::numeric_limits<int>::max()) ||
+      !request.ParseFromArray(payload.data(), static_cast<int>(payload.size())))
     return bare_error(capsim::v1::Error::BAD_MESSAGE,
                       "frame of " + std::to_string(payload.size()) + " bytes is not a serialized capsim.v1.Envelope");
   if (request.protocol_version() != kProtocolVersion)
@@ -99,6 +137,7 @@ Envelope answer_frames(const std::vector<std::string>& frames, const Handler& ha
 Server::Server(const ServerOptions& options)
     : options_(options), context_(1), socket_(context_, zmq::socket_type::router) {
   options_.validate();
+  keep_heap_between_messages();
   socket_.set(zmq::sockopt::linger, 0);
   socket_.set(zmq::sockopt::router_mandatory, false);
   socket_.bind(options_.endpoint);
@@ -124,21 +163,28 @@ void Server::serve(const Handler& handler, const std::vector<std::string>& capab
     // ROUTER: first frame is the peer identity added by ZeroMQ, the rest is the payload.
     zmq::message_t identity;
     if (!socket_.recv(identity, zmq::recv_flags::none)) continue;
-    std::vector<std::string> frames;
+    // The payload frames stay in their messages; the parser reads them in place.
+    std::vector<zmq::message_t> parts;
     size_t oversized = 0;
     while (socket_.get(zmq::sockopt::rcvmore)) {
       zmq::message_t part;
       (void)socket_.recv(part, zmq::recv_flags::none);
-      // Never copy a frame that is already over the limit.
       if (part.size() > options_.max_message_bytes) oversized = std::max(oversized, part.size());
-      else frames.emplace_back(static_cast<const char*>(part.data()), part.size());
+      parts.push_back(std::move(part));
     }
     bool shutdown = false;
-    const Envelope reply = oversized ? oversize_error(oversized, options_.max_message_bytes)
-                                     : answer_frames(frames, handler, options_, capabilities, &shutdown);
-    const std::string bytes = reply.SerializeAsString();
+    Envelope reply;
+    if (oversized) {
+      reply = oversize_error(oversized, options_.max_message_bytes);
+    } else {
+      std::vector<std::string_view> frames;
+      frames.reserve(parts.size());
+      for (const auto& p : parts) frames.emplace_back(static_cast<const char*>(p.data()), p.size());
+      reply = answer_frame_views(frames, handler, options_, capabilities, &shutdown);
+    }
+    parts.clear();
     socket_.send(identity, zmq::send_flags::sndmore);
-    socket_.send(zmq::buffer(bytes), zmq::send_flags::none);
+    socket_.send(to_frame(reply), zmq::send_flags::none);
     if (shutdown) break;
   }
 }
@@ -146,6 +192,7 @@ void Server::serve(const Handler& handler, const std::vector<std::string>& capab
 Client::Client(zmq::context_t& context, std::string endpoint, ClientOptions options)
     : context_(context), endpoint_(std::move(endpoint)), options_(options) {
   validate_endpoint(endpoint_);
+  keep_heap_between_messages();
   if (options_.retries < 1) options_.retries = 1;
   reconnect();
 }
@@ -160,8 +207,7 @@ void Client::reconnect() {
 
 ClientReply Client::attempt(const Envelope& request, std::chrono::milliseconds timeout) {
   ClientReply out;
-  const std::string bytes = request.SerializeAsString();
-  socket_->send(zmq::buffer(bytes), zmq::send_flags::none);
+  socket_->send(to_frame(request), zmq::send_flags::none);
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   while (true) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());

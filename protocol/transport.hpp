@@ -10,6 +10,8 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <vector>
 #include <zmq.hpp>
 
 #include "protocol/envelope.hpp"
@@ -18,6 +20,16 @@ namespace capsim::protocol {
 
 /// This process's peak resident memory (VmHWM of /proc/self/status), 0 if unknown.
 uint64_t peak_rss_bytes();
+
+/// One frame holding `envelope` serialised straight into the message buffer: the bytes of
+/// SerializeAsString() without the intermediate string and the copy into the frame.
+zmq::message_t to_frame(const Envelope& envelope);
+
+/// Keep freed heap memory for the next message instead of giving it back to the kernel after
+/// every request (glibc: trim and mmap thresholds raised, see transport.cpp). Called by the
+/// Server and Client constructors; idempotent; does nothing if the MALLOC_TRIM_THRESHOLD_ or
+/// MALLOC_MMAP_THRESHOLD_ environment variables choose otherwise.
+void keep_heap_between_messages();
 
 struct ServerOptions {
   std::string endpoint = "tcp://127.0.0.1:5555";
@@ -56,6 +68,11 @@ class Server {
 Envelope answer_frames(const std::vector<std::string>& payload_frames, const Handler& handler,
                        const ServerOptions& options, const std::vector<std::string>& capabilities,
                        bool* shutdown);
+/// The same on frames that stay owned by the caller (Server::serve: views of the received
+/// ZeroMQ messages, parsed without copying them).
+Envelope answer_frame_views(const std::vector<std::string_view>& payload_frames, const Handler& handler,
+                            const ServerOptions& options, const std::vector<std::string>& capabilities,
+                            bool* shutdown);
 
 struct ClientOptions {
   std::chrono::milliseconds timeout{60000};  ///< per try
