@@ -4,7 +4,7 @@
 // W_B = 17.528 (outer radius) at q_max (ABAQUS S4R, 6×30 mesh, itself not mesh-converged).
 // Plain MITC3 locks at h/t ≈ 17 (N = 8, see docs/validation.md), so the comparison is made at
 // N = 16 (h/t ≈ 8), where it is within 3%, with the deflection increasing towards the reference
-// from N = 8 (convergence from below, as a locking element must). `slow` label: ≈ 2 min.
+// from N = 8 (convergence from below, as a locking element must). `slow` label: 2–4 min on one core.
 #include <gtest/gtest.h>
 
 #include <cmath>
