@@ -55,7 +55,9 @@ TEST(StokesletBatch, MatchesScalarKernels) {
 }
 
 // The near-field kernel entries (one vectorised pass, hardware rsqrt + Newton) against the
-// scalar 3×3 kernels: J_p = W|a| J(r), K_p = W (K(r)·a), per entry to 1e-14 of the block norm.
+// scalar 3×3 kernels: J_p = W|a| J(r), K_p = W (K(r)·a), per entry to 5e-14 of the block norm:
+// K carries 1/r⁵, five times the error of 1/r, which after two Newton steps is ~1e-16 from
+// AVX-512's 14-bit estimate but ~4e-15 from AVX2's 12-bit one (measured 1.7e-14 on K there).
 TEST(CorrectionEntries, MatchScalarKernels) {
   std::mt19937 rng(11);
   std::uniform_real_distribution<double> U(-1.0, 1.0);
@@ -79,8 +81,8 @@ TEST(CorrectionEntries, MatchScalarKernels) {
     const Eigen::Matrix3d J = W[p] * a.norm() * stokeslet_matrix(r);
     const Eigen::Matrix3d K = W[p] * a.norm() * stresslet_normal_matrix(r, a.normalized());
     for (int c = 0; c < 6; ++c) {
-      EXPECT_NEAR(jb[c][p], J(rows[c], cols[c]), 1e-14 * J.norm()) << batch_kernel_isa() << " " << p;
-      EXPECT_NEAR(kb[c][p], K(rows[c], cols[c]), 1e-14 * K.norm()) << batch_kernel_isa() << " " << p;
+      EXPECT_NEAR(jb[c][p], J(rows[c], cols[c]), 5e-14 * J.norm()) << batch_kernel_isa() << " " << p;
+      EXPECT_NEAR(kb[c][p], K(rows[c], cols[c]), 5e-14 * K.norm()) << batch_kernel_isa() << " " << p;
     }
   }
   // the single layer alone gives the same values (the double-layer branch is skipped)
