@@ -172,11 +172,14 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
   std::vector<DirectorFrame> frames_prev;
   Eigen::MatrixXd dth;
   int halvings = 0;
+  bool backtrack_allowed = false;
   for (int it = 0;; ++it) {
     if (const std::string err = assemble(); !err.empty()) return fail(err);
     double energy = 0.0;
     for (int e = 0; e < ne; ++e) energy += el[e].energy;
-    if (energy > energy_prev + 1e-12 * std::abs(energy_prev) && halvings < 30) {
+    // The energy test guards large steps only: near the solution (‖Δθ‖∞ ≤ 1e-3, the quadratic
+    // regime) the energy change is at round-off and says nothing.
+    if (backtrack_allowed && energy > energy_prev + 1e-12 * std::abs(energy_prev) && halvings < 30) {
       // Backtrack: retry the last increment at half the step from the previous frames.
       step *= 0.5;
       ++halvings;
@@ -203,7 +206,12 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
       }
     r.rotation_residual = R.lpNorm<Eigen::Infinity>();
     r.newton_iterations = static_cast<int>(r.newton_increments.size());
-    if (last_increment <= m.options.tolerance || r.rotation_residual == 0.0) break;
+    // Converged: the last full Newton step was below the tolerance (Eq. 3.22), or the residual
+    // is at round-off (an increment of 1e-13 rad would cancel it; e.g. a wall at rest).
+    double kdiag = 0.0;
+    for (const auto& t : trip)
+      if (t.row() == t.col()) kdiag = std::max(kdiag, std::abs(t.value()));
+    if (last_increment <= m.options.tolerance || r.rotation_residual <= 1e-13 * kdiag) break;
     if (r.newton_iterations >= m.options.max_iterations) {
       std::ostringstream os;
       os << "rotation Newton did not converge in " << r.newton_iterations << " iterations (last |dtheta| = "
@@ -233,6 +241,7 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
     r.newton_increments.push_back(size);
     step = size > kMaxStep ? kMaxStep / size : 1.0;
     last_increment = step == 1.0 && shift == 0.0 ? size : INFINITY;  // only a full Newton step tests convergence
+    backtrack_allowed = step * size > 1e-3;
     frames_prev = frames;
     energy_prev = energy;
     halvings = 0;

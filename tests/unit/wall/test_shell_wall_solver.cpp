@@ -175,6 +175,23 @@ TEST(ShellWallSolver, InflationPressureIsTheMembraneOnePlusBending) {
   }
 }
 
+// A wall a round-off away from rest (an integrator probing the spectral radius perturbs it so):
+// the energy is ~1e-20 and its changes are noise, so Newton must stop on the residual.
+TEST(ShellWallSolver, ConvergesAtRoundOffFromRest) {
+  const geo::Mesh mesh = testing::icosphere(2);
+  const ShellWallSolver solver(mesh, options(0.01));
+  for (double eps : {1e-12, 1e-9, 1e-6}) {
+    geo::Points x = mesh.X;
+    for (int i = 0; i < x.rows(); ++i) x.row(i) += eps * Eigen::RowVector3d(std::sin(3.0 * i), std::cos(5.0 * i), std::sin(7.0 * i + 1));
+    for (const geo::Points& start : {geo::Points(), solver.reference_directors()}) {
+      const ShellWallResult r = solver.evaluate(x, start);
+      ASSERT_EQ(r.status, WallStatus::kOk) << eps << ": " << r.message;
+      EXPECT_LE(r.newton_iterations, 3) << eps;
+      EXPECT_LT(max_norm(r.load), 1e3 * eps) << eps;
+    }
+  }
+}
+
 TEST(ShellWallSolver, RejectsBadInput) {
   const geo::Mesh mesh = testing::icosphere(1);
   EXPECT_THROW(ShellWallSolver(mesh, options(0.0)), std::invalid_argument);
