@@ -92,11 +92,13 @@ StepControl control_step(double dt, double error, double tolerance) {
 }
 
 StepResult advance(Integrator method, const StageFunction& f, double t, double dt, const geo::Points& X,
-                   const Stage& first, int rkc_stage_count) {
+                   const Stage& first, int rkc_stage_count, const StepFinisher& finish) {
   StepResult r;
+  auto accept_positions = [&](geo::Points& Xn) { return finish ? finish(Xn) : Xn.allFinite(); };
   switch (method) {
     case Integrator::kEuler:
       r.X = X + dt * first.velocity;
+      r.acceptable = accept_positions(r.X);
       r.wall_state = first.wall.state;
       r.last_velocity = first.velocity;
       r.stages = 0;
@@ -112,6 +114,8 @@ StepResult advance(Integrator method, const StageFunction& f, double t, double d
       r.stages = 1;
       // Heun minus Euler = dt/2 (k2 − k1): the local error of the first-order member.
       r.error_estimate = 0.5 * dt * (second.velocity - first.velocity).rowwise().norm().maxCoeff();
+      r.acceptable = accept_positions(r.X);
+      if (!r.acceptable || !std::isfinite(r.error_estimate)) r.error_estimate = INFINITY;
       break;
     }
     case Integrator::kRkc2:
@@ -146,6 +150,12 @@ StepResult advance(Integrator method, const StageFunction& f, double t, double d
         warm = sj.velocity;
       }
       r.X = std::move(Y1);
+      r.stages = s - 1;
+      r.acceptable = accept_positions(r.X);
+      if (!r.acceptable) {
+        r.error_estimate = INFINITY;
+        break;
+      }
       // The stage at the new point serves the error estimate and, accepted, the next step.
       Stage end = f(t + dt, r.X, state, warm);
       r.error_estimate =

@@ -47,7 +47,13 @@ struct StepResult {
   /// RKC2: the stage at (t + dt, X) (its velocity enters the error estimate): the next step's
   /// first stage.
   std::optional<Stage> next_first;
+  bool acceptable = true;  ///< false: the finisher refused the new positions (blow-up)
 };
+
+/// Called on the new positions of a step before anything is evaluated there: returns false
+/// for a state that must not be used (non-finite, volume blow-up), and may correct X in place
+/// (the orchestrator's volume projection), so that the RKC2 end stage sees the final X.
+using StepFinisher = std::function<bool(geo::Points& X)>;
 
 /// Step-size controller of the adaptive pair: accept when error ≤ tolerance; the next dt is
 /// dt·clamp(0.9·(tolerance/error)^(1/2), 0.2, 2) (local error of the Euler member is O(dt²)).
@@ -75,8 +81,10 @@ double spectral_radius(const StageFunction& f, double t, const geo::Points& X, c
 
 /// One step from (t, X) whose first stage `first` (= f(t, X, …)) is already known.
 /// rkc_stages: the stage count s of the RKC methods (ignored by the others).
+/// finish: see StepFinisher (none: positions must be finite). A refused state gets
+/// acceptable = false and, for the adaptive methods, an infinite error estimate.
 StepResult advance(Integrator method, const StageFunction& f, double t, double dt, const geo::Points& X,
-                   const Stage& first, int rkc_stages = 2);
+                   const Stage& first, int rkc_stages = 2, const StepFinisher& finish = {});
 
 
 }  // namespace capsim::orch

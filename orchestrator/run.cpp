@@ -411,7 +411,32 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
         rkc_stage_count = rkc_stages(1.25 * h * st.spectral_radius);
         max_rkc_stages = std::max(max_rkc_stages, rkc_stage_count);
       }
-      StepResult r = advance(method, f, st.t, h, st.X, first, rkc_stage_count);
+      // Blow-up checks and the volume projection, applied to the new positions before anything
+      // is evaluated there.
+      std::string refusal;
+      const StepFinisher finish = [&](geo::Points& Xn) {
+        if (!Xn.allFinite()) {
+          refusal = "non-finite positions after the step from t = " + std::to_string(st.t) + " (dt = " + std::to_string(h) + "): unstable; reduce time.dt (Eq. 3.1: dt < O(dx Ca_s))";
+          return false;
+        }
+        const double vol = geo::enclosed_volume(Xn, mesh.T);
+        const double verr = std::abs(vol - obs.volume0) / obs.volume0;
+        if (verr > scene.time.max_volume_error) {
+          refusal = "relative volume error " + std::to_string(verr) + " exceeds time.max_volume_error = " + std::to_string(scene.time.max_volume_error) + " at t = " + std::to_string(st.t + h) + ": unstable or under-resolved; reduce time.dt";
+          return false;
+        }
+        if (scene.time.volume_correction) {
+          // The stages' flux removal makes dV/dt = 0 at each stage; what is left is the step's
+          // O(dt²) volume change (the volume is not linear in X). One Newton step along ∂V/∂X
+          // puts it back to O(ΔV²): a displacement ~ΔV/A normal to the wall, far below the
+          // time error (large RKC2 steps: 1e-4 → 1e-8).
+          const geo::Points G = geo::volume_gradient(Xn, mesh.T);
+          const double g2 = G.squaredNorm();
+          if (g2 > 0) Xn += ((obs.volume0 - vol) / g2) * G;
+        }
+        return true;
+      };
+      StepResult r = advance(method, f, st.t, h, st.X, first, rkc_stage_count, finish);
       if (adaptive) {
         const StepControl c = is_rkc(method) ? control_step_rkc(h, r.error_estimate, scene.time.tolerance)
                                              : control_step(h, r.error_estimate, scene.time.tolerance);
@@ -424,22 +449,7 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
         // Grow from the nominal step, not from a step clipped short by an output time.
         st.dt = std::min(hit ? std::max(st.dt, c.next_dt) : c.next_dt, dt_max);
       }
-      for (Eigen::Index i = 0; i < r.X.size(); ++i)
-        if (!std::isfinite(r.X.data()[i]))
-          throw SideError(FailureKind::kNumerical, "non-finite positions after the step from t = " + std::to_string(st.t) + " (dt = " + std::to_string(h) + "): unstable; reduce time.dt (Eq. 3.1: dt < O(dx Ca_s))");
-      const double vol = geo::enclosed_volume(r.X, mesh.T);
-      const double verr = std::abs(vol - obs.volume0) / obs.volume0;
-      if (verr > scene.time.max_volume_error)
-        throw SideError(FailureKind::kNumerical, "relative volume error " + std::to_string(verr) + " exceeds time.max_volume_error = " + std::to_string(scene.time.max_volume_error) + " at t = " + std::to_string(st.t + h) + ": unstable or under-resolved; reduce time.dt");
-      if (scene.time.volume_correction) {
-        // The stages' flux removal makes dV/dt = 0 at each stage; what is left is the step's
-        // O(dt²) volume change (the volume is not linear in X). One Newton step along ∂V/∂X
-        // puts it back to O(ΔV²): a displacement ~ΔV/A normal to the wall, far below the
-        // time error (large RKC2 steps: 1e-4 → 1e-8).
-        const geo::Points G = geo::volume_gradient(r.X, mesh.T);
-        const double g2 = G.squaredNorm();
-        if (g2 > 0) r.X += ((obs.volume0 - vol) / g2) * G;
-      }
+      if (!r.acceptable) throw SideError(FailureKind::kNumerical, refusal);
       st.X = std::move(r.X);
       st.wall_state = std::move(r.wall_state);
       st.last_velocity = std::move(r.last_velocity);

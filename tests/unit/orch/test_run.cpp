@@ -142,13 +142,16 @@ TEST(Run, ResumeWithoutCheckpointIsAClearError) {
   }
 }
 
-TEST(Run, AdaptiveSteppingMeetsItsToleranceAndResumesExactly) {
-  auto run = [](double tol, const std::string& dir, double t_end) {
-    SceneConfig c = stub_scene("hyperbolic", "adaptive", 0.1, t_end);
+class AdaptiveRun : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(AdaptiveRun, MeetsItsToleranceAndResumesExactly) {
+  const std::string method = GetParam();
+  auto run = [&](double tol, const std::string& dir, double t_end) {
+    SceneConfig c = stub_scene("hyperbolic", method, 0.1, t_end);
     c.set("time.tolerance=" + std::to_string(tol));
     return run_scene(c, dir);
   };
-  const Table loose = run(1e-3, fresh_dir("ad-loose"), 2.0), tight = run(1e-5, fresh_dir("ad-tight"), 2.0);
+  const Table loose = run(1e-3, fresh_dir("ad-loose-" + method), 2.0), tight = run(1e-5, fresh_dir("ad-tight-" + method), 2.0);
   auto err = [](const Table& t) {
     double e = 0;
     for (const auto& r : t.rows) e = std::max(e, std::abs(r[t.col("Dxy")] - std::tanh(r[t.col("t")])));
@@ -156,9 +159,11 @@ TEST(Run, AdaptiveSteppingMeetsItsToleranceAndResumesExactly) {
   };
   EXPECT_LT(err(tight), err(loose) / 10);  // local error ∝ tol: global error shrinks with it
   EXPECT_LT(err(tight), 1e-4);
+  // Steps ∝ tol^(−1/2) (Heun–Euler) or tol^(−1/3) (RKC2): 100× tighter is ≥ 4.6× more steps.
   EXPECT_GT(tight.rows.back()[tight.col("step")], 3 * loose.rows.back()[loose.col("step")]);
-  // Resume: the controller's dt is part of the checkpoint, so the rows are identical.
-  const std::string part = fresh_dir("ad-part");
+  // Resume: the controller's dt (and RKC's spectral radius) are part of the checkpoint, so the
+  // rows are identical.
+  const std::string part = fresh_dir("ad-part-" + method);
   run(1e-3, part, 1.0);
   auto f = default_side_factory();
   ASSERT_EQ(execute(SceneConfig::from_file(part + "/scene.toml"), {.out_dir = part, .resume = true, .t_end_override = 2.0, .quiet = true}, *f).exit_code, 0);
@@ -166,6 +171,8 @@ TEST(Run, AdaptiveSteppingMeetsItsToleranceAndResumesExactly) {
   ASSERT_EQ(b.rows.size(), loose.rows.size());
   for (size_t i = 0; i < b.rows.size(); ++i) EXPECT_EQ(b.rows[i], loose.rows[i]) << "row " << i;
 }
+
+INSTANTIATE_TEST_SUITE_P(Run, AdaptiveRun, ::testing::Values("adaptive", "adaptive-rkc2"));
 
 namespace {
 // A fluid that leaks volume: the free flow plus a uniform outward normal velocity ε.
