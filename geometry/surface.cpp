@@ -25,6 +25,19 @@ void require_vertex_columns(const Triangles& T, const char* who) {
 
 Eigen::Vector3d node(const Points& X, int i) { return X.row(i).transpose(); }
 
+// Moments ∫dV = V, ∫(x−p) dV = M1, ∫(x−p)(x−p)ᵀ dV = M2 about p → volume, centroid and the
+// second moment about the centroid (parallel-axis theorem: M2 − V d dᵀ, d = M1/V).
+VolumeMoments moments_about_centroid(const Eigen::Vector3d& p, double V, const Eigen::Vector3d& M1,
+                                     const Eigen::Matrix3d& M2) {
+  VolumeMoments m;
+  m.volume = V;
+  const Eigen::Vector3d d = V != 0.0 ? Eigen::Vector3d(M1 / V) : Eigen::Vector3d::Zero();
+  m.centroid = p + d;
+  m.second_moment = M2 - V * d * d.transpose();
+  m.second_moment = 0.5 * (m.second_moment + m.second_moment.transpose()).eval();
+  return m;
+}
+
 }  // namespace
 
 double enclosed_volume(const Points& X, const Triangles& T) {
@@ -67,14 +80,7 @@ VolumeMoments volume_moments(const Points& X, const Triangles& T) {
     M1 += (v / 4.0) * s;
     M2 += (v / 20.0) * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
   }
-  VolumeMoments m;
-  m.volume = V;
-  const Eigen::Vector3d d = V != 0.0 ? Eigen::Vector3d(M1 / V) : Eigen::Vector3d::Zero();
-  m.centroid = p + d;
-  // Parallel-axis theorem: about the centroid, ∫ (x−c)(x−c)ᵀ = M2 − V d dᵀ.
-  m.second_moment = M2 - V * d * d.transpose();
-  m.second_moment = 0.5 * (m.second_moment + m.second_moment.transpose()).eval();
-  return m;
+  return moments_about_centroid(p, V, M1, M2);
 }
 
 VolumeMoments volume_moments_p2(const Points& Xg, const Triangles& Tg) {
@@ -103,13 +109,7 @@ VolumeMoments volume_moments_p2(const Points& Xg, const Triangles& Tg) {
       M2 += (flux / 5.0) * (xq * xq.transpose());
     }
   }
-  VolumeMoments m;
-  m.volume = V;
-  const Eigen::Vector3d d = V != 0.0 ? Eigen::Vector3d(M1 / V) : Eigen::Vector3d::Zero();
-  m.centroid = p + d;
-  m.second_moment = M2 - V * d * d.transpose();
-  m.second_moment = 0.5 * (m.second_moment + m.second_moment.transpose()).eval();
-  return m;
+  return moments_about_centroid(p, V, M1, M2);
 }
 
 VolumeMoments curved_volume_moments(const Points& X, const Triangles& T) {

@@ -16,6 +16,18 @@ Integrator parse_integrator(const std::string& name) {
   throw std::invalid_argument("unknown integrator '" + name + "' (allowed: euler, rk2, adaptive, rkc2, adaptive-rkc2)");
 }
 
+namespace {
+// Accept when error ≤ tolerance; next dt = dt·clamp(safety·(tolerance/error)^(1/order), 0.2, 2)
+// for a local error estimate O(dt^order).
+StepControl control(double dt, double error, double tolerance, double order, double safety) {
+  StepControl c;
+  c.accept = error <= tolerance;
+  const double factor = error > 0 ? safety * std::pow(tolerance / error, 1.0 / order) : 2.0;
+  c.next_dt = dt * std::clamp(factor, 0.2, 2.0);
+  return c;
+}
+}  // namespace
+
 bool is_rkc(Integrator m) { return m == Integrator::kRkc2 || m == Integrator::kAdaptiveRkc2; }
 bool is_adaptive(Integrator m) { return m == Integrator::kAdaptive || m == Integrator::kAdaptiveRkc2; }
 
@@ -75,21 +87,10 @@ double spectral_radius(const StageFunction& f, double t, const geo::Points& X, c
   return rho;
 }
 
-StepControl control_step_rkc(double dt, double error, double tolerance) {
-  StepControl c;
-  c.accept = error <= tolerance;
-  const double factor = error > 0 ? 0.8 * std::cbrt(tolerance / error) : 2.0;
-  c.next_dt = dt * std::clamp(factor, 0.2, 2.0);
-  return c;
-}
+StepControl control_step_rkc(double dt, double error, double tolerance) { return control(dt, error, tolerance, 3, 0.8); }
 
-StepControl control_step(double dt, double error, double tolerance) {
-  StepControl c;
-  c.accept = error <= tolerance;
-  const double factor = error > 0 ? 0.9 * std::sqrt(tolerance / error) : 2.0;
-  c.next_dt = dt * std::clamp(factor, 0.2, 2.0);
-  return c;
-}
+
+StepControl control_step(double dt, double error, double tolerance) { return control(dt, error, tolerance, 2, 0.9); }
 
 StepResult advance(Integrator method, const StageFunction& f, double t, double dt, const geo::Points& X,
                    const Stage& first, int rkc_stage_count, const StepFinisher& finish) {
