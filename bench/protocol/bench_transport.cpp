@@ -10,7 +10,10 @@
 //    velocity reply; no solve) and the project's Client; transport 0 = ipc://, 1 = tcp://127.0.0.1.
 //    N = 0 is a Ping (the latency floor: wake-ups and scheduling, no payload); process 0 = the
 //    server in a thread, 1 = in a forked process (the real split: two heaps, two schedulers'
-//    worth of wake-ups; cpu_us and faults then count the client process only).
+//    worth of wake-ups; cpu_us and faults then count the client process only); compute_ms > 0:
+//    the handler first spins that long (a stand-in for the solve) and reports it as
+//    compute_seconds; counter outside_us = round trip − compute_seconds, the quantity of
+//    summary.json → "timing".
 //  - RawZmq/N/transport: DEALER → ROUTER → DEALER with frames of the same sizes and no
 //    Protobuf at all, to separate ZeroMQ's share from ours.
 // Counters: cpu_us = CPU time of the whole process (client, server thread, ZeroMQ I/O threads)
@@ -92,7 +95,9 @@ Envelope fluid_request(const Case& c) {
 }
 
 // FluidService::evaluate without the solve: the same decoding, validation and reply encoding.
-Envelope service_like(const Envelope& request, const Case& c) {
+// `compute_ms` > 0 stands in for the solve: the thread spins that long (a busy core, as the
+// solver keeps it) and reports it as compute_seconds, as the service does.
+Envelope service_like(const Envelope& request, const Case& c, double compute_ms = 0) {
   const auto& ev = request.fluid_evaluate();
   if (!std::isfinite(ev.time())) throw protocol::RequestError(capsim::v1::Error::BAD_ARGUMENT, "time is not finite");
   const int n = c.mesh.num_nodes();
@@ -100,10 +105,14 @@ Envelope service_like(const Envelope& request, const Case& c) {
   const geo::Points q = protocol::get_points(ev.loads(), n, "loads");
   protocol::require_nondegenerate(X, c.mesh.T, "positions");
   benchmark::DoNotOptimize(q.data());
+  const auto t0 = std::chrono::steady_clock::now();
+  double compute = 0;
+  while (compute_ms > 0 && (compute = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()) < 1e-3 * compute_ms) {
+  }
   Envelope r = protocol::reply_to(request);
   auto* out = r.mutable_fluid_result();
   protocol::set_points(out->mutable_velocities(), c.v);
-  out->set_compute_seconds(0.0);
+  out->set_compute_seconds(compute);
   return r;
 }
 
@@ -172,7 +181,8 @@ void RoundTrip(benchmark::State& state) {
   protocol::ServerOptions o;
   o.endpoint = endpoint_for(static_cast<int>(state.range(1)));
   o.name = "bench-server";
-  const auto handler = [c](const Envelope& r) { return service_like(r, *c); };
+  const double compute_ms = static_cast<double>(state.range(3));
+  const auto handler = [c, compute_ms](const Envelope& r) { return service_like(r, *c, compute_ms); };
   const bool separate_process = state.range(2) != 0;
   std::string ep;
   std::thread thread;
@@ -224,10 +234,11 @@ void RoundTrip(benchmark::State& state) {
     request.mutable_ping();
   }
   size_t bytes = 0;
-  double cpu = 0;
+  double cpu = 0, outside = 0;
   const long f0 = minor_faults();
   for (auto _ : state) {
     const double c0 = process_cpu_seconds();
+    const auto w0 = std::chrono::steady_clock::now();
     // Client::request takes its envelope by value: the copy is part of what the orchestrator pays.
     const protocol::ClientReply r = client.request(request);
     if (r.status != protocol::ClientStatus::kOk || r.envelope.has_error()) {
@@ -237,6 +248,8 @@ void RoundTrip(benchmark::State& state) {
     if (c) {
       const geo::Points v = read_reply(r.envelope, c->mesh.num_nodes());
       benchmark::DoNotOptimize(v.data());
+      outside += std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count() -
+                 r.envelope.fluid_result().compute_seconds();
     }
     cpu += process_cpu_seconds() - c0;
     bytes += request.ByteSizeLong() + r.envelope.ByteSizeLong();
@@ -249,6 +262,7 @@ void RoundTrip(benchmark::State& state) {
   const double it = static_cast<double>(std::max<int64_t>(1, state.iterations()));
   state.counters["cpu_us"] = 1e6 * cpu / it;
   state.counters["faults"] = static_cast<double>(minor_faults() - f0) / it;
+  if (c) state.counters["outside_us"] = 1e6 * outside / it;  // call − compute, as summary.json
   state.SetBytesProcessed(static_cast<int64_t>(bytes));
 }
 
@@ -300,8 +314,16 @@ void RawZmq(benchmark::State& state) {
 
 BENCHMARK(EncodeDecode)->Arg(642)->Arg(2562)->Arg(10242)->Unit(benchmark::kMicrosecond);
 BENCHMARK(RoundTrip)
-    ->ArgsProduct({{0, 642, 2562, 10242}, {0, 1}, {0, 1}})
-    ->ArgNames({"N", "tcp", "process"})
+    ->ArgsProduct({{0, 642, 2562, 10242}, {0, 1}, {0, 1}, {0}})
+    ->ArgNames({"N", "tcp", "process", "compute_ms"})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+// With a 57 ms stand-in for the solve (the fluid compute at 2562 nodes): is a reply after a
+// long busy stretch slower to get out than one from an idle server?
+BENCHMARK(RoundTrip)
+    ->ArgsProduct({{2562}, {0, 1}, {1}, {57}})
+    ->ArgNames({"N", "tcp", "process", "compute_ms"})
+    ->Iterations(20)
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(RawZmq)
