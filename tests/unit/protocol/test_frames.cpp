@@ -118,7 +118,7 @@ TEST(Frames, ServerRepliesWithTheCanonicalBytes) {
   t.join();
 }
 
-#if defined(__GLIBC__)
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)  // glibc's allocator, not a sanitizer's
 TEST(Frames, FreedMessageMemoryIsReusedWithoutPageFaults) {
   if (std::getenv("MALLOC_TRIM_THRESHOLD_") || std::getenv("MALLOC_MMAP_THRESHOLD_"))
     GTEST_SKIP() << "allocator thresholds chosen by the environment";
