@@ -8,6 +8,7 @@ add_library(capsim_orch
   outputs.cpp
   integrator.cpp
   run.cpp
+  wrinkles.cpp
 )
 target_include_directories(capsim_orch PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(capsim_orch PUBLIC capsim::geometry capsim::protocol tomlplusplus::tomlplusplus spdlog::spdlog)

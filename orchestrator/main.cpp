@@ -1,4 +1,4 @@
-// capsim: the orchestrator command line (DESIGN §5): run, resume, check, keys.
+// capsim: the orchestrator command line (DESIGN §5): run, resume, check, keys, analyze.
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdio>
@@ -7,6 +7,7 @@
 
 #include "orchestrator/run.hpp"
 #include "orchestrator/scene.hpp"
+#include "orchestrator/wrinkles.hpp"
 
 namespace {
 extern "C" void on_signal(int) { capsim::orch::request_interrupt(); }
@@ -39,12 +40,35 @@ int main(int argc, char** argv) {
 
   app.add_subcommand("keys", "list every scene key with its default");
 
+  // analyze wrinkles DIR: seed §5.4.4 on a VTK snapshot of a run (orchestrator/wrinkles.hpp)
+  auto* analyze = app.add_subcommand("analyze", "post-process a run's outputs");
+  analyze->require_subcommand(1);
+  std::string wr_dir;
+  double wr_time = -1;
+  bool wr_json = false, wr_section = false;
+  WrinkleOptions wr_opt;
+  auto* wrinkles = analyze->add_subcommand("wrinkles", "wrinkle wavelength and amplitude in the yz-plane section (seed 5.4.4)");
+  wrinkles->add_option("dir", wr_dir, "output folder of the run (needs output.vtk_every > 0)")->required()->check(CLI::ExistingDirectory);
+  wrinkles->add_option("--time", wr_time, "snapshot nearest this time (default: the last)");
+  wrinkles->add_option("--window", wr_opt.window, "|s| range around the shear plane")->capture_default_str();
+  wrinkles->add_option("--hysteresis", wr_opt.hysteresis, "minimum jump between extrema (default dx^2/4)");
+  wrinkles->add_flag("--json", wr_json, "JSON output");
+  wrinkles->add_flag("--section", wr_section, "with --json: include the whole section s, residual");
+
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   try {
     if (app.got_subcommand("keys")) {
       for (const auto& [k, d] : SceneConfig::documented_keys()) std::printf("%-28s %s\n", k.c_str(), d.c_str());
+      return 0;
+    }
+    if (app.got_subcommand("analyze")) {
+      const SurfaceSnapshot snap = snapshot_at(wr_dir, wr_time);
+      WrinkleResult r = analyze_wrinkles(snap.X, snap.T, wr_opt);
+      r.time = snap.t;
+      if (wr_json) std::cout << wrinkles_json(r, wr_section);
+      else std::cout << snap.path << "\n" << wrinkles_text(r);
       return 0;
     }
     if (app.got_subcommand("check")) {

@@ -1,0 +1,109 @@
+// Wrinkle analysis (seed §5.4.4) on synthetic shapes with known wrinkles.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "geometry/icosphere.hpp"
+#include "orchestrator/wrinkles.hpp"
+
+namespace {
+using namespace capsim;
+constexpr double kPi = 3.14159265358979323846;
+
+// Unit sphere, nodes moved radially by A cos(2π φ/λ) (φ the latitude asin z: the arc length
+// along the yz-section measured from the shear plane), then x scaled by `sx` (the section x = 0
+// stays the perturbed unit circle), then rotated about z by `rot_deg` if asked.
+geo::Mesh wrinkled(int subdiv, double A, double lambda, double sx, double rot_deg = 0) {
+  geo::Mesh m = geo::make_sphere(geo::BaseSolid::kIcosahedron, subdiv);
+  for (long i = 0; i < m.X.rows(); ++i) {
+    Eigen::Vector3d p = m.X.row(i).transpose().normalized();
+    const double phi = std::asin(std::clamp(p.z(), -1.0, 1.0));
+    p *= 1.0 + A * std::cos(2 * kPi * phi / lambda);
+    p.x() *= sx;
+    const double c = std::cos(rot_deg * kPi / 180), s = std::sin(rot_deg * kPi / 180);
+    m.X.row(i) << c * p.x() - s * p.y(), s * p.x() + c * p.y(), p.z();
+  }
+  return m;
+}
+
+TEST(Wrinkles, ExtremaHysteresisRejectsSmallWiggles) {
+  std::vector<double> s, r;
+  for (int k = 0; k <= 2000; ++k) {
+    const double x = k * 0.002;
+    s.push_back(x);
+    r.push_back(std::sin(2 * kPi * x) + 0.05 * std::sin(2 * kPi * 37 * x));  // λ = 1 plus a wiggle
+  }
+  std::vector<double> es, er;
+  capsim::orch::find_extrema(s, r, 0.2, &es, &er);
+  // the start (a pivot, not a turning point: analyze_wrinkles drops it), then 4 maxima and 4
+  // minima, the last minimum near s = 3.75 confirmed by the rise after it
+  ASSERT_EQ(es.size(), 9u);
+  EXPECT_EQ(es[0], 0.0);
+  for (size_t k = 2; k < es.size(); ++k) EXPECT_NEAR(es[k] - es[k - 1], 0.5, 0.03);
+  capsim::orch::find_extrema(s, r, 0.0, &es, &er);
+  EXPECT_GT(es.size(), 100u);  // without hysteresis the wiggle counts
+  EXPECT_THROW(capsim::orch::find_extrema(s, r, -1.0, &es, &er), std::invalid_argument);
+}
+
+TEST(Wrinkles, RecoversKnownWavelengthAndAmplitude) {
+  // λ = 0.2, A = 0.01 on an s = 6 mesh (Δx ≈ 0.019: ~20 section points per wavelength)
+  for (double lambda : {0.2, 0.3}) {
+    const geo::Mesh m = wrinkled(6, 0.01, lambda, 1.3);
+    const auto r = capsim::orch::analyze_wrinkles(m.X, m.T);
+    ASSERT_TRUE(r.wrinkled);
+    EXPECT_NEAR(r.theta_deg, 0.0, 1e-6);
+    EXPECT_NEAR(r.lambda_w / lambda, 1.0, 0.03) << "lambda " << lambda;
+    EXPECT_NEAR(r.lambda_e, r.lambda_w, 1e-12);
+    EXPECT_NEAR(r.amplitude / 0.01, 1.0, 0.05) << "lambda " << lambda;
+    // 2.56/ (λ/2) extrema expected per side (±1), the window being |s| ≤ 1.28
+    EXPECT_NEAR(double(r.side_pos.extrema_s.size()), 2.56 / (lambda / 2), 1.5);
+  }
+}
+
+TEST(Wrinkles, InclinationProjectsTheWavelength) {
+  // the yz-section of a capsule rotated by Θ about z: λ_e = λ_w cos Θ uses the measured Θ
+  const geo::Mesh m = wrinkled(5, 0.01, 0.3, 1.3, 25.0);
+  const auto r = capsim::orch::analyze_wrinkles(m.X, m.T);
+  EXPECT_NEAR(r.theta_deg, 25.0, 0.5);
+  ASSERT_TRUE(r.wrinkled);
+  EXPECT_NEAR(r.lambda_e, r.lambda_w * std::cos(r.theta_deg * kPi / 180), 1e-12);
+}
+
+TEST(Wrinkles, SmoothEllipsoidHasNone) {
+  for (int subdiv : {4, 5}) {
+    geo::Mesh m = geo::make_sphere(geo::BaseSolid::kIcosahedron, subdiv);
+    for (long i = 0; i < m.X.rows(); ++i) {  // ellipsoid 1.15 × 0.95 × 0.92 (≈ a Ca_s = 0.1 capsule)
+      m.X(i, 0) *= 1.15;
+      m.X(i, 1) *= 0.95;
+      m.X(i, 2) *= 0.92;
+    }
+    const auto r = capsim::orch::analyze_wrinkles(m.X, m.T);
+    EXPECT_FALSE(r.wrinkled) << "s = " << subdiv << ": " << r.n_extrema << " extrema";
+    EXPECT_EQ(r.lambda_w, 0.0);
+    // faceting: the section points on edges lie inside the smooth surface by ≤ Δx²/8
+    EXPECT_LT(r.max_abs_residual, 0.5 * r.dx * r.dx) << "s = " << subdiv;
+  }
+}
+
+TEST(Wrinkles, MeshScaleSawtoothIsNotAWrinkleButAResolvedOneIs) {
+  // a perturbation of amplitude 0.1 Δx² (jump 0.2 Δx², below the hysteresis Δx²/2) is not
+  // reported; one of 2.5 Δx² is
+  const geo::Mesh base = geo::make_sphere(geo::BaseSolid::kIcosahedron, 5);
+  const double dx = capsim::orch::analyze_wrinkles(base.X, base.T).dx;
+  const geo::Mesh small = wrinkled(5, 0.1 * dx * dx, 0.3, 1.0);
+  EXPECT_FALSE(capsim::orch::analyze_wrinkles(small.X, small.T).wrinkled);
+  const geo::Mesh big = wrinkled(5, 2.5 * dx * dx, 0.3, 1.0);
+  EXPECT_TRUE(capsim::orch::analyze_wrinkles(big.X, big.T).wrinkled);
+}
+
+TEST(Wrinkles, SectionOfASphereIsACircle) {
+  const geo::Mesh m = geo::make_sphere(geo::BaseSolid::kIcosahedron, 4);
+  const auto p = capsim::orch::plane_section(m.X, m.T, 0.0, 0.0, 0.0);
+  ASSERT_GT(p.size(), 50u);
+  for (size_t k = 1; k < p.size(); ++k) EXPECT_GT(p[k].s, p[k - 1].s);
+  // perimeter of the inscribed polygon, less its closing segment (≈ Δx/2 = 0.04)
+  EXPECT_NEAR(p.back().s - p.front().s, 2 * kPi, 0.08);
+  EXPECT_THROW(capsim::orch::plane_section(m.X, m.T, 2.0, 0.0, 0.0), std::invalid_argument);
+}
+
+}  // namespace
