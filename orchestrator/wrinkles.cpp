@@ -187,7 +187,7 @@ WrinkleResult analyze_wrinkles(const geo::Points& X, const geo::Triangles& T, co
   WrinkleResult out;
   out.theta_deg = geo::taylor_parameters(e).theta_deg;
   out.dx = geo::mean_edge_length(X, T);
-  out.hysteresis = opt.hysteresis >= 0 ? opt.hysteresis : 0.5 * out.dx * out.dx;
+  out.hysteresis = opt.hysteresis >= 0 ? opt.hysteresis : 0.25 * out.dx * out.dx;
   out.window = opt.window;
   const Eigen::Vector3d c = m.centroid;
   // ellipsoid (p−c)ᵀ M (p−c) = 1, M = V diag(1/L²) Vᵀ; along d in the plane: ρ_e = (dᵀMd)^(−1/2)
@@ -210,7 +210,7 @@ WrinkleResult analyze_wrinkles(const geo::Points& X, const geo::Triangles& T, co
       if (std::abs(q.s) <= opt.window) out.max_abs_residual = std::max(out.max_abs_residual, std::abs(q.residual()));
   const int np = int(out.side_pos.extrema_s.size()), nn = int(out.side_neg.extrema_s.size());
   out.n_extrema = np + nn;
-  out.wrinkled = np >= 3 || nn >= 3;
+  out.wrinkled = np >= 4 || nn >= 4;
   if (out.wrinkled) {
     // mean spacing over all successive pairs of both sides
     double span = 0;
@@ -238,7 +238,7 @@ std::string wrinkles_text(const WrinkleResult& r) {
     o << "wrinkled: lambda_w = " << r.lambda_w << "  lambda_e = lambda_w cos(theta) = " << r.lambda_e
       << "  amplitude A = " << r.amplitude << "\n";
   else
-    o << "no wrinkles (fewer than 3 extrema above the hysteresis on each side)\n";
+    o << "no wrinkles (fewer than 4 extrema above the hysteresis on each side)\n";
   return o.str();
 }
 

@@ -7,15 +7,16 @@
 // Definitions used here (the seed's words: "distance between two successive extrema"):
 //  - an extremum is a turning point of Δρ(s) that differs from its neighbours on both sides by
 //    more than `hysteresis` (a drop of the residual by that much after a maximum, a rise after
-//    a minimum; default Δx²/2, four times the chord sagitta Δx²/8R of a faceted unit sphere),
+//    a minimum; default Δx²/4, twice the chord sagitta Δx²/8R of a faceted unit sphere),
 //    so the element-scale sawtooth of a faceted surface does not count as wrinkles: wrinkles of
-//    amplitude A ≳ Δx²/4 are detected;
+//    amplitude A ≳ Δx²/8 are detected;
 //  - s is measured along the ellipsoid's section (the smooth capsule), not the wrinkled one;
 //  - λ_w = 2 × mean distance (in s) between successive extrema (a full wave is two extrema
 //    apart), λ_e = λ_w cos Θ (Θ the inclination in the shear plane);
 //  - A = half the largest jump of Δρ between successive extrema (the wrinkle amplitude, blind
 //    to a constant offset of Δρ); max|Δρ| is also reported;
-//  - "wrinkled" iff at least 3 extrema lie in the window on either side of the capsule.
+//  - "wrinkled" iff at least 4 extrema (two maxima and two minima) lie in the window on one
+//    side: fewer are the smooth departure of the capsule from its ellipsoid (spacing ~ ℓ).
 // The numerics take Eigen arrays and do no I/O; read_vtp_surface is the file reader.
 #pragma once
 
@@ -42,7 +43,7 @@ std::vector<SectionPoint> plane_section(const geo::Points& X, const geo::Triangl
 
 struct WrinkleOptions {
   double window = 1.28;      ///< |s| range around each crossing of the shear plane (seed: 1.28 ℓ)
-  double hysteresis = -1;    ///< < 0: Δx²/2 with Δx the mean edge length (4× the chord sagitta)
+  double hysteresis = -1;    ///< < 0: Δx²/4 with Δx the mean edge length (2× the chord sagitta)
 };
 
 struct WrinkleSide {

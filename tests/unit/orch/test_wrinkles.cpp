@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "geometry/icosphere.hpp"
 #include "orchestrator/wrinkles.hpp"
@@ -51,6 +52,8 @@ TEST(Wrinkles, RecoversKnownWavelengthAndAmplitude) {
     const geo::Mesh m = wrinkled(6, 0.01, lambda, 1.3);
     const auto r = capsim::orch::analyze_wrinkles(m.X, m.T);
     ASSERT_TRUE(r.wrinkled);
+    std::printf("lambda %.2f: lambda_w/lambda = %.4f, A/A0 = %.4f, %zu extrema (+y)\n", lambda, r.lambda_w / lambda,
+                r.amplitude / 0.01, r.side_pos.extrema_s.size());
     EXPECT_NEAR(r.theta_deg, 0.0, 1e-6);
     EXPECT_NEAR(r.lambda_w / lambda, 1.0, 0.03) << "lambda " << lambda;
     EXPECT_NEAR(r.lambda_e, r.lambda_w, 1e-12);
@@ -79,6 +82,13 @@ TEST(Wrinkles, SmoothEllipsoidHasNone) {
     }
     const auto r = capsim::orch::analyze_wrinkles(m.X, m.T);
     EXPECT_FALSE(r.wrinkled) << "s = " << subdiv << ": " << r.n_extrema << " extrema";
+    // margin: the faceting's own jumps between extrema (found with a tiny hysteresis)
+    capsim::orch::WrinkleOptions tiny;
+    tiny.hysteresis = 1e-3 * r.dx * r.dx;
+    const auto rt = capsim::orch::analyze_wrinkles(m.X, m.T, tiny);
+    std::printf("s = %d: dx = %.4f, faceting half-jump max = %.3f dx^2, max|drho| = %.3f dx^2\n", subdiv, r.dx,
+                rt.amplitude / (r.dx * r.dx), r.max_abs_residual / (r.dx * r.dx));
+    EXPECT_LT(2 * rt.amplitude, r.hysteresis) << "s = " << subdiv;
     EXPECT_EQ(r.lambda_w, 0.0);
     // faceting: the section points on edges lie inside the smooth surface by ≤ Δx²/8
     EXPECT_LT(r.max_abs_residual, 0.5 * r.dx * r.dx) << "s = " << subdiv;
@@ -86,14 +96,22 @@ TEST(Wrinkles, SmoothEllipsoidHasNone) {
 }
 
 TEST(Wrinkles, MeshScaleSawtoothIsNotAWrinkleButAResolvedOneIs) {
-  // a perturbation of amplitude 0.1 Δx² (jump 0.2 Δx², below the hysteresis Δx²/2) is not
-  // reported; one of 2.5 Δx² is
+  // a perturbation of amplitude 0.04 Δx² (jump 0.08 Δx², below the hysteresis Δx²/4 even with
+  // the faceting's ≤ Δx²/8) is not reported; one of Δx² is
   const geo::Mesh base = geo::make_sphere(geo::BaseSolid::kIcosahedron, 5);
   const double dx = capsim::orch::analyze_wrinkles(base.X, base.T).dx;
-  const geo::Mesh small = wrinkled(5, 0.1 * dx * dx, 0.3, 1.0);
+  const geo::Mesh small = wrinkled(5, 0.04 * dx * dx, 0.3, 1.0);
   EXPECT_FALSE(capsim::orch::analyze_wrinkles(small.X, small.T).wrinkled);
-  const geo::Mesh big = wrinkled(5, 2.5 * dx * dx, 0.3, 1.0);
+  const geo::Mesh big = wrinkled(5, 1.0 * dx * dx, 0.3, 1.0);
   EXPECT_TRUE(capsim::orch::analyze_wrinkles(big.X, big.T).wrinkled);
+}
+
+TEST(Wrinkles, LongWaveDepartureFromTheEllipsoidIsNotAWrinkle) {
+  // a smooth departure of wavelength 2.4 ℓ (3 extrema in |s| ≤ 1.28) is shape, not wrinkles
+  const geo::Mesh m = wrinkled(5, 0.01, 2.4, 1.2);
+  const auto r = capsim::orch::analyze_wrinkles(m.X, m.T);
+  EXPECT_EQ(r.side_pos.extrema_s.size(), 3u);
+  EXPECT_FALSE(r.wrinkled);
 }
 
 TEST(Wrinkles, SectionOfASphereIsACircle) {
