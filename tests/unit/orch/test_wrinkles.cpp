@@ -63,6 +63,18 @@ TEST(Wrinkles, RecoversKnownWavelengthAndAmplitude) {
   }
 }
 
+TEST(Wrinkles, OnTheRunMeshS4) {
+  // the capsule runs' mesh (s = 4, Δx = 0.076): a wrinkle of A = 0.003 sampled by the section
+  for (double lambda : {0.25, 0.4}) {
+    const geo::Mesh m = wrinkled(4, 0.003, lambda, 1.1);
+    const auto r = capsim::orch::analyze_wrinkles(m.X, m.T);
+    ASSERT_TRUE(r.wrinkled);
+    std::printf("s = 4, lambda %.2f: lambda_w/lambda = %.4f, A/A0 = %.4f\n", lambda, r.lambda_w / lambda, r.amplitude / 0.003);
+    EXPECT_NEAR(r.lambda_w / lambda, 1.0, 0.05);
+    EXPECT_NEAR(r.amplitude / 0.003, 1.0, 0.25);  // few points per wave: the peaks are missed
+  }
+}
+
 TEST(Wrinkles, InclinationProjectsTheWavelength) {
   // the yz-section of a capsule rotated by Θ about z: λ_e = λ_w cos Θ uses the measured Θ
   const geo::Mesh m = wrinkled(5, 0.01, 0.3, 1.3, 25.0);
