@@ -53,9 +53,10 @@ void keep_heap_between_messages() {
   // Why (docs/performance.md, "the cost of the split"): with glibc's default 128 KiB trim
   // threshold, freeing the arrays of one evaluation (2562 nodes: 61 KB per array, 123 KB per
   // request frame) hands the top of the heap back to the kernel, and the next request faults
-  // every page in again: ~120 minor faults per exchange at 2562 nodes, 4 ms on the
-  // virtualised build machine, against 0.09 ms without them. Keep up to 64 MiB free at the
-  // top of the heap and serve blocks below 32 MiB (glibc's own dynamic maximum) from it.
+  // every page in again: ~90-120 minor faults per exchange at 2562 nodes, 2.6-4.3 ms of
+  // encoding + decoding on the virtualised build machine against 0.05 ms without them.
+  // Keep up to 64 MiB free at the top of the heap and serve blocks below 32 MiB (glibc's own
+  // dynamic maximum) from it; peak memory is unchanged within 1.5 MB (s = 5).
   static const bool done = [] {
     if (std::getenv("MALLOC_TRIM_THRESHOLD_") || std::getenv("MALLOC_MMAP_THRESHOLD_")) return false;
     mallopt(M_TRIM_THRESHOLD, 64 << 20);
