@@ -180,6 +180,38 @@ void find_extrema(const std::vector<double>& s, const std::vector<double>& r, do
   }
 }
 
+double dominant_wavelength(const std::vector<double>& s, const std::vector<double>& r, double lmin, double lmax) {
+  if (s.size() != r.size()) throw std::invalid_argument("dominant_wavelength: s and r differ in size");
+  if (!(lmin > 0 && lmax > lmin))
+    throw std::invalid_argument("dominant_wavelength: bad range [" + std::to_string(lmin) + ", " + std::to_string(lmax) + "]");
+  const size_t n = s.size();
+  if (n < 8) return 0.0;
+  Eigen::MatrixXd A(n, 3);
+  Eigen::VectorXd b(n);
+  for (size_t k = 0; k < n; ++k) {
+    A.row(k) << 1.0, s[k], s[k] * s[k];
+    b(k) = r[k];
+  }
+  const Eigen::VectorXd rt = b - A * A.colPivHouseholderQr().solve(b);
+  double best = 0, best_l = 0;
+  const int nl = 2000;
+  for (int j = 0; j <= nl; ++j) {
+    const double l = lmin * std::pow(lmax / lmin, double(j) / nl), k = 2 * kPi / l;
+    double re = 0, im = 0;
+    for (size_t i = 0; i + 1 < n; ++i) {
+      const double h = 0.5 * (s[i + 1] - s[i]);
+      re += h * (rt(i) * std::cos(k * s[i]) + rt(i + 1) * std::cos(k * s[i + 1]));
+      im += h * (rt(i) * std::sin(k * s[i]) + rt(i + 1) * std::sin(k * s[i + 1]));
+    }
+    const double a = std::hypot(re, im);
+    if (a > best) {
+      best = a;
+      best_l = l;
+    }
+  }
+  return best_l;
+}
+
 WrinkleResult analyze_wrinkles(const geo::Points& X, const geo::Triangles& T, const WrinkleOptions& opt) {
   if (!(opt.window > 0)) throw std::invalid_argument("analyze_wrinkles: window " + std::to_string(opt.window) + " ≤ 0");
   const geo::VolumeMoments m = geo::volume_moments(X, T);
@@ -208,6 +240,15 @@ WrinkleResult analyze_wrinkles(const geo::Points& X, const geo::Triangles& T, co
   for (const std::vector<SectionPoint>* p : std::initializer_list<const std::vector<SectionPoint>*>{&out.section, &p_neg})
     for (const auto& q : *p)
       if (std::abs(q.s) <= opt.window) out.max_abs_residual = std::max(out.max_abs_residual, std::abs(q.residual()));
+  {
+    std::vector<double> ws, wr;
+    for (const auto& q : out.section)
+      if (std::abs(q.s) <= opt.window) {
+        ws.push_back(q.s);
+        wr.push_back(q.residual());
+      }
+    out.lambda_w_spectral = dominant_wavelength(ws, wr, 2 * out.dx, opt.window);
+  }
   const int np = int(out.side_pos.extrema_s.size()), nn = int(out.side_neg.extrema_s.size());
   out.n_extrema = np + nn;
   out.wrinkled = np >= 4 || nn >= 4;
@@ -239,6 +280,7 @@ std::string wrinkles_text(const WrinkleResult& r) {
       << "  amplitude A = " << r.amplitude << "\n";
   else
     o << "no wrinkles (fewer than 4 extrema above the hysteresis on each side)\n";
+  o << "spectral cross-check (+y window, no threshold): dominant lambda_w = " << r.lambda_w_spectral << "\n";
   return o.str();
 }
 
@@ -252,7 +294,7 @@ std::string wrinkles_json(const WrinkleResult& r, bool with_section) {
   };
   o << "{\"time\": " << r.time << ", \"dx\": " << r.dx << ", \"hysteresis\": " << r.hysteresis
     << ", \"window\": " << r.window << ", \"theta_deg\": " << r.theta_deg << ", \"wrinkled\": "
-    << (r.wrinkled ? "true" : "false") << ", \"lambda_w\": " << r.lambda_w << ", \"lambda_e\": " << r.lambda_e
+    << (r.wrinkled ? "true" : "false") << ", \"lambda_w\": " << r.lambda_w << ", \"lambda_e\": " << r.lambda_e << ", \"lambda_w_spectral\": " << r.lambda_w_spectral
     << ", \"amplitude\": " << r.amplitude << ", \"max_abs_residual\": " << r.max_abs_residual
     << ", \"extrema_pos_s\": ";
   arr(r.side_pos.extrema_s);

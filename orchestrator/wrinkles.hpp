@@ -60,11 +60,18 @@ struct WrinkleResult {
   WrinkleSide side_pos, side_neg;     ///< around θ = 0 (+y) and θ = π (−y)
   int n_extrema = 0;
   double lambda_w = 0, lambda_e = 0;  ///< 0 when not wrinkled
+  double lambda_w_spectral = 0;       ///< dominant_wavelength over the +y window, λ ∈ [2Δx, window]
   double amplitude = 0;               ///< max of both sides' A
   double max_abs_residual = 0;        ///< max |Δρ| over both windows
   bool wrinkled = false;
   std::vector<SectionPoint> section;  ///< the whole section (for plotting)
 };
+
+/// Threshold-free cross-check of λ_w: the wavelength in [lambda_min, lambda_max] that maximises
+/// the trapezoidal Fourier amplitude |∫ r̃(s) e^{2πis/λ} ds| of the residual on the samples,
+/// r̃ = r minus its least-squares quadratic in s (the smooth shape). 0 if fewer than 8 samples.
+double dominant_wavelength(const std::vector<double>& s, const std::vector<double>& r, double lambda_min,
+                           double lambda_max);
 
 /// Extrema of residual r(s) (s increasing) with the hysteresis rule above.
 void find_extrema(const std::vector<double>& s, const std::vector<double>& r, double hysteresis,

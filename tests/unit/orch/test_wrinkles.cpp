@@ -52,10 +52,11 @@ TEST(Wrinkles, RecoversKnownWavelengthAndAmplitude) {
     const geo::Mesh m = wrinkled(6, 0.01, lambda, 1.3);
     const auto r = capsim::orch::analyze_wrinkles(m.X, m.T);
     ASSERT_TRUE(r.wrinkled);
-    std::printf("lambda %.2f: lambda_w/lambda = %.4f, A/A0 = %.4f, %zu extrema (+y)\n", lambda, r.lambda_w / lambda,
-                r.amplitude / 0.01, r.side_pos.extrema_s.size());
+    std::printf("lambda %.2f: lambda_w/lambda = %.4f, spectral %.4f, A/A0 = %.4f, %zu extrema (+y)\n", lambda,
+                r.lambda_w / lambda, r.lambda_w_spectral / lambda, r.amplitude / 0.01, r.side_pos.extrema_s.size());
     EXPECT_NEAR(r.theta_deg, 0.0, 1e-6);
     EXPECT_NEAR(r.lambda_w / lambda, 1.0, 0.03) << "lambda " << lambda;
+    EXPECT_NEAR(r.lambda_w_spectral / lambda, 1.0, 0.03) << "lambda " << lambda;
     EXPECT_NEAR(r.lambda_e, r.lambda_w, 1e-12);
     EXPECT_NEAR(r.amplitude / 0.01, 1.0, 0.05) << "lambda " << lambda;
     // 2.56/ (λ/2) extrema expected per side (±1), the window being |s| ≤ 1.28
@@ -69,8 +70,10 @@ TEST(Wrinkles, OnTheRunMeshS4) {
     const geo::Mesh m = wrinkled(4, 0.003, lambda, 1.1);
     const auto r = capsim::orch::analyze_wrinkles(m.X, m.T);
     ASSERT_TRUE(r.wrinkled);
-    std::printf("s = 4, lambda %.2f: lambda_w/lambda = %.4f, A/A0 = %.4f\n", lambda, r.lambda_w / lambda, r.amplitude / 0.003);
+    std::printf("s = 4, lambda %.2f: lambda_w/lambda = %.4f, spectral %.4f, A/A0 = %.4f\n", lambda, r.lambda_w / lambda,
+                r.lambda_w_spectral / lambda, r.amplitude / 0.003);
     EXPECT_NEAR(r.lambda_w / lambda, 1.0, 0.05);
+    EXPECT_NEAR(r.lambda_w_spectral / lambda, 1.0, 0.05);
     EXPECT_NEAR(r.amplitude / 0.003, 1.0, 0.25);  // few points per wave: the peaks are missed
   }
 }
