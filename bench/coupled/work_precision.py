@@ -23,7 +23,7 @@ Time: the CSV has the wall time and the CPU time (user + system) of capsim and i
 the plots use the CPU time, which is the wall time of a run on an idle machine (one thread per
 server, the processes take turns) and is far less disturbed by other work on a shared machine.
 
-Runs already present in the CSV are not repeated (delete a row to redo it). --max-estimate S
+Runs already present in the CSV are not repeated (delete a row to redo it); skipped ones are. --max-estimate S
 skips a run whose estimated cost (evaluations × measured cost per evaluation) exceeds S seconds
 and records it as skipped, with the estimate.
 """
@@ -164,7 +164,8 @@ def cmd_run(args):
     for scene in args.scenes:
         ca, lam = scene_ca(scene), scene_lambda(scene)
         path = csv_path(args, scene)
-        rows = read_rows(path)
+        # A skipped run is tried again (a larger --max-estimate may admit it now).
+        rows = [r for r in read_rows(path) if not r["status"].startswith("skipped")]
         done = {r["config"] for r in rows}
         allc = configs(ca)
         for name in args.configs or list(allc):
