@@ -11,6 +11,7 @@
 // (which replace the 12-point contribution) apply unchanged.
 #pragma once
 
+#include <algorithm>
 #include <vector>
 
 #include "fluid_solver/element_map.hpp"
@@ -62,6 +63,15 @@ class AdaptiveQuadrature {
   /// pairs p, p+1, ... follow at cached_runs(p) + 1, ...
   const std::vector<SourceRun>* cached_runs(int p) const {
     return pair_runs_valid_ ? &pair_runs_[p] : nullptr;
+  }
+  /// Runs of the target pairs of block [i0, i1) (coordinates x, y, z of all targets): the
+  /// cached ones, or computed into `scratch` (one entry per pair). Even i0.
+  const std::vector<SourceRun>* block_runs(int i0, int i1, const double* x, const double* y, const double* z,
+                                           std::vector<std::vector<SourceRun>>& scratch) const {
+    if (const std::vector<SourceRun>* runs = cached_runs(i0 / 2)) return runs;
+    scratch.resize(static_cast<size_t>((i1 - i0 + 1) / 2));
+    for (int i = i0; i < i1; i += 2) runs_for(std::min(2, i1 - i), &x[i], &y[i], &z[i], scratch[(i - i0) / 2]);
+    return scratch.data();
   }
   double threshold_6() const { return t6_; }
   double threshold_2() const { return t2_; }

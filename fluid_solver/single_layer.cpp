@@ -37,13 +37,7 @@ geo::Points apply_single_layer(AdaptiveQuadrature& aq, const NearField& nf, cons
   aq.tile_points(tile);
   using Runs = std::vector<std::vector<SourceRun>>;
   for_each_target_block<Runs>(nn, [&](Runs& scratch, int i0, int i1) {
-    const std::vector<SourceRun>* runs = aq.cached_runs(i0 / 2);
-    if (!runs) {
-      scratch.resize(kTargetBlock / 2);
-      for (int i = i0; i < i1; i += 2)
-        aq.runs_for(std::min(2, i1 - i), &t.x[i], &t.y[i], &t.z[i], scratch[(i - i0) / 2]);
-      runs = scratch.data();
-    }
+    const std::vector<SourceRun>* runs = aq.block_runs(i0, i1, t.x.data(), t.y.data(), t.z.data(), scratch);
     sum_single_layer_runs_tiled(i1 - i0, &t.x[i0], &t.y[i0], &t.z[i0], L, runs, tile,
                                 out.data() + 3 * i0);
     for (int i = i0; i < i1; ++i) add_near_single_layer(nf, q, i, out);
