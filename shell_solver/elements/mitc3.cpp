@@ -121,6 +121,22 @@ struct TiedShear {
   }
 };
 
+// T(i, m) = g^i · ê_m: the contravariant base vectors (rows of Ginv) on the local orthonormal
+// frame with ê3 along the director g_t and ê1 in the plane of g_r and g_t (Eq. 2.49's frame).
+Eigen::Matrix3d local_components(const Eigen::Matrix3d& Ginv, const V3& g_r, const V3& g_t) {
+  const V3 e3 = g_t.normalized();
+  const V3 e1 = (g_r - g_r.dot(e3) * e3).normalized();
+  const V3 e2 = e3.cross(e1);
+  Eigen::Matrix3d T;
+  for (int i = 0; i < 3; ++i) {
+    const V3 gi = Ginv.row(i).transpose();
+    T(i, 0) = gi.dot(e1);
+    T(i, 1) = gi.dot(e2);
+    T(i, 2) = gi.dot(e3);
+  }
+  return T;
+}
+
 }  // namespace
 
 void Mitc3Material::validate() const {
@@ -194,18 +210,7 @@ Mitc3Matrix mitc3_stiffness(const Mitc3Geometry& e, const Mitc3Material& m) {
       const double detJ = std::abs(Gm.determinant());
       if (!(detJ > 0.0)) throw std::invalid_argument("mitc3_stiffness: singular element Jacobian");
       const Eigen::Matrix3d Ginv = Gm.inverse();  // row i = contravariant g^i
-
-      // Local orthonormal frame: e3 along the director g_t.
-      const V3 e3 = p.g[2].normalized();
-      const V3 e1 = (p.g[0] - p.g[0].dot(e3) * e3).normalized();
-      const V3 e2 = e3.cross(e1);
-      Eigen::Matrix3d T;  // T(i, m) = g^i · ê_m
-      for (int i = 0; i < 3; ++i) {
-        const V3 gi = Ginv.row(i).transpose();
-        T(i, 0) = gi.dot(e1);
-        T(i, 1) = gi.dot(e2);
-        T(i, 2) = gi.dot(e3);
-      }
+      const Eigen::Matrix3d T = local_components(Ginv, p.g[0], p.g[2]);
 
       // Covariant strains used: e_rr, e_ss, e_rs (direct), e_rt, e_st (assumed); e_tt unused.
       Row ecov[3][3];
@@ -338,16 +343,7 @@ Mitc3NonlinearResponse mitc3_nonlinear(const Mitc3Geometry& ref, const Mitc3Geom
       const double detJ = std::abs(Gm.determinant());
       if (!(detJ > 0.0)) throw std::invalid_argument("mitc3_nonlinear: singular element Jacobian");
       const Eigen::Matrix3d Ginv = Gm.inverse();
-      const V3 e3 = rp.g[2].normalized();
-      const V3 e1 = (rp.g[0] - rp.g[0].dot(e3) * e3).normalized();
-      const V3 e2 = e3.cross(e1);
-      Eigen::Matrix3d T;
-      for (int i = 0; i < 3; ++i) {
-        const V3 gi = Ginv.row(i).transpose();
-        T(i, 0) = gi.dot(e1);
-        T(i, 1) = gi.dot(e2);
-        T(i, 2) = gi.dot(e3);
-      }
+      const Eigen::Matrix3d T = local_components(Ginv, rp.g[0], rp.g[2]);
       Strain ecov[3][3];
       ecov[0][0] = green_lagrange(cp, rp, cur, h, r, s, t, 0, 0);
       ecov[1][1] = green_lagrange(cp, rp, cur, h, r, s, t, 1, 1);
