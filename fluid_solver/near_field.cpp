@@ -100,6 +100,19 @@ Entry& entry_of(int node, Scratch& w, std::vector<Entry>& entries) {
 
 // P1 interpolation, N = (1 − ξ − η, ξ, η): the three nodes' sums of the six entries of `e` in
 // one pass (18 accumulators), added to the blocks B (J or K) of the element's nodes.
+// out[c] += Σ_{k ∈ [begin, end)} N[k] e[c][k] for the six block entries (one vectorised pass).
+inline void add_weighted_sums(const double* N, int begin, int end, const std::vector<double> (&e)[6], Block& out) {
+  const double *e0 = e[0].data(), *e1 = e[1].data(), *e2 = e[2].data(), *e3 = e[3].data(), *e4 = e[4].data(),
+               *e5 = e[5].data();
+  double s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0;
+#pragma omp simd reduction(+ : s0, s1, s2, s3, s4, s5)
+  for (int k = begin; k < end; ++k) {
+    s0 += N[k] * e0[k], s1 += N[k] * e1[k], s2 += N[k] * e2[k];
+    s3 += N[k] * e3[k], s4 += N[k] * e4[k], s5 += N[k] * e5[k];
+  }
+  out[0] += s0, out[1] += s1, out[2] += s2, out[3] += s3, out[4] += s4, out[5] += s5;
+}
+
 void reduce_p1(const Segment& s, const double* xi, const double* eta, const std::vector<double>* e,
                Block* B[3]) {
   const double *e0 = e[0].data(), *e1 = e[1].data(), *e2 = e[2].data(), *e3 = e[3].data(),
@@ -148,10 +161,6 @@ void segment_reduce(const Discretization& d, const Segment& s, bool sl, bool dl,
     return;
   }
   double* N = w.N.data();
-  const double *j0 = w.j[0].data(), *j1 = w.j[1].data(), *j2 = w.j[2].data(),
-               *j3 = w.j[3].data(), *j4 = w.j[4].data(), *j5 = w.j[5].data();
-  const double *k0 = w.k[0].data(), *k1 = w.k[1].data(), *k2 = w.k[2].data(),
-               *k3 = w.k[3].data(), *k4 = w.k[4].data(), *k5 = w.k[5].data();
   for (int b = 0; b < m; ++b) {
 #pragma omp simd
     for (int k = s.begin; k < s.end; ++k) {
@@ -170,24 +179,8 @@ void segment_reduce(const Discretization& d, const Segment& s, bool sl, bool dl,
       N[k] = v;
     }
     Entry& en = entry_of(d.T(s.element, b), w, entries);
-    if (sl) {
-      double s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0;
-#pragma omp simd reduction(+ : s0, s1, s2, s3, s4, s5)
-      for (int k = s.begin; k < s.end; ++k) {
-        s0 += N[k] * j0[k], s1 += N[k] * j1[k], s2 += N[k] * j2[k];
-        s3 += N[k] * j3[k], s4 += N[k] * j4[k], s5 += N[k] * j5[k];
-      }
-      en.J[0] += s0, en.J[1] += s1, en.J[2] += s2, en.J[3] += s3, en.J[4] += s4, en.J[5] += s5;
-    }
-    if (dl) {
-      double s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0, s5 = 0;
-#pragma omp simd reduction(+ : s0, s1, s2, s3, s4, s5)
-      for (int k = s.begin; k < s.end; ++k) {
-        s0 += N[k] * k0[k], s1 += N[k] * k1[k], s2 += N[k] * k2[k];
-        s3 += N[k] * k3[k], s4 += N[k] * k4[k], s5 += N[k] * k5[k];
-      }
-      en.K[0] += s0, en.K[1] += s1, en.K[2] += s2, en.K[3] += s3, en.K[4] += s4, en.K[5] += s5;
-    }
+    if (sl) add_weighted_sums(N, s.begin, s.end, w.j, en.J);
+    if (dl) add_weighted_sums(N, s.begin, s.end, w.k, en.K);
   }
 }
 
