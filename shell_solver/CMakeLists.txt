@@ -5,6 +5,11 @@ target_include_directories(capsim_wall PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(capsim_wall PUBLIC capsim::geometry capsim::cholmod Eigen3::Eigen OpenMP::OpenMP_CXX)
 add_library(capsim::wall ALIAS capsim_wall)
 
+list(TRANSFORM CAPSIM_WALL_VERIFICATION_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
+add_library(capsim_wall_verification ${CAPSIM_WALL_VERIFICATION_SOURCES})
+target_link_libraries(capsim_wall_verification PUBLIC capsim::wall)
+add_library(capsim::wall_verification ALIAS capsim_wall_verification)
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/server.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/server.cmake)
 endif()

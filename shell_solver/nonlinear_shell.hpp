@@ -57,6 +57,13 @@ using LoadFunction = std::function<Eigen::VectorXd(const ShellConfiguration&)>;
 /// Newton on the free DOFs (fixed DOFs keep their current values) from `cur`, updated in place.
 /// The load's own stiffness is not included (exact for dead loads and for moments whose axis
 /// stays normal to the plane of the motion).
+/// Why this is not the capsule wall's rotation Newton (ShellWallSolver): here translations and
+/// rotations are unknown together under an external load, so the globalisation is the load
+/// ramp (load_stepping.hpp: halve the increment when Newton fails) — an energy line search
+/// cannot serve, because W − f·u ignores the work of end moments on rotations (the rollup
+/// broke with one). The capsule wall solves only the rotations at fixed positions, where W_bs
+/// itself is the merit function: it shifts an indefinite tangent and halves a step that raises
+/// W_bs. Both share the element (mitc3.hpp) and the configuration update.
 NewtonResult solve_newton(const ShellModel& model, ShellConfiguration& cur, const LoadFunction& load,
                           const DofConstraints& c, const NewtonOptions& o, CholmodSolver& solver);
 
