@@ -8,11 +8,10 @@ add_library(capsim_orch
   outputs.cpp
   integrator.cpp
   run.cpp
-  wrinkles.cpp
 )
 target_include_directories(capsim_orch PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(capsim_orch PUBLIC capsim::geometry capsim::protocol tomlplusplus::tomlplusplus spdlog::spdlog)
 add_library(capsim::orch ALIAS capsim_orch)
 
 add_executable(capsim main.cpp)
-target_link_libraries(capsim PRIVATE capsim::orch CLI11::CLI11)
+target_link_libraries(capsim PRIVATE capsim::orch capsim::analysis CLI11::CLI11)

@@ -7,7 +7,7 @@
 
 #include "orchestrator/run.hpp"
 #include "orchestrator/scene.hpp"
-#include "orchestrator/wrinkles.hpp"
+#include "analysis/wrinkles.hpp"
 
 namespace {
 extern "C" void on_signal(int) { capsim::orch::request_interrupt(); }
@@ -15,6 +15,7 @@ extern "C" void on_signal(int) { capsim::orch::request_interrupt(); }
 
 int main(int argc, char** argv) {
   using namespace capsim::orch;
+  using namespace capsim::analysis;
   CLI::App app{"capsim: capsules in Stokes flow — boundary integrals for the fluids, finite elements for the wall"};
   app.require_subcommand(1);
 
@@ -40,7 +41,7 @@ int main(int argc, char** argv) {
 
   app.add_subcommand("keys", "list every scene key with its default");
 
-  // analyze wrinkles DIR: seed §5.4.4 on a VTK snapshot of a run (orchestrator/wrinkles.hpp)
+  // analyze wrinkles DIR: seed §5.4.4 on a VTK snapshot of a run (analysis/wrinkles.hpp)
   auto* analyze = app.add_subcommand("analyze", "post-process a run's outputs");
   analyze->require_subcommand(1);
   std::string wr_dir;

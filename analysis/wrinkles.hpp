@@ -33,7 +33,7 @@
 
 #include "geometry/mesh.hpp"
 
-namespace capsim::orch {
+namespace capsim::analysis {
 
 /// One point of the section: polar angle about the centre (from +y towards +z, in (−π, π]),
 /// arc length s from θ = 0 (signed: s > 0 for θ > 0; along the ellipsoid's section in
@@ -107,4 +107,4 @@ SurfaceSnapshot read_vtp_surface(const std::string& path);
 /// capsule.pvd. Throws std::runtime_error if the run has no VTK snapshots.
 SurfaceSnapshot snapshot_at(const std::string& dir, double t);
 
-}  // namespace capsim::orch
+}  // namespace capsim::analysis

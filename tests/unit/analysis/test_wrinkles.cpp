@@ -7,7 +7,7 @@
 
 #include "geometry/icosphere.hpp"
 #include "orchestrator/outputs.hpp"
-#include "orchestrator/wrinkles.hpp"
+#include "analysis/wrinkles.hpp"
 
 namespace {
 using namespace capsim;
@@ -37,22 +37,22 @@ TEST(Wrinkles, ExtremaHysteresisRejectsSmallWiggles) {
     r.push_back(std::sin(2 * kPi * x) + 0.05 * std::sin(2 * kPi * 37 * x));  // λ = 1 plus a wiggle
   }
   std::vector<double> es, er;
-  capsim::orch::find_extrema(s, r, 0.2, &es, &er);
+  capsim::analysis::find_extrema(s, r, 0.2, &es, &er);
   // the start (a pivot, not a turning point: analyze_wrinkles drops it), then 4 maxima and 4
   // minima, the last minimum near s = 3.75 confirmed by the rise after it
   ASSERT_EQ(es.size(), 9u);
   EXPECT_EQ(es[0], 0.0);
   for (size_t k = 2; k < es.size(); ++k) EXPECT_NEAR(es[k] - es[k - 1], 0.5, 0.03);
-  capsim::orch::find_extrema(s, r, 0.0, &es, &er);
+  capsim::analysis::find_extrema(s, r, 0.0, &es, &er);
   EXPECT_GT(es.size(), 100u);  // without hysteresis the wiggle counts
-  EXPECT_THROW(capsim::orch::find_extrema(s, r, -1.0, &es, &er), std::invalid_argument);
+  EXPECT_THROW(capsim::analysis::find_extrema(s, r, -1.0, &es, &er), std::invalid_argument);
 }
 
 TEST(Wrinkles, RecoversKnownWavelengthAndAmplitude) {
   // λ = 0.2, A = 0.01 on an s = 6 mesh (Δx ≈ 0.019: ~20 section points per wavelength)
   for (double lambda : {0.2, 0.3}) {
     const geo::Mesh m = wrinkled(6, 0.01, lambda, 1.3);
-    const auto r = capsim::orch::analyze_wrinkles(m.X, m.T);
+    const auto r = capsim::analysis::analyze_wrinkles(m.X, m.T);
     ASSERT_TRUE(r.wrinkled);
     std::printf("lambda %.2f: lambda_w/lambda = %.4f, spectral %.4f, A/A0 = %.4f, %zu extrema (+y)\n", lambda,
                 r.lambda_w / lambda, r.lambda_w_spectral / lambda, r.amplitude / 0.01, r.side_pos.extrema_s.size());
@@ -93,7 +93,7 @@ TEST(Wrinkles, CentralWavelengthIsTheLargestWrinklesAmongShorterOnes) {
         return 0.012 * w * std::cos(2 * kPi * phi / l1) + 0.003 * (1 - w) * std::cos(2 * kPi * phi / l2);
       },
       1.3);
-  const auto r = capsim::orch::analyze_wrinkles(m.X, m.T);
+  const auto r = capsim::analysis::analyze_wrinkles(m.X, m.T);
   ASSERT_TRUE(r.wrinkled);
   std::printf("two scales: lambda_w %.4f (mean), central %.4f (l1 = %.2f), A = %.4f\n", r.lambda_w, r.lambda_w_central, l1,
               r.amplitude);
@@ -111,7 +111,7 @@ TEST(Wrinkles, CentralWavelengthIgnoresASmoothSide) {
         return y > 0 ? 0.01 * std::cos(2 * kPi * phi / 0.3) : 0.01 * std::exp(-std::pow(phi / 0.5, 2));
       },
       1.3);
-  const auto r = capsim::orch::analyze_wrinkles(m.X, m.T);
+  const auto r = capsim::analysis::analyze_wrinkles(m.X, m.T);
   ASSERT_TRUE(r.wrinkled);
   ASSERT_LT(r.side_neg.extrema_s.size(), 4u);
   std::printf("one wrinkled side: central %.4f (sides %.4f %.4f), %zu / %zu extrema\n", r.lambda_w_central, r.side_pos.central_spacing, r.side_neg.central_spacing, r.side_pos.extrema_s.size(),
@@ -123,7 +123,7 @@ TEST(Wrinkles, OnTheRunMeshS4) {
   // the capsule runs' mesh (s = 4, Δx = 0.076): a wrinkle of A = 0.003 sampled by the section
   for (double lambda : {0.25, 0.4}) {
     const geo::Mesh m = wrinkled(4, 0.003, lambda, 1.1);
-    const auto r = capsim::orch::analyze_wrinkles(m.X, m.T);
+    const auto r = capsim::analysis::analyze_wrinkles(m.X, m.T);
     ASSERT_TRUE(r.wrinkled);
     std::printf("s = 4, lambda %.2f: lambda_w/lambda = %.4f, spectral %.4f, A/A0 = %.4f\n", lambda, r.lambda_w / lambda,
                 r.lambda_w_spectral / lambda, r.amplitude / 0.003);
@@ -136,7 +136,7 @@ TEST(Wrinkles, OnTheRunMeshS4) {
 TEST(Wrinkles, InclinationProjectsTheWavelength) {
   // the yz-section of a capsule rotated by Θ about z: λ_e = λ_w cos Θ uses the measured Θ
   const geo::Mesh m = wrinkled(5, 0.01, 0.3, 1.3, 25.0);
-  const auto r = capsim::orch::analyze_wrinkles(m.X, m.T);
+  const auto r = capsim::analysis::analyze_wrinkles(m.X, m.T);
   EXPECT_NEAR(r.theta_deg, 25.0, 0.5);
   ASSERT_TRUE(r.wrinkled);
   EXPECT_NEAR(r.lambda_e, r.lambda_w * std::cos(r.theta_deg * kPi / 180), 1e-12);
@@ -150,12 +150,12 @@ TEST(Wrinkles, SmoothEllipsoidHasNone) {
       m.X(i, 1) *= 0.95;
       m.X(i, 2) *= 0.92;
     }
-    const auto r = capsim::orch::analyze_wrinkles(m.X, m.T);
+    const auto r = capsim::analysis::analyze_wrinkles(m.X, m.T);
     EXPECT_FALSE(r.wrinkled) << "s = " << subdiv << ": " << r.n_extrema << " extrema";
     // margin: the faceting's own jumps between extrema (found with a tiny hysteresis)
-    capsim::orch::WrinkleOptions tiny;
+    capsim::analysis::WrinkleOptions tiny;
     tiny.hysteresis = 1e-3 * r.dx * r.dx;
-    const auto rt = capsim::orch::analyze_wrinkles(m.X, m.T, tiny);
+    const auto rt = capsim::analysis::analyze_wrinkles(m.X, m.T, tiny);
     std::printf("s = %d: dx = %.4f, faceting half-jump max = %.3f dx^2, max|drho| = %.3f dx^2\n", subdiv, r.dx,
                 rt.amplitude / (r.dx * r.dx), r.max_abs_residual / (r.dx * r.dx));
     EXPECT_LT(2 * rt.amplitude, r.hysteresis) << "s = " << subdiv;
@@ -169,29 +169,29 @@ TEST(Wrinkles, MeshScaleSawtoothIsNotAWrinkleButAResolvedOneIs) {
   // a perturbation of amplitude 0.04 Δx² (jump 0.08 Δx², below the hysteresis Δx²/4 even with
   // the faceting's ≤ Δx²/8) is not reported; one of Δx² is
   const geo::Mesh base = geo::make_sphere(geo::BaseSolid::kIcosahedron, 5);
-  const double dx = capsim::orch::analyze_wrinkles(base.X, base.T).dx;
+  const double dx = capsim::analysis::analyze_wrinkles(base.X, base.T).dx;
   const geo::Mesh small = wrinkled(5, 0.04 * dx * dx, 0.3, 1.0);
-  EXPECT_FALSE(capsim::orch::analyze_wrinkles(small.X, small.T).wrinkled);
+  EXPECT_FALSE(capsim::analysis::analyze_wrinkles(small.X, small.T).wrinkled);
   const geo::Mesh big = wrinkled(5, 1.0 * dx * dx, 0.3, 1.0);
-  EXPECT_TRUE(capsim::orch::analyze_wrinkles(big.X, big.T).wrinkled);
+  EXPECT_TRUE(capsim::analysis::analyze_wrinkles(big.X, big.T).wrinkled);
 }
 
 TEST(Wrinkles, LongWaveDepartureFromTheEllipsoidIsNotAWrinkle) {
   // a smooth departure of wavelength 2.4 ℓ (3 extrema in |s| ≤ 1.28) is shape, not wrinkles
   const geo::Mesh m = wrinkled(5, 0.01, 2.4, 1.2);
-  const auto r = capsim::orch::analyze_wrinkles(m.X, m.T);
+  const auto r = capsim::analysis::analyze_wrinkles(m.X, m.T);
   EXPECT_EQ(r.side_pos.extrema_s.size(), 3u);
   EXPECT_FALSE(r.wrinkled);
 }
 
 TEST(Wrinkles, SectionOfASphereIsACircle) {
   const geo::Mesh m = geo::make_sphere(geo::BaseSolid::kIcosahedron, 4);
-  const auto p = capsim::orch::plane_section(m.X, m.T, 0.0, 0.0, 0.0);
+  const auto p = capsim::analysis::plane_section(m.X, m.T, 0.0, 0.0, 0.0);
   ASSERT_GT(p.size(), 50u);
   for (size_t k = 1; k < p.size(); ++k) EXPECT_GT(p[k].s, p[k - 1].s);
   // perimeter of the inscribed polygon, less its closing segment (≈ Δx/2 = 0.04)
   EXPECT_NEAR(p.back().s - p.front().s, 2 * kPi, 0.08);
-  EXPECT_THROW(capsim::orch::plane_section(m.X, m.T, 2.0, 0.0, 0.0), std::invalid_argument);
+  EXPECT_THROW(capsim::analysis::plane_section(m.X, m.T, 2.0, 0.0, 0.0), std::invalid_argument);
 }
 
 }  // namespace
@@ -208,18 +208,18 @@ TEST(Wrinkles, SnapshotsOfARunAreFoundByTimeAndReadBack) {
   capsim::orch::write_vtk_snapshot(dir.string(), 0, 1.0, a.X, a.T, {});
   capsim::orch::write_vtk_snapshot(dir.string(), 1, 2.0, b.X, b.T, {});
   capsim::orch::write_pvd(dir.string(), {{0, 1.0}, {1, 2.0}});
-  const auto s1 = capsim::orch::snapshot_at(dir.string(), 1.2), s2 = capsim::orch::snapshot_at(dir.string(), -1);
+  const auto s1 = capsim::analysis::snapshot_at(dir.string(), 1.2), s2 = capsim::analysis::snapshot_at(dir.string(), -1);
   EXPECT_EQ(s1.t, 1.0);
   EXPECT_EQ(s2.t, 2.0);                                         // t < 0: the last one
-  EXPECT_EQ(capsim::orch::snapshot_at(dir.string(), 1.8).t, 2.0);  // the nearest, not the last before
+  EXPECT_EQ(capsim::analysis::snapshot_at(dir.string(), 1.8).t, 2.0);  // the nearest, not the last before
   ASSERT_EQ(s1.X.rows(), a.X.rows());
   EXPECT_EQ(s1.T, a.T);
   EXPECT_LT((s1.X - a.X).cwiseAbs().maxCoeff(), 1e-9);
-  const auto direct = capsim::orch::analyze_wrinkles(b.X, b.T), read = capsim::orch::analyze_wrinkles(s2.X, s2.T);
+  const auto direct = capsim::analysis::analyze_wrinkles(b.X, b.T), read = capsim::analysis::analyze_wrinkles(s2.X, s2.T);
   EXPECT_NEAR(read.lambda_w, direct.lambda_w, 1e-6);
   EXPECT_NEAR(read.amplitude, direct.amplitude, 1e-6);
   const fs::path empty = dir / "no-snapshots";
   fs::create_directories(empty);
-  EXPECT_THROW(capsim::orch::snapshot_at(empty.string(), 0.0), std::runtime_error);
+  EXPECT_THROW(capsim::analysis::snapshot_at(empty.string(), 0.0), std::runtime_error);
   fs::remove_all(dir);
 }

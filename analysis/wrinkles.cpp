@@ -1,5 +1,5 @@
 // Wrinkle analysis (seed §5.4.4); see wrinkles.hpp for the definitions.
-#include "orchestrator/wrinkles.hpp"
+#include "analysis/wrinkles.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -13,7 +13,7 @@
 #include "geometry/ellipsoid.hpp"
 #include "geometry/surface.hpp"
 
-namespace capsim::orch {
+namespace capsim::analysis {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -414,4 +414,4 @@ SurfaceSnapshot snapshot_at(const std::string& dir, double t) {
   return snap;
 }
 
-}  // namespace capsim::orch
+}  // namespace capsim::analysis

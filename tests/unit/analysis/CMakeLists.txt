@@ -1,0 +1,2 @@
+# tests of capsim::analysis (the orchestrator's VTK writer makes the snapshots the reader reads back)
+capsim_add_test(test_analysis_wrinkles SOURCES test_wrinkles.cpp LIBS capsim::analysis capsim::orch LABELS unit)
