@@ -1,6 +1,7 @@
 // Wrinkle analysis (seed §5.4.4); see wrinkles.hpp for the definitions.
 #include "analysis/wrinkles.hpp"
 
+#include <numbers>
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -16,11 +17,10 @@
 namespace capsim::analysis {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 double wrap_angle(double a) {  // to (−π, π]
-  while (a <= -kPi) a += 2 * kPi;
-  while (a > kPi) a -= 2 * kPi;
+  while (a <= -std::numbers::pi) a += 2 * std::numbers::pi;
+  while (a > std::numbers::pi) a -= 2 * std::numbers::pi;
   return a;
 }
 
@@ -203,7 +203,7 @@ double dominant_wavelength(const std::vector<double>& s, const std::vector<doubl
   double best = 0, best_l = 0;
   const int nl = 2000;
   for (int j = 0; j <= nl; ++j) {
-    const double l = lmin * std::pow(lmax / lmin, double(j) / nl), k = 2 * kPi / l;
+    const double l = lmin * std::pow(lmax / lmin, double(j) / nl), k = 2 * std::numbers::pi / l;
     double re = 0, im = 0;
     for (size_t i = 0; i + 1 < n; ++i) {
       const double h = 0.5 * (s[i + 1] - s[i]);
@@ -241,7 +241,7 @@ WrinkleResult analyze_wrinkles(const geo::Points& X, const geo::Triangles& T, co
     return ordered_section(raw, c.y(), c.z(), theta_ref, rho_e, true);
   };
   out.section = side(0.0);
-  const auto p_neg = side(kPi);
+  const auto p_neg = side(std::numbers::pi);
   out.side_pos = analyze_side(out.section, opt.window, out.hysteresis);
   out.side_neg = analyze_side(p_neg, opt.window, out.hysteresis);
   for (const std::vector<SectionPoint>* p : std::initializer_list<const std::vector<SectionPoint>*>{&out.section, &p_neg})
@@ -269,7 +269,7 @@ WrinkleResult analyze_wrinkles(const geo::Points& X, const geo::Triangles& T, co
         gaps += int(sd->extrema_s.size()) - 1;
       }
     out.lambda_w = 2.0 * span / gaps;
-    out.lambda_e = out.lambda_w * std::cos(out.theta_deg * kPi / 180.0);
+    out.lambda_e = out.lambda_w * std::cos(out.theta_deg * std::numbers::pi / 180.0);
     // The largest wrinkle of each wrinkled side (≥ 4 extrema; a side with fewer is the smooth
     // departure from the ellipsoid, spacing ~ ℓ), averaged over those sides: in shear and
     // elongation the two sides are images of each other by the flow's symmetry.
@@ -278,7 +278,7 @@ WrinkleResult analyze_wrinkles(const geo::Points& X, const geo::Triangles& T, co
     for (const WrinkleSide* sd : std::initializer_list<const WrinkleSide*>{&out.side_pos, &out.side_neg})
       if (sd->extrema_s.size() >= 4) central += sd->central_spacing, ++sides;
     out.lambda_w_central = sides ? 2.0 * central / sides : 0.0;
-    out.lambda_e_central = out.lambda_w_central * std::cos(out.theta_deg * kPi / 180.0);
+    out.lambda_e_central = out.lambda_w_central * std::cos(out.theta_deg * std::numbers::pi / 180.0);
     out.amplitude = std::max(out.side_pos.amplitude, out.side_neg.amplitude);
   }
   return out;

@@ -55,7 +55,7 @@ struct BimResult {
 /// Holds the cached session data (topology, flow, options, reusable work arrays).
 class BoundaryIntegralSolver {
  public:
-  /// `reference` fixes the topology (order 1 for now); positions are given per evaluation.
+  /// `reference` fixes the topology (P1 or P2, `reference.order`); positions are given per evaluation.
   BoundaryIntegralSolver(const geo::Mesh& reference, const geo::BackgroundFlow& flow,
                          const BimOptions& options);
   ~BoundaryIntegralSolver();

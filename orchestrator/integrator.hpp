@@ -1,5 +1,7 @@
 // Explicit time integration of the wall positions, dx/dt = v(x, t) (seed section 3.1):
-// Euler (the seed's shell scheme) and Heun's RK2 (the seed's membrane scheme). The integrator
+// Euler (the seed's shell scheme), Heun's RK2 (the seed's membrane scheme), the adaptive
+// Heun–Euler pair, and the Runge–Kutta–Chebyshev RKC2, fixed or error-controlled (the
+// default, "adaptive-rkc2"). The integrator
 // sees only the stage function; which solvers stand behind it is the caller's business.
 // Stability is conditional, γ̇Δt < O(Δx Ca_s) (Eq. 3.1, appendix A).
 #pragma once

@@ -13,7 +13,6 @@ namespace capsim::wall {
 namespace {
 
 using V3 = Eigen::Vector3d;
-constexpr double kPi = std::numbers::pi;
 
 }  // namespace
 
@@ -83,7 +82,7 @@ void BenchmarkOptions::validate() const {
 
 BenchmarkProblem make_scordelis_lo(const BenchmarkOptions& o) {
   o.validate();
-  const double R = 25.0, L = 50.0, phi0 = 40.0 * kPi / 180.0, t_ref = 0.25;
+  const double R = 25.0, L = 50.0, phi0 = 40.0 * std::numbers::pi / 180.0, t_ref = 0.25;
   BenchmarkProblem p;
   p.thickness = thickness_or(o, t_ref);
   p.reference = 0.3024;  // MacNeal & Harder 1985, Table of test 3 (vertical, free-edge midside)
@@ -122,8 +121,8 @@ BenchmarkProblem make_pinched_cylinder(const BenchmarkOptions& o) {
   // Octant: x ∈ [0, L/2] (x = 0 loaded section), φ ∈ [0, 90°] from the loaded top (0,0,R) to (x,R,0).
   const Grid g{o.n, o.n};
   p.model = make_grid(
-      g, [&](double a, double b) { const double f = b * kPi / 2; return V3(a * L / 2, R * std::sin(f), R * std::cos(f)); },
-      [&](double, double b) { const double f = b * kPi / 2; return V3(0, std::sin(f), std::cos(f)); },
+      g, [&](double a, double b) { const double f = b * std::numbers::pi / 2; return V3(a * L / 2, R * std::sin(f), R * std::cos(f)); },
+      [&](double, double b) { const double f = b * std::numbers::pi / 2; return V3(0, std::sin(f), std::cos(f)); },
       [](double, double) { return V3::UnitX(); }, mat);
   p.load = Eigen::VectorXd::Zero(p.model.num_dofs());
   const int top = g.node(0, 0);
@@ -147,7 +146,7 @@ BenchmarkProblem make_pinched_cylinder(const BenchmarkOptions& o) {
 
 BenchmarkProblem make_pinched_hemisphere(const BenchmarkOptions& o) {
   o.validate();
-  const double R = 10.0, t_ref = 0.04, lat_max = 72.0 * kPi / 180.0;
+  const double R = 10.0, t_ref = 0.04, lat_max = 72.0 * std::numbers::pi / 180.0;
   BenchmarkProblem p;
   p.thickness = thickness_or(o, t_ref);
   p.reference = 0.094;  // MacNeal & Harder 1985 (test 6, radial displacement at the loads)
@@ -156,12 +155,12 @@ BenchmarkProblem make_pinched_hemisphere(const BenchmarkOptions& o) {
   // Quarter: azimuth ψ ∈ [0, 90°] (ξ), latitude λ ∈ [0, 72°] from the equator to the hole (η).
   const Grid g{o.n, o.n};
   auto dir = [&](double a, double b) {
-    const double psi = a * kPi / 2, lam = b * lat_max;
+    const double psi = a * std::numbers::pi / 2, lam = b * lat_max;
     return V3(std::cos(lam) * std::cos(psi), std::cos(lam) * std::sin(psi), std::sin(lam));
   };
   p.model = make_grid(
       g, [&](double a, double b) { return V3(R * dir(a, b)); }, dir,
-      [&](double a, double) { const double psi = a * kPi / 2; return V3(-std::sin(psi), std::cos(psi), 0); }, mat);
+      [&](double a, double) { const double psi = a * std::numbers::pi / 2; return V3(-std::sin(psi), std::cos(psi), 0); }, mat);
   const double F = std::pow(p.thickness / t_ref, 3);
   const int A = g.node(0, 0), B = g.node(g.n1, 0);
   p.load = Eigen::VectorXd::Zero(p.model.num_dofs());

@@ -16,12 +16,11 @@ BenchmarkResult run_rollup(const BenchmarkOptions& o) {
   o.validate();
   const int steps = o.steps;
   using V3 = Eigen::Vector3d;
-  constexpr double kPi = std::numbers::pi;
   const auto t0 = std::chrono::steady_clock::now();
   const double L = 12.0, b = 1.0, t_ref = 0.1, E = 1.2e6;
   const double t = o.thickness > 0.0 ? o.thickness : t_ref;
   const double EI = E * b * t * t * t / 12.0;
-  const double M_max = 2.0 * kPi * EI / L;
+  const double M_max = 2.0 * std::numbers::pi * EI / L;
   Mitc3Material mat{E, 0.0, t};
   mat.variant = Mitc3Variant::kMitc3;  // the nonlinear element is plain MITC3
 
@@ -41,7 +40,7 @@ BenchmarkResult run_rollup(const BenchmarkOptions& o) {
   r.name = "rollup";
   r.n = o.n;
   r.thickness = t;
-  r.reference = 2.0 * kPi;
+  r.reference = 2.0 * std::numbers::pi;
   r.element = "mitc3";
   r.path_names = {"tip_ux", "tip_uz", "tip_rotation"};
   r.status = "ok";
@@ -79,9 +78,9 @@ BenchmarkResult run_rollup(const BenchmarkOptions& o) {
     lambda = target;
     const V3 V = cur.frames[tip].vn;
     const double psi = std::atan2(V.x(), V.z());
-    angle += std::remainder(psi - psi_prev, 2.0 * kPi);
+    angle += std::remainder(psi - psi_prev, 2.0 * std::numbers::pi);
     psi_prev = psi;
-    const double kappa = lambda * 2.0 * kPi / L;
+    const double kappa = lambda * 2.0 * std::numbers::pi / L;
     PathPoint p;
     p.load_fraction = lambda;
     p.values = {cur.x(tip, 0) - model.X(tip, 0), cur.x(tip, 2) - model.X(tip, 2), angle};

@@ -13,7 +13,6 @@ namespace {
 using V3 = Eigen::Vector3d;
 using benchmark_detail::Grid;
 using benchmark_detail::make_grid;
-constexpr double kPi = std::numbers::pi;
 
 // The published values hold at the published thickness only: the (t/t_ref)³ load scaling of
 // --thickness keeps a linear bending response, not these geometrically nonlinear paths.
@@ -78,7 +77,7 @@ NonlinearBenchmarkProblem make_slit_annular_plate(const BenchmarkOptions& o) {
   mat.variant = Mitc3Variant::kMitc3;  // the nonlinear element is plain MITC3
   // ξ radial (R_i → R_o), η the angle θ/2π; the nodes at θ = 0 and θ = 2π are distinct (the slit).
   const Grid g{o.n, 8 * o.n};
-  auto radial = [](double b) { const double th = 2.0 * kPi * b; return V3(std::cos(th), std::sin(th), 0.0); };
+  auto radial = [](double b) { const double th = 2.0 * std::numbers::pi * b; return V3(std::cos(th), std::sin(th), 0.0); };
   p.model = make_grid(
       g, [&](double a, double b) { return V3((Ri + a * (Ro - Ri)) * radial(b)); },
       [](double, double) { return V3::UnitZ(); }, [&](double, double b) { return radial(b); }, mat);

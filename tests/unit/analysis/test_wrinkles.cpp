@@ -1,4 +1,5 @@
 // Wrinkle analysis (seed §5.4.4) on synthetic shapes with known wrinkles.
+#include <numbers>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -11,7 +12,6 @@
 
 namespace {
 using namespace capsim;
-constexpr double kPi = 3.14159265358979323846;
 
 // Unit sphere, nodes moved radially by A cos(2π φ/λ) (φ the latitude asin z: the arc length
 // along the yz-section measured from the shear plane), then x scaled by `sx` (the section x = 0
@@ -21,9 +21,9 @@ geo::Mesh wrinkled(int subdiv, double A, double lambda, double sx, double rot_de
   for (long i = 0; i < m.X.rows(); ++i) {
     Eigen::Vector3d p = m.X.row(i).transpose().normalized();
     const double phi = std::asin(std::clamp(p.z(), -1.0, 1.0));
-    p *= 1.0 + A * std::cos(2 * kPi * phi / lambda);
+    p *= 1.0 + A * std::cos(2 * std::numbers::pi * phi / lambda);
     p.x() *= sx;
-    const double c = std::cos(rot_deg * kPi / 180), s = std::sin(rot_deg * kPi / 180);
+    const double c = std::cos(rot_deg * std::numbers::pi / 180), s = std::sin(rot_deg * std::numbers::pi / 180);
     m.X.row(i) << c * p.x() - s * p.y(), s * p.x() + c * p.y(), p.z();
   }
   return m;
@@ -34,7 +34,7 @@ TEST(Wrinkles, ExtremaHysteresisRejectsSmallWiggles) {
   for (int k = 0; k <= 2000; ++k) {
     const double x = k * 0.002;
     s.push_back(x);
-    r.push_back(std::sin(2 * kPi * x) + 0.05 * std::sin(2 * kPi * 37 * x));  // λ = 1 plus a wiggle
+    r.push_back(std::sin(2 * std::numbers::pi * x) + 0.05 * std::sin(2 * std::numbers::pi * 37 * x));  // λ = 1 plus a wiggle
   }
   std::vector<double> es, er;
   capsim::analysis::find_extrema(s, r, 0.2, &es, &er);
@@ -90,7 +90,7 @@ TEST(Wrinkles, CentralWavelengthIsTheLargestWrinklesAmongShorterOnes) {
       6,
       [&](double phi, double) {
         const double w = std::exp(-std::pow(phi / 0.45, 2));
-        return 0.012 * w * std::cos(2 * kPi * phi / l1) + 0.003 * (1 - w) * std::cos(2 * kPi * phi / l2);
+        return 0.012 * w * std::cos(2 * std::numbers::pi * phi / l1) + 0.003 * (1 - w) * std::cos(2 * std::numbers::pi * phi / l2);
       },
       1.3);
   const auto r = capsim::analysis::analyze_wrinkles(m.X, m.T);
@@ -108,7 +108,7 @@ TEST(Wrinkles, CentralWavelengthIgnoresASmoothSide) {
   const geo::Mesh m = shaped(
       6,
       [](double phi, double y) {
-        return y > 0 ? 0.01 * std::cos(2 * kPi * phi / 0.3) : 0.01 * std::exp(-std::pow(phi / 0.5, 2));
+        return y > 0 ? 0.01 * std::cos(2 * std::numbers::pi * phi / 0.3) : 0.01 * std::exp(-std::pow(phi / 0.5, 2));
       },
       1.3);
   const auto r = capsim::analysis::analyze_wrinkles(m.X, m.T);
@@ -139,7 +139,7 @@ TEST(Wrinkles, InclinationProjectsTheWavelength) {
   const auto r = capsim::analysis::analyze_wrinkles(m.X, m.T);
   EXPECT_NEAR(r.theta_deg, 25.0, 0.5);
   ASSERT_TRUE(r.wrinkled);
-  EXPECT_NEAR(r.lambda_e, r.lambda_w * std::cos(r.theta_deg * kPi / 180), 1e-12);
+  EXPECT_NEAR(r.lambda_e, r.lambda_w * std::cos(r.theta_deg * std::numbers::pi / 180), 1e-12);
 }
 
 TEST(Wrinkles, SmoothEllipsoidHasNone) {
@@ -190,7 +190,7 @@ TEST(Wrinkles, SectionOfASphereIsACircle) {
   ASSERT_GT(p.size(), 50u);
   for (size_t k = 1; k < p.size(); ++k) EXPECT_GT(p[k].s, p[k - 1].s);
   // perimeter of the inscribed polygon, less its closing segment (≈ Δx/2 = 0.04)
-  EXPECT_NEAR(p.back().s - p.front().s, 2 * kPi, 0.08);
+  EXPECT_NEAR(p.back().s - p.front().s, 2 * std::numbers::pi, 0.08);
   EXPECT_THROW(capsim::analysis::plane_section(m.X, m.T, 2.0, 0.0, 0.0), std::invalid_argument);
 }
 

@@ -17,12 +17,11 @@
 namespace capsim::geo {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 // Moments of the solid ellipsoid with semi-axes L along the columns of Q (orthonormal).
 VolumeMoments ellipsoid_moments(const Eigen::Vector3d& L, const Eigen::Matrix3d& Q) {
   VolumeMoments m;
-  m.volume = 4 * kPi / 3 * L.prod();
+  m.volume = 4 * std::numbers::pi / 3 * L.prod();
   m.centroid = Eigen::Vector3d(0.1, 0.2, 0.3);
   m.second_moment = m.volume / 5 * Q * L.cwiseAbs2().asDiagonal() * Q.transpose();
   return m;
@@ -115,8 +114,8 @@ TEST(TaylorParameters, ShearedSphereMatchesAnalyticEllipse) {
       lmin = std::min(lmin, L);
     }
     const double Dxy = (lmax - lmin) / (lmax + lmin);
-    double theta = std::atan(vmax(1) / vmax(0)) * 180 / kPi;
-    EXPECT_NEAR(theta, 0.5 * std::atan2(2.0, g) * 180 / kPi, 1e-10);  // closed form agrees
+    double theta = std::atan(vmax(1) / vmax(0)) * 180 / std::numbers::pi;
+    EXPECT_NEAR(theta, 0.5 * std::atan2(2.0, g) * 180 / std::numbers::pi, 1e-10);  // closed form agrees
 
     const TaylorParameters p = taylor_parameters(mapped_sphere(F));
     EXPECT_NEAR(p.Dxy, Dxy, 1e-12) << "g = " << g;
@@ -127,7 +126,7 @@ TEST(TaylorParameters, ShearedSphereMatchesAnalyticEllipse) {
 TEST(TaylorParameters, ThetaFoldsIntoHalfOpenInterval) {
   // Long in-plane axis at 100° (or, equivalently, −80°) from e_x: θ = −80°.
   for (const double phi_deg : {100.0, -80.0, 280.0}) {
-    const double phi = phi_deg * kPi / 180;
+    const double phi = phi_deg * std::numbers::pi / 180;
     Eigen::Matrix3d Q;
     Q.col(0) << std::cos(phi), std::sin(phi), 0;
     Q.col(1) << -std::sin(phi), std::cos(phi), 0;
@@ -160,7 +159,7 @@ TEST(TaylorParameters, RigidRotationAboutEzShiftsTheta) {
   const TaylorParameters p0 = taylor_parameters(mapped_sphere(F));
   const double beta = 35.0;
   const Eigen::Matrix3d R =
-      Eigen::AngleAxisd(beta * kPi / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      Eigen::AngleAxisd(beta * std::numbers::pi / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const TaylorParameters p = taylor_parameters(mapped_sphere(R * F));
   EXPECT_NEAR(p.Dxy, p0.Dxy, 1e-12);
   EXPECT_NEAR(p.D12, p0.D12, 1e-12);

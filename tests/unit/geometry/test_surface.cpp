@@ -18,7 +18,6 @@
 namespace capsim::geo {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 
 // Box [0, lx]×[0, ly]×[0, lz] as 12 outward triangles.
 Mesh box(double lx, double ly, double lz) {
@@ -72,11 +71,11 @@ TEST(Surface, IcosphereConvergesAtSecondOrder) {
   for (int k = 0; k < 3; ++k) {
     const Mesh m = make_sphere(BaseSolid::kIcosahedron, 2 + k);
     h[k] = mean_edge_length(m.X, m.T);
-    eV[k] = std::abs(enclosed_volume(m.X, m.T) - 4 * kPi / 3);
-    eA[k] = std::abs(surface_area(m.X, m.T) - 4 * kPi);
+    eV[k] = std::abs(enclosed_volume(m.X, m.T) - 4 * std::numbers::pi / 3);
+    eA[k] = std::abs(surface_area(m.X, m.T) - 4 * std::numbers::pi);
     const VolumeMoments vm = volume_moments(m.X, m.T);
     EXPECT_LT(vm.centroid.norm(), 1e-14);
-    eS[k] = (vm.second_moment - 4 * kPi / 15 * Eigen::Matrix3d::Identity()).norm();
+    eS[k] = (vm.second_moment - 4 * std::numbers::pi / 15 * Eigen::Matrix3d::Identity()).norm();
   }
   for (int k = 0; k < 2; ++k) {
     const double r = std::log(h[k] / h[k + 1]);
@@ -101,7 +100,7 @@ TEST(Surface, P2MeshUsesVertexTrianglesOnly) {
 // inertia ellipsoid that Dxy is made of (exact: L = (a, b, c)).
 TEST(Surface, CurvedMomentsConvergeFasterThanFlatOnAnEllipsoid) {
   const Eigen::Vector3d abc(1.4, 0.8, 0.9);
-  const double V = 4 * kPi / 3 * abc.prod();
+  const double V = 4 * std::numbers::pi / 3 * abc.prod();
   double h[4], eFlat[4], eCurved[4], eLFlat[4], eLCurved[4];
   for (int k = 0; k < 4; ++k) {
     Mesh m = make_sphere(BaseSolid::kIcosahedron, 1 + k);
@@ -132,8 +131,8 @@ TEST(Surface, CurvedMomentsOfAP2MeshUseItsOwnNodes) {
   // high order, while the flat ones see only the vertex triangles.
   const Mesh p2 = make_sphere(BaseSolid::kIcosahedron, 3, 2);
   const VolumeMoments c = curved_volume_moments(p2.X, p2.T);
-  EXPECT_NEAR(c.volume, 4 * kPi / 3, 1e-4);  // flat facets: 1.4e-2
-  EXPECT_LT((c.second_moment - 4 * kPi / 15 * Eigen::Matrix3d::Identity()).norm(), 1e-4);
+  EXPECT_NEAR(c.volume, 4 * std::numbers::pi / 3, 1e-4);  // flat facets: 1.4e-2
+  EXPECT_LT((c.second_moment - 4 * std::numbers::pi / 15 * Eigen::Matrix3d::Identity()).norm(), 1e-4);
   EXPECT_THROW(volume_moments_p2(p2.X, p2.T.leftCols(3)), std::invalid_argument);
 }
 
