@@ -1,6 +1,8 @@
 // Wrinkle analysis (seed §5.4.4); see wrinkles.hpp for the definitions.
 #include "analysis/wrinkles.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <numbers>
 #include <Eigen/Dense>
 #include <algorithm>
@@ -302,39 +304,33 @@ std::string wrinkles_text(const WrinkleResult& r) {
 }
 
 std::string wrinkles_json(const WrinkleResult& r, bool with_section) {
-  std::ostringstream o;
-  o.precision(10);
-  auto arr = [&](const std::vector<double>& v) {
-    o << "[";
-    for (size_t k = 0; k < v.size(); ++k) o << (k ? ", " : "") << v[k];
-    o << "]";
-  };
-  o << "{\"time\": " << r.time << ", \"dx\": " << r.dx << ", \"hysteresis\": " << r.hysteresis
-    << ", \"window\": " << r.window << ", \"theta_deg\": " << r.theta_deg << ", \"wrinkled\": "
-    << (r.wrinkled ? "true" : "false") << ", \"lambda_w\": " << r.lambda_w << ", \"lambda_e\": " << r.lambda_e << ", \"lambda_w_central\": " << r.lambda_w_central << ", \"lambda_e_central\": " << r.lambda_e_central
-    << ", \"lambda_w_spectral\": " << r.lambda_w_spectral
-    << ", \"amplitude\": " << r.amplitude << ", \"max_abs_residual\": " << r.max_abs_residual
-    << ", \"extrema_pos_s\": ";
-  arr(r.side_pos.extrema_s);
-  o << ", \"extrema_pos_value\": ";
-  arr(r.side_pos.extrema_value);
-  o << ", \"extrema_neg_s\": ";
-  arr(r.side_neg.extrema_s);
-  o << ", \"extrema_neg_value\": ";
-  arr(r.side_neg.extrema_value);
+  nlohmann::ordered_json j = {{"time", r.time},
+                              {"dx", r.dx},
+                              {"hysteresis", r.hysteresis},
+                              {"window", r.window},
+                              {"theta_deg", r.theta_deg},
+                              {"wrinkled", r.wrinkled},
+                              {"lambda_w", r.lambda_w},
+                              {"lambda_e", r.lambda_e},
+                              {"lambda_w_central", r.lambda_w_central},
+                              {"lambda_e_central", r.lambda_e_central},
+                              {"lambda_w_spectral", r.lambda_w_spectral},
+                              {"amplitude", r.amplitude},
+                              {"max_abs_residual", r.max_abs_residual},
+                              {"extrema_pos_s", r.side_pos.extrema_s},
+                              {"extrema_pos_value", r.side_pos.extrema_value},
+                              {"extrema_neg_s", r.side_neg.extrema_s},
+                              {"extrema_neg_value", r.side_neg.extrema_value}};
   if (with_section) {
     std::vector<double> s, res;
     for (const auto& q : r.section) {
       s.push_back(q.s);
       res.push_back(q.residual());
     }
-    o << ", \"section_s\": ";
-    arr(s);
-    o << ", \"section_residual\": ";
-    arr(res);
+    j["section_s"] = s;
+    j["section_residual"] = res;
   }
-  o << "}\n";
-  return o.str();
+  return j.dump() + "\n";
 }
 
 // ---- file side ----

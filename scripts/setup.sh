@@ -9,7 +9,7 @@ PACKAGES=(
   libeigen3-dev
   libsuitesparse-dev
   libprotobuf-dev protobuf-compiler
-  libtomlplusplus-dev libcli11-dev libspdlog-dev
+  libtomlplusplus-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
   googletest libgtest-dev libbenchmark-dev libomp-dev
   python3 python3-zmq python3-protobuf
   iproute2

@@ -4,34 +4,29 @@
 #include <cstdio>
 #include <exception>
 
+#include <nlohmann/json.hpp>
+
 #include "shell_solver/benchmarks/linear_benchmarks.hpp"
 
 namespace capsim::wall {
 namespace {
 
-// JSON number (null for a non-finite value) and string (names are plain ASCII; escape anyway).
-std::string json_number(double v) {
-  if (!std::isfinite(v)) return "null";
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
-
-std::string json_string(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '"' || c == '\\') {
-      out += '\\';
-      out += c;
-    } else if (static_cast<unsigned char>(c) < 0x20) {
-      char buf[8];
-      std::snprintf(buf, sizeof buf, "\\u%04x", c);
-      out += buf;
-    } else {
-      out += c;
-    }
+// One JSON object on one line (nlohmann prints a non-finite number as null).
+std::string result_json(const BenchmarkResult& r) {
+  nlohmann::ordered_json j = {{"name", r.name},           {"n", r.n},
+                              {"thickness", r.thickness}, {"value", r.value},
+                              {"reference", r.reference}, {"normalized", r.normalized},
+                              {"dofs", r.dofs},           {"seconds", r.seconds},
+                              {"status", r.status},       {"element", r.element}};
+  if (!r.path.empty()) {
+    j["newton_iterations"] = r.newton_iterations;
+    j["path_names"] = r.path_names;
+    nlohmann::ordered_json path = nlohmann::ordered_json::array();
+    for (const auto& p : r.path)
+      path.push_back({{"load_fraction", p.load_fraction}, {"values", p.values}, {"exact", p.exact}, {"reference", p.reference}});
+    j["path"] = std::move(path);
   }
-  return out + "\"";
+  return j.dump();
 }
 
 }  // namespace
@@ -67,28 +62,7 @@ int BenchmarkCli::run() const {
     return 2;
   }
   if (json) {
-    std::string path;
-    if (!r.path.empty()) {
-      auto list = [](const std::vector<double>& v) {
-        std::string s = "[";
-        for (size_t i = 0; i < v.size(); ++i) s += (i ? ", " : "") + json_number(v[i]);
-        return s + "]";
-      };
-      std::string names = "[";
-      for (size_t i = 0; i < r.path_names.size(); ++i) names += (i ? ", " : "") + json_string(r.path_names[i]);
-      path = ", \"newton_iterations\": " + std::to_string(r.newton_iterations) + ", \"path_names\": " + names +
-             "], \"path\": [";
-      for (size_t k = 0; k < r.path.size(); ++k)
-        path += std::string(k ? ", " : "") + "{\"load_fraction\": " + json_number(r.path[k].load_fraction) +
-                ", \"values\": " + list(r.path[k].values) + ", \"exact\": " + list(r.path[k].exact) +
-                ", \"reference\": " + list(r.path[k].reference) + "}";
-      path += "]";
-    }
-    std::printf("{\"name\": %s, \"n\": %d, \"thickness\": %s, \"value\": %s, \"reference\": %s, "
-                "\"normalized\": %s, \"dofs\": %d, \"seconds\": %s, \"status\": %s, \"element\": %s%s}\n",
-                json_string(r.name).c_str(), r.n, json_number(r.thickness).c_str(), json_number(r.value).c_str(),
-                json_number(r.reference).c_str(), json_number(r.normalized).c_str(), r.dofs,
-                json_number(r.seconds).c_str(), json_string(r.status).c_str(), json_string(r.element).c_str(), path.c_str());
+    std::printf("%s\n", result_json(r).c_str());
   } else {
     std::printf("%s  n = %d  thickness = %.6g  value = %.6g  reference = %.6g  normalized = %.5f  dofs = %d  "
                 "seconds = %.3f  %s  %s\n",

@@ -11,7 +11,7 @@ capsim_add_test(wall_mitc3_benchmarks SOURCES test_mitc3_benchmarks.cpp LIBS cap
 capsim_add_test(wall_mitc3_benchmarks_slow SOURCES test_mitc3_benchmarks_slow.cpp LIBS capsim::wall_verification LABELS slow)
 capsim_add_test(wall_mitc3_nonlinear SOURCES test_mitc3_nonlinear.cpp LIBS capsim::wall LABELS unit)
 capsim_add_test(wall_mitc3_rollup SOURCES test_mitc3_rollup.cpp LIBS capsim::wall_verification LABELS unit convergence)
-capsim_add_test(wall_benchmark_cli SOURCES test_benchmark_cli.cpp LABELS integration)
+capsim_add_test(wall_benchmark_cli SOURCES test_benchmark_cli.cpp LIBS nlohmann_json::nlohmann_json LABELS integration)
 capsim_add_test(wall_shell_wall_element SOURCES test_shell_wall_element.cpp LIBS capsim::wall LABELS unit)
 capsim_add_test(wall_shell_wall_solver SOURCES test_shell_wall_solver.cpp LIBS capsim::wall LABELS unit)
 capsim_add_test(wall_mitc3_sze SOURCES test_mitc3_sze.cpp LIBS capsim::wall_verification LABELS unit)

@@ -9,6 +9,8 @@
 #include <cstdlib>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 namespace {
 
 struct CliRun {
@@ -31,18 +33,27 @@ CliRun run(const std::string& args) {
 TEST(BenchmarkCli, PrintsOneJsonObjectWithTheContractFields) {
   const CliRun r = run("benchmark clamped-plate --n 8 --thickness 0.001 --json");
   ASSERT_EQ(r.status, 0) << r.out;
-  EXPECT_EQ(r.out.front(), '{');
   EXPECT_EQ(r.out.find('\n'), r.out.size() - 1) << "one line";
-  for (const char* key : {"\"name\": \"clamped-plate\"", "\"n\": 8", "\"thickness\": 0.001", "\"value\":",
-                          "\"reference\":", "\"normalized\":", "\"dofs\":", "\"seconds\":"})
-    EXPECT_NE(r.out.find(key), std::string::npos) << key << " in " << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.is_object());
+  EXPECT_EQ(j.at("name"), "clamped-plate");
+  EXPECT_EQ(j.at("n"), 8);
+  EXPECT_EQ(j.at("thickness"), 0.001);
+  for (const char* key : {"value", "reference", "normalized", "seconds"}) EXPECT_TRUE(j.at(key).is_number()) << key;
+  EXPECT_GT(j.at("dofs").get<int>(), 0);
+  // normalized is value/reference, as the contract says
+  EXPECT_NEAR(j.at("normalized").get<double>(), j.at("value").get<double>() / j.at("reference").get<double>(), 1e-12);
 }
 
 TEST(BenchmarkCli, RollupPrintsItsLoadPath) {
   const CliRun r = run("benchmark rollup --n 8 --steps 4 --json");
   ASSERT_EQ(r.status, 0) << r.out;
-  EXPECT_NE(r.out.find("\"path\": [{\"load_fraction\": "), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("{\"load_fraction\": 1, \"values\": ["), std::string::npos) << r.out;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto& path = j.at("path");
+  ASSERT_TRUE(path.is_array());
+  ASSERT_FALSE(path.empty());
+  EXPECT_EQ(path.back().at("load_fraction"), 1.0);
+  EXPECT_FALSE(path.back().at("values").empty());
 }
 
 TEST(BenchmarkCli, RejectsAnUnknownBenchmark) {
