@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Format the C++ tree with .clang-format (clang-format-14, Debian's clang-format package).
+#   scripts/format.sh          rewrite every tracked .cpp/.hpp in place
+#   scripts/format.sh --check  list the files that differ and exit 1 if any does
+set -euo pipefail
+cd "$(dirname "$0")/.."
+fmt="$(command -v clang-format-14 || command -v clang-format || true)"
+[ -n "$fmt" ] || { echo "format.sh: clang-format not found (apt-get install clang-format)" >&2; exit 2; }
+mapfile -t files < <(git ls-files '*.cpp' '*.hpp')
+if [ "${1:-}" = "--check" ]; then
+  bad=0
+  for f in "${files[@]}"; do
+    if ! "$fmt" --dry-run -Werror "$f" >/dev/null 2>&1; then echo "$f"; bad=1; fi
+  done
+  exit $bad
+fi
+"$fmt" -i "${files[@]}"
