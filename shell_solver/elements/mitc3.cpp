@@ -18,6 +18,14 @@ constexpr int kNd = 17;
 using Row = Eigen::Matrix<double, 1, kNd>;
 using Du = Eigen::Matrix<double, 3, kNd>;
 
+// The MITC3 tying points of the transverse shear (Lee & Bathe 2004), one table for the linear,
+// the nonlinear and the bending-reference evaluations: covariant e_it (i = 0: r, 1: s) at
+// (r, s): T1 = e_rt(½,0), T2 = e_st(0,½), T3 = e_st(½,½), T4 = e_rt(½,½). Tied strains:
+// ẽ_rt = T1 + c s, ẽ_st = T2 − c r with c = T2 − T1 − T3 + T4 (constant tangential shear
+// along each edge; for the mid-surface, Eq. 2.48: e_α3 = ζ_α, no ξ³ dependence).
+struct TyingPoint { double r, s; int i; };
+constexpr TyingPoint kTying[4] = {{0.5, 0.0, 0}, {0.0, 0.5, 1}, {0.5, 0.5, 1}, {0.5, 0.5, 0}};
+
 // Shape function derivatives: h0 = 1 − r − s, h1 = r, h2 = s.
 constexpr double kDr[3] = {-1.0, 1.0, 0.0};
 constexpr double kDs[3] = {-1.0, 0.0, 1.0};
@@ -83,8 +91,7 @@ Row covariant(const Point& p, int i, int j) {
 
 // Assumed covariant transverse shear rows (ẽ_rt, ẽ_st) at (r, s) and thickness coordinate t.
 struct TiedShear {
-  // MITC3 (Lee & Bathe 2004): e_rt at (½,0), e_st at (0,½), both at (½,½): constant
-  // tangential shear along each edge, ẽ_rt = e_rt¹ + c s, ẽ_st = e_st² − c r.
+  // MITC3: the tying points kTying, ẽ_rt = T1 + c s, ẽ_st = T2 − c r.
   Row ert1, est2, c;
   // MITC3+ (Lee, Lee & Bathe 2014, Eq. 11–12): points A (1/6, 2/3), B (2/3, 1/6), C (1/6, 1/6)
   // and D, E, F at distance d = 1e-4 around the centroid for the correction ĉ.
@@ -93,10 +100,10 @@ struct TiedShear {
   void make(const Mitc3Geometry& e, const Bubble& bub, double h, double t) {
     plus = bub.on;
     if (!plus) {
-      ert1 = covariant(evaluate_point(e, bub, h, 0.5, 0.0, t), 0, 2);
-      est2 = covariant(evaluate_point(e, bub, h, 0.0, 0.5, t), 1, 2);
-      const Point p3 = evaluate_point(e, bub, h, 0.5, 0.5, t);
-      c = est2 - ert1 - covariant(p3, 1, 2) + covariant(p3, 0, 2);
+      ert1 = covariant(evaluate_point(e, bub, h, kTying[0].r, kTying[0].s, t), kTying[0].i, 2);
+      est2 = covariant(evaluate_point(e, bub, h, kTying[1].r, kTying[1].s, t), kTying[1].i, 2);
+      const Point p3 = evaluate_point(e, bub, h, kTying[2].r, kTying[2].s, t);  // T3 and T4 share the point
+      c = est2 - ert1 - covariant(p3, kTying[2].i, 2) + covariant(p3, kTying[3].i, 2);
       return;
     }
     constexpr double d = 1.0e-4;
@@ -332,9 +339,10 @@ Mitc3NonlinearResponse mitc3_nonlinear(const Mitc3Geometry& ref, const Mitc3Geom
   for (int k = 0; k < line.size(); ++k) {
     const double t = 2.0 * line.x[k] - 1.0;
     const double wt = 2.0 * line.w[k];
-    // MITC3 tying, as in the linear element.
-    const Strain ert1 = strain_at(0.5, 0.0, t, 0, 2), est2 = strain_at(0.0, 0.5, t, 1, 2);
-    const Strain cc = est2 - ert1 - strain_at(0.5, 0.5, t, 1, 2) + strain_at(0.5, 0.5, t, 0, 2);
+    // MITC3 tying (kTying), as in the linear element.
+    auto tied = [&](int k) { return strain_at(kTying[k].r, kTying[k].s, t, kTying[k].i, 2); };
+    const Strain ert1 = tied(0), est2 = tied(1);
+    const Strain cc = est2 - ert1 - tied(2) + tied(3);
     for (int q = 0; q < tri.size(); ++q) {
       const double r = tri.xi[q], s = tri.eta[q];
       const Point rp = evaluate_point(ref, none, h, r, s, t), cp = evaluate_point(cur, none, h, r, s, t);
@@ -422,10 +430,6 @@ void add_gl_hessian(Mitc3Matrix& H, double lam, const Point& cp, const Mitc3Geom
 }  // namespace
 
 namespace {
-struct TyingPoint { double r, s; int i; };
-// MITC3 tying strains of the mid-surface transverse shear (Eq. 2.48: e_α3 = ζ_α, no ξ³
-// dependence): e_rt(½,0), e_st(0,½), e_st(½,½), e_rt(½,½), at t = 0.
-constexpr TyingPoint kTying[4] = {{0.5, 0.0, 0}, {0.0, 0.5, 1}, {0.5, 0.5, 1}, {0.5, 0.5, 0}};
 constexpr int kComp[3][2] = {{0, 0}, {1, 1}, {0, 1}};  // in-plane components rr, ss, rs
 }  // namespace
 
