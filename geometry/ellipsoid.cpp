@@ -1,4 +1,4 @@
-// Equivalent ellipsoid of inertia and Taylor parameters (seed Eq. 4.6, 6.7; DESIGN §4).
+// Equivalent ellipsoid of inertia and Taylor parameters (seed Eq. 4.6, 6.7; docs/outputs.md).
 // A solid ellipsoid of semi-axes L_i has second moment S = V/5 · diag(L_i²) in its principal
 // frame, so L_i = sqrt(5 λ_i / V) with λ_i the eigenvalues of S. Axis signs are fixed so that
 // each of v1, v2 has its largest-magnitude component positive and v3 = v1 × v2 (right-handed).

@@ -1,5 +1,5 @@
 // Undisturbed (background) flows v∞(x, t), dimensionless (μ = γ̇ = ℓ = 1), seed Eq. 2.4–2.5
-// and DESIGN §2: shear (y, 0, 0), planar hyperbolic (x, −y, 0), quiescent 0, general linear
+// and docs/architecture.md "Units": shear (y, 0, 0), planar hyperbolic (x, −y, 0), quiescent 0, general linear
 // A·x with traceless A, and unbounded Poiseuille U (1 − (y² + z²)/R²) e_x.
 // Shared by the fluid server (BIM right-hand side) and the orchestrator's in-process stub.
 #pragma once

@@ -1,4 +1,4 @@
-// Global measures of a closed triangulated surface (DESIGN §4): enclosed volume by the
+// Global measures of a closed triangulated surface (docs/outputs.md): enclosed volume by the
 // divergence theorem, area, and the inertia tensor of the enclosed (uniform density) volume.
 // Flat P1 facets are used for all three, also for P2 meshes (vertex triangles only); the
 // volume error of a P2 mesh is therefore the flat-facet one.

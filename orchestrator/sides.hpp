@@ -1,4 +1,4 @@
-// The orchestrator's view of the two solvers (CONVENTIONS "Layers"): one interface per side.
+// The orchestrator's view of the two solvers (docs/architecture.md: kernels, services, servers, the orchestrator): one interface per side.
 // Implementations: a remote server over the capsim.v1 protocol (spawned child or endpoint,
 // remote_side.hpp) and in-process stubs (stub_sides.hpp). The time integrator sees only
 // v = velocity(x, t) built from these and never knows which is behind it.

@@ -1,4 +1,4 @@
-// Benchmarks of the boundary integral fluid solver (issue 3, docs/performance.md):
+// Benchmarks of the boundary integral fluid solver (docs/performance.md):
 //  - Kernel/*: the raw Stokeslet batch sum (rsqrt + Newton) against a plain 1/sqrt loop;
 //  - Lambda1/s/threads: one λ = 1 evaluation (setup of the quadrature, near field, single
 //    layer) on the icosphere s, full 12-point rule on every element, 1 or 2 threads;

@@ -1,4 +1,4 @@
-// `capsim-shell benchmark NAME [--n N] [--thickness T] [--element mitc3|mitc3+] [--json]` (DESIGN §5): registers the
+// `capsim-shell benchmark NAME [--n N] [--thickness T] [--element mitc3|mitc3+] [--json]`: registers the
 // subcommand on the server's CLI11 app and prints one result, as a JSON object with --json.
 // Linked only into the capsim-shell executable (it does I/O; the kernels in
 // linear_benchmarks.* do not).

@@ -1,4 +1,4 @@
-// Generalized Hooke membrane law (seed Eq. 2.15, DESIGN §2): Piola–Kirchhoff tension linear in
+// Generalized Hooke membrane law (seed Eq. 2.15; units in docs/architecture.md): Piola–Kirchhoff tension linear in
 // the Green–Lagrange strain,
 //   w = G_s/4 (2 I1 − 2 I2 + I1²/(1 − ν_s)),  ν_s ∈ (−1, 1),  K_s = G_s (1 + ν_s)/(1 − ν_s).
 // Principal Cauchy tension T1 = G_s λ1/λ2 (1 − λ2² + I1/(1 − ν_s)); equal biaxial stretch λ:

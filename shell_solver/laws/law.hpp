@@ -1,4 +1,4 @@
-// Choice of membrane law and its parameters (DESIGN §2): one value type that the element
+// Choice of membrane law and its parameters (docs/architecture.md "Units"): one value type that the element
 // layer evaluates at (I1, I2). Parameters are in units where G_s = 1/Ca_s.
 #pragma once
 

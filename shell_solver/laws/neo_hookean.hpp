@@ -1,4 +1,4 @@
-// Neo-Hookean membrane law (seed Eq. 2.16, DESIGN §2):
+// Neo-Hookean membrane law (seed Eq. 2.16; units in docs/architecture.md):
 //   w = G_s/2 (I1 − 1 + 1/(I2 + 1)),  I2 + 1 = J² (J = λ1λ2, area ratio).
 // Principal Cauchy tension T1 = G_s/(λ1λ2) (λ1² − 1/(λ1λ2)²); equal biaxial stretch λ:
 // T = G_s (1 − 1/λ⁶) (Eq. 4.3). Area dilatation modulus K_s = 3 G_s.

@@ -1,4 +1,4 @@
-# Python and network-namespace integration tests (issue 2): the .proto alone suffices to replace
+# Python and network-namespace integration tests: the .proto alone suffices to replace
 # either side. Included from tests/integration/CMakeLists.txt.
 #
 # The Protobuf code is generated at test time: each Python test runs

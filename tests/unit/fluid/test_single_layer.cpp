@@ -1,6 +1,6 @@
 // Verify that the λ = 1 boundary integral velocity (single layer only, seed Eq. 2.74 with
 // λ = 1) reproduces the exact Stokes solutions of a unit sphere on icosphere meshes s = 2, 3, 4
-// with observed order ≥ 1.9 in the mean edge length h, and the s = 4 error targets of issue 3.
+// with observed order ≥ 1.9 in the mean edge length h, and the s = 4 error targets of fluid_solver/README.md.
 // Exact solutions (μ = 1, unit sphere, n = x, q = load of the fluids on the wall):
 //   translation  q = −(3/2) U        → v = U          (Stokes drag 6πU; Pozrikidis 1992 §2)
 //   rotation     q = −3 Ω×n          → v = Ω×x        (torque 8πΩ)
@@ -11,7 +11,7 @@
 // Two integration surfaces: curved (the default: P2 triangles through the nodes and
 // normal-lifted mid-edge points) and flat facets (the seed's scheme). The errors are those of
 // the geometry and of the P1 interpolation of q (quadrature errors are below 1e-6, see
-// test_kernels and the identity test). Targets of issue 3 at s = 4 apply to the default.
+// test_kernels and the identity test). The s = 4 targets apply to the default.
 #include <gtest/gtest.h>
 
 #include <cmath>

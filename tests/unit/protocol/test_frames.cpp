@@ -1,4 +1,4 @@
-// Verify the copy-free framing of the transport (issue 5): the frame to_frame() builds holds
+// Verify the copy-free framing of the transport: the frame to_frame() builds holds
 // exactly the bytes of SerializeAsString() (the wire format outside clients rely on), the
 // server answers a frame it parses in place with exactly those bytes, and freed message
 // memory stays with the process (no page faults when the next message reuses it).

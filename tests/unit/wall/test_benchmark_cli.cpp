@@ -1,4 +1,4 @@
-// Verify that `capsim-shell benchmark NAME [--n N] [--thickness T] --json` (DESIGN §5) runs the
+// Verify that `capsim-shell benchmark NAME [--n N] [--thickness T] --json` runs the
 // real executable and prints one JSON object with name, n, thickness, value, reference,
 // normalized, dofs and seconds (and a path for the nonlinear rollup), and that an unknown
 // benchmark is refused with a nonzero exit status.
