@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Quick start, step 1: install what is missing, build, run a scene (default: scenes/default.toml).
+# Quick start, step 1: install what is missing, build the three executables (not the tests or
+# benchmarks: ./test.sh builds those), run a scene (default: scenes/default.toml).
 #   ./run.sh [SCENE.toml] [capsim run options…]     e.g. ./run.sh scenes/default.toml --set flow.capillary=0.3
 set -euo pipefail
 cd "$(dirname "$0")"
 scripts/setup.sh
-scripts/build.sh
+scripts/build.sh capsim capsim-fluid capsim-shell
 scene="${1:-scenes/default.toml}"
 [ $# -gt 0 ] && shift
 name="$(basename "$scene" .toml)"
