@@ -12,3 +12,5 @@ capsim_add_test(fluid_convergence_slow SOURCES test_convergence_slow.cpp LIBS ca
   LABELS slow convergence TIMEOUT 900)
 capsim_add_test(fluid_curved_geometry SOURCES test_curved_geometry.cpp LIBS capsim::fluid
   LABELS unit convergence)
+capsim_add_test(fluid_exact_references SOURCES test_exact_references.cpp LIBS capsim::fluid
+  LABELS unit convergence TIMEOUT 120)

@@ -1,0 +1,259 @@
+// Verify that the boundary integral velocity reproduces exact Stokes solutions off the unit
+// sphere and in every background flow the solver offers, on icosahedron- and octahedron-based
+// meshes, with observed orders over three meshes:
+//  1. translating spheroids (prolate a/b = 2, oblate a/b = 1/2, equal volume): the single layer
+//     of the exact traction gives the rigid velocity U. The traction on a translating ellipsoid
+//     of semi-axes a_i is uniform in direction, q = −(1/4π abc) ρ(x) R·U with
+//     ρ = (Σ x_i²/a_i⁴)^(−1/2) (Lamb 1932 §339; Kim & Karrila 1991 §3.3) and the resistance
+//     R_i = 16π abc / (χ + a_i² α_i), χ = abc ∫ dλ/Δ, α_i = abc ∫ dλ/((a_i² + λ)Δ),
+//     Δ = √Π(a_j² + λ) (Oberbeck 1876). The spheroid closed forms of Chwang & Wu (1975, Eq.
+//     for the prolate / oblate drag) are checked against these integrals first.
+//  2. a spheroid rotating about its symmetry axis: q = −κ ρ Ω×x with κ = 2/(b² α_b) (b the
+//     equatorial semi-axis) gives v = Ω×x; κ follows from the ansatz q = ρ·(linear in x),
+//     whose first moment is the torque 16π abc (a_x² + a_y²)/(3(a_x² α_x + a_y² α_y)) Ω
+//     (Jeffery 1922). Sphere: κ = 3 (fluid_solver/README.md).
+//  3. a rigid sphere centred at x0 in a general linear flow v∞ = A·x (A = E + W, traceless,
+//     not symmetric): the torque- and force-free sphere moves with v∞(x0) and spins with the
+//     vorticity, v = A·x0 + W·(x − x0), under the traction q = 5 E·n (stresslet (20π/3) E,
+//     Batchelor 1970); any λ (rigid motions are annihilated by the subtracted double layer).
+//  4. a clean spherical drop (q = 0) off-axis in Poiseuille flow: its volume-mean velocity is
+//     the Faxén law for drops U = u∞(x0) + λ a²/(2(2 + 3λ)) ∇²u∞(x0) (Hetsroni & Haber 1970;
+//     Nadim & Stone 1991), which is a²/10 at λ = 1 (the mean of v∞ over the ball) and the rigid
+//     sphere's a²/6 as λ → ∞ (Faxén 1922). λ = 0.2 and 1000.
+// Tolerances are ≤ 3× the errors printed by the test (measured values in the comments).
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+
+#include "fluid_test_support.hpp"
+#include "geometry/icosphere.hpp"
+
+namespace capsim::fluid::testing {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+/// The semi-axes (x, y, z) of the equal-volume spheroid of geo::map_to_spheroid, a/b = aspect.
+Eigen::Vector3d spheroid_axes(double aspect) {
+  const double b = std::cbrt(1.0 / aspect);
+  return {b, b, aspect * b};
+}
+
+/// abc ∫₀^∞ dλ / ((a_i² + λ)^p_i Δ) by the trapezoid rule in t = ln λ (integrand decays
+/// exponentially at both ends, so the rule converges geometrically; 1e-13 here).
+double ellipsoid_integral(const Eigen::Vector3d& ax, int axis) {
+  const double abc = ax.prod();
+  double sum = 0;
+  const double dt = 0.005;
+  for (double t = -60; t <= 120; t += dt) {
+    const double lam = std::exp(t);
+    double delta = 1;
+    for (int j = 0; j < 3; ++j) delta *= ax(j) * ax(j) + lam;
+    double f = lam / std::sqrt(delta);
+    if (axis >= 0) f /= ax(axis) * ax(axis) + lam;
+    sum += f;
+  }
+  return abc * sum * dt;
+}
+
+/// Translational resistance R_i (force −R_i U_i on the body), Oberbeck's form.
+Eigen::Vector3d resistance(const Eigen::Vector3d& ax) {
+  const double chi = ellipsoid_integral(ax, -1);
+  Eigen::Vector3d R;
+  for (int i = 0; i < 3; ++i)
+    R(i) = 16 * kPi * ax.prod() / (chi + ax(i) * ax(i) * ellipsoid_integral(ax, i));
+  return R;
+}
+
+/// Chwang & Wu (1975) drag of a spheroid with symmetry semi-axis c and equatorial b:
+/// {axial, transverse} resistance.
+std::array<double, 2> chwang_wu(double c, double b) {
+  if (c > b) {  // prolate, e = √(1 − b²/c²), L = ln((1 + e)/(1 − e))
+    const double e = std::sqrt(1 - b * b / (c * c)), L = std::log((1 + e) / (1 - e));
+    return {16 * kPi * c * e * e * e / ((1 + e * e) * L - 2 * e),
+            32 * kPi * c * e * e * e / (2 * e + (3 * e * e - 1) * L)};
+  }
+  // oblate, e = √(1 − c²/b²)
+  const double e = std::sqrt(1 - c * c / (b * b)), s = std::sqrt(1 - e * e), as = std::asin(e);
+  return {8 * kPi * b * e * e * e / (e * s - (1 - 2 * e * e) * as),
+          16 * kPi * b * e * e * e / ((1 + 2 * e * e) * as - e * s)};
+}
+
+/// ρ(x) = (Σ x_i²/a_i⁴)^(−1/2) at every node.
+Eigen::VectorXd rho(const geo::Points& X, const Eigen::Vector3d& ax) {
+  Eigen::VectorXd r(X.rows());
+  for (Eigen::Index i = 0; i < X.rows(); ++i) {
+    double s = 0;
+    for (int j = 0; j < 3; ++j) s += X(i, j) * X(i, j) / std::pow(ax(j), 4);
+    r(i) = 1 / std::sqrt(s);
+  }
+  return r;
+}
+
+geo::Mesh spheroid_mesh(geo::BaseSolid base, int s, double aspect) {
+  geo::Mesh m = geo::make_sphere(base, s);
+  if (aspect != 1.0) geo::map_to_spheroid(m.X, aspect, 0.0);
+  return m;
+}
+
+/// Three meshes per base solid (icosahedron 42–642 nodes, octahedron 66–1026): small enough for
+/// CI (≈ 8 s of CPU for the whole file).
+std::array<int, 3> levels(geo::BaseSolid base) {
+  return base == geo::BaseSolid::kIcosahedron ? std::array<int, 3>{1, 2, 3}
+                                              : std::array<int, 3>{2, 3, 4};
+}
+
+const char* name(geo::BaseSolid b) {
+  return b == geo::BaseSolid::kIcosahedron ? "icosa" : "octa";
+}
+
+/// Errors on the three meshes and the orders between them. Asserted: order ≥ 1.5 on the coarse
+/// pair (pre-asymptotic; measured 1.64–2.24), ≥ 1.8 on the fine pair (measured 1.89–2.10), and
+/// the finest error ≤ max_fine (each call states its measured errors, icosahedron / octahedron).
+void study(const char* what, geo::BaseSolid base, double max_fine,
+           const std::function<double(const geo::Mesh&)>& error_of, double aspect = 1.0) {
+  double h[3], e[3];
+  const auto s = levels(base);
+  for (int k = 0; k < 3; ++k) {
+    const geo::Mesh m = spheroid_mesh(base, s[k], aspect);
+    h[k] = mean_edge(m);
+    e[k] = error_of(m);
+  }
+  const double r1 = order(e[0], e[1], h[0], h[1]), r2 = order(e[1], e[2], h[1], h[2]);
+  std::printf("%-5s %-28s a/b=%.2f  %.3e %.3e %.3e  orders %.2f %.2f\n", name(base), what, aspect,
+              e[0], e[1], e[2], r1, r2);
+  EXPECT_GT(r1, 1.5) << what;
+  EXPECT_GT(r2, 1.8) << what;
+  EXPECT_LT(e[2], max_fine) << what;
+}
+
+TEST(ExactReferences, ChwangWuDragMatchesTheEllipsoidIntegrals) {
+  // Two independent sources of the same number: transcription check of both; 1e-10 relative.
+  for (double aspect : {2.0, 0.5, 5.0, 0.2}) {
+    const Eigen::Vector3d ax = spheroid_axes(aspect);
+    const Eigen::Vector3d R = resistance(ax);
+    const auto cw = chwang_wu(ax(2), ax(0));
+    EXPECT_NEAR(R(2) / cw[0], 1.0, 1e-10) << aspect;
+    EXPECT_NEAR(R(0) / cw[1], 1.0, 1e-10) << aspect;
+    EXPECT_NEAR(R(1) / cw[1], 1.0, 1e-10) << aspect;
+  }
+  EXPECT_NEAR(resistance(Eigen::Vector3d::Ones())(0), 6 * kPi, 1e-10);  // Stokes
+}
+
+class Base : public ::testing::TestWithParam<geo::BaseSolid> {};
+
+TEST_P(Base, TranslatingSpheroids) {
+  const Eigen::Vector3d U(0.3, -0.5, 0.8);
+  for (double aspect : {2.0, 0.5}) {
+    const Eigen::Vector3d ax = spheroid_axes(aspect);
+    const Eigen::Vector3d RU = resistance(ax).cwiseProduct(U) / (4 * kPi * ax.prod());
+    // Finest: 1.07e-3, 1.66e-3 (icosa s = 3, a/b = 2, 1/2) / 7.7e-4, 1.29e-3 (octa s = 4).
+    study("translation", GetParam(), 2.5e-3, [&](const geo::Mesh& m) {
+      const Eigen::VectorXd r = rho(m.X, ax);
+      geo::Points q(m.num_nodes(), 3), ref(m.num_nodes(), 3);
+      for (int i = 0; i < m.num_nodes(); ++i) q.row(i) = -r(i) * RU.transpose();
+      ref.rowwise() = U.transpose();
+      return max_rel_error(solve(m, quiescent(), q).velocity, ref);
+    }, aspect);
+  }
+}
+
+TEST_P(Base, SpheroidsRotatingAboutTheirAxis) {
+  const Eigen::Vector3d W(0, 0, 0.7);
+  for (double aspect : {2.0, 0.5}) {
+    const Eigen::Vector3d ax = spheroid_axes(aspect);
+    const double kappa = 2 / (ax(0) * ax(0) * ellipsoid_integral(ax, 0));
+    // Finest: 3.31e-3, 2.31e-3 (icosa) / 2.19e-3, 1.24e-3 (octa).
+    study("rotation about the axis", GetParam(), 5e-3, [&](const geo::Mesh& m) {
+      const Eigen::VectorXd r = rho(m.X, ax);
+      geo::Points q = cross(W, m.X);
+      for (int i = 0; i < m.num_nodes(); ++i) q.row(i) *= -kappa * r(i);
+      return max_rel_error(solve(m, quiescent(), q).velocity, cross(W, m.X));
+    }, aspect);
+  }
+}
+
+TEST_P(Base, RigidSphereInAGeneralLinearFlow) {
+  Eigen::Matrix3d A;
+  A << 0.2, 0.9, -0.3,  //
+      -0.1, -0.5, 0.4,  //
+      0.6, 0.2, 0.3;
+  const Eigen::Matrix3d E = (A + A.transpose()) / 2, Wt = (A - A.transpose()) / 2;
+  const Eigen::Vector3d x0(0.4, -0.7, 0.25);
+  geo::BackgroundFlow flow;
+  flow.kind = geo::FlowKind::kLinear;
+  flow.gradient = A;
+  for (double lambda : {1.0, 5.0}) {
+    BimOptions o;
+    o.viscosity_ratio = lambda;
+    // Finest: λ = 1 1.44e-3 / 1.09e-3, λ = 5 5.5e-4 / 4.2e-4 (icosa / octa).
+    study(lambda == 1 ? "rigid sphere, linear, lam=1" : "rigid sphere, linear, lam=5",
+          GetParam(), lambda == 1 ? 2.2e-3 : 8.5e-4, [&](const geo::Mesh& m0) {
+            geo::Mesh m = m0;
+            const geo::Points n = normals(m.X);
+            m.X.rowwise() += x0.transpose();
+            geo::Points ref = apply(Wt, m.X);
+            ref.rowwise() += (A * x0 - Wt * x0).transpose();
+            return max_rel_error(solve(m, flow, apply(5 * E, n), o).velocity, ref);
+          });
+  }
+}
+
+/// (1/V) ∫ (x − x0)(v·n) dS = the volume-mean velocity of a divergence-free field with surface
+/// values v, on the flat facets (3-point edge-midpoint rule, exact for the P1 integrand).
+Eigen::Vector3d mean_velocity(const geo::Mesh& m, const geo::Points& v, const Eigen::Vector3d& x0) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  double volume = 0;
+  for (int e = 0; e < m.num_elements(); ++e) {
+    Eigen::Vector3d x[3], u[3];
+    for (int a = 0; a < 3; ++a) {
+      x[a] = Eigen::Vector3d(m.X.row(m.T(e, a))) - x0;
+      u[a] = v.row(m.T(e, a)).transpose();
+    }
+    const Eigen::Vector3d an = (x[1] - x[0]).cross(x[2] - x[0]) / 2;  // area × outward normal
+    volume += x[0].dot(an) / 3;
+    for (int a = 0; a < 3; ++a) {
+      const int b = (a + 1) % 3;
+      sum += (x[a] + x[b]) / 2 * ((u[a] + u[b]) / 2).dot(an) / 3;
+    }
+  }
+  return sum / volume;
+}
+
+TEST_P(Base, DropInPoiseuilleFlowFollowsFaxen) {
+  geo::BackgroundFlow flow;
+  flow.kind = geo::FlowKind::kPoiseuille;
+  flow.centerline_velocity = 1.0;
+  flow.tube_radius = 2.0;
+  const Eigen::Vector3d x0(0.3, 0.6, -0.4);
+  const double lap = -4 * flow.centerline_velocity / (flow.tube_radius * flow.tube_radius);
+  for (double lambda : {0.2, 1000.0}) {
+    BimOptions o;
+    o.viscosity_ratio = lambda;
+    const double faxen = lambda / (2 * (2 + 3 * lambda)) * lap;
+    const double u0 = flow.velocity(x0)(0);
+    char what[64];
+    std::snprintf(what, sizeof what, "drop, Poiseuille, lam=%g", lambda);
+    // Error of the mean velocity relative to the Faxén correction itself (0.038 at λ = 0.2,
+    // 0.167 at 1000, in units of the centreline velocity). Finest: λ = 0.2 4.6e-2 / 3.1e-2,
+    // λ = 1000 1.80e-3 / 1.35e-3 (icosa / octa): the same absolute error, ≈ 1.8e-3 × 0.9.
+    study(what, GetParam(), lambda < 1 ? 7e-2 : 2.7e-3, [&](const geo::Mesh& m0) {
+      geo::Mesh m = m0;
+      m.X.rowwise() += x0.transpose();
+      const BimResult r = solve(m, flow, geo::Points::Zero(m.num_nodes(), 3), o);
+      EXPECT_EQ(r.status, BimStatus::kOk) << r.message;
+      const Eigen::Vector3d U = mean_velocity(m, r.velocity, x0);
+      return (U - Eigen::Vector3d(u0 + faxen, 0, 0)).norm() / std::abs(faxen);
+    });
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Meshes, Base,
+                         ::testing::Values(geo::BaseSolid::kIcosahedron, geo::BaseSolid::kOctahedron),
+                         [](const auto& info) { return std::string(name(info.param)); });
+
+}  // namespace
+}  // namespace capsim::fluid::testing
