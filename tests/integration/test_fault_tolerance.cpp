@@ -6,40 +6,13 @@
 
 #include <filesystem>
 
-#include "orchestrator/outputs.hpp"
-#include "process_helpers.hpp"
+#include "run_helpers.hpp"
 
 using namespace capsim;
+using namespace capsim::proc;
 namespace fs = std::filesystem;
 
 namespace {
-
-// Stub physics through both real servers: free flow and edge springs, long enough to be hit
-// mid-run (1000 RK2 steps).
-std::string write_scene(const std::string& dir, const std::string& extra = "") {
-  const std::string path = dir + "/scene.in.toml";
-  std::ofstream(path) << "[mesh]\nsubdivisions = 2\n[flow]\nkind = \"shear\"\n"
-                      << "[time]\nintegrator = \"rk2\"\ndt = 0.002\nt_end = 2.0\n"
-                      << "[output]\nevery = 0.1\ncheckpoint_every = 0.2\n"
-                      << "[solvers]\nfluid_model = \"free-flow\"\nwall_physics = \"springs\"\ntimeout_s = 2.0\n" << extra;
-  return path;
-}
-
-int run_capsim(const std::vector<std::string>& args, std::chrono::seconds timeout = std::chrono::seconds(120)) {
-  std::vector<std::string> argv = {proc::bin("capsim")};
-  argv.insert(argv.end(), args.begin(), args.end());
-  const proc::Child c = proc::spawn(argv);
-  return proc::wait_for(c.pid, timeout);
-}
-
-void expect_same_rows(const std::string& a_dir, const std::string& b_dir) {
-  const orch::Table a = orch::read_csv(a_dir + "/timeseries.csv"), b = orch::read_csv(b_dir + "/timeseries.csv");
-  ASSERT_EQ(a.rows.size(), b.rows.size());
-  ASSERT_GT(a.rows.size(), 10u);
-  for (size_t i = 0; i < a.rows.size(); ++i)
-    for (size_t c = 0; c < a.columns.size(); ++c)
-      ASSERT_NEAR(a.rows[i][c], b.rows[i][c], 1e-12) << a.columns[c] << " at row " << i;
-}
 
 const std::string& reference_run() {
   static const std::string dir = [] {
@@ -48,20 +21,6 @@ const std::string& reference_run() {
     return d + "/out";
   }();
   return dir;
-}
-
-pid_t wait_for_child(pid_t parent, const std::string& name) {
-  for (int i = 0; i < 2000; ++i) {
-    for (pid_t c : proc::children_of(parent))
-      if (proc::exe_name(c) == name) return c;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  return -1;
-}
-
-void wait_for_rows(const std::string& csv, long rows) {
-  for (int i = 0; i < 4000 && proc::count_lines(csv) < rows + 1; ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
 }
 
 }  // namespace
@@ -153,8 +112,7 @@ TEST(FaultTolerance, UnreachableRemoteServerEndsTheRunClearly) {
   const auto t0 = std::chrono::steady_clock::now();
   EXPECT_EQ(run_capsim({"run", scene, "--out", d + "/out", "--quiet", "--set", "solvers.timeout_s=0.5"}), 3);
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(30));
-  const std::string summary = proc::slurp(d + "/out/summary.json");
-  EXPECT_NE(summary.find("\"status\": \"error: no reply from tcp://127.0.0.1:9"), std::string::npos) << summary;
+  expect_failed(d + "/out", "no reply from tcp://127.0.0.1:9");
   EXPECT_FALSE(fs::is_empty(d + "/out/checkpoints"));
 }
 
