@@ -242,33 +242,32 @@ TEST_F(Inflation, P2ConvergesPointwiseAtSecondOrder) {
   EXPECT_LT(e.back().vector_mid, 2.5e-4);  // measured 2.03e-4 at the mid-edge nodes
 }
 
-TEST(InflationOnMakeSphere, TheGeometryMeshesBehaveAsTheLocalOnes) {
-  // The meshes the coupled runs use (geo::make_sphere): the icosahedron gives the local
-  // generator's errors; the octahedron base has 6 valence-4 vertices, where the P1 defect is
-  // larger (row-sum limit (3/4)/cos²(π/4) − 1 = 50 %; consistent measured 116 %), and P2
-  // converges at second order on both bases.
+TEST(InflationOnMakeSphere, BothBaseSolidsConvergeToTheExactPressure) {
+  // Both base solids of geo::make_sphere against the exact inflation pressure (Eq. 4.5), no
+  // stored values: the octahedron base has 6 valence-4 vertices, where the P1 pointwise defect
+  // is larger (consistent mass: 116 %, against 34 % on the icosahedron) and does not converge,
+  // but the mean pressure (P1) and the P2 nodal load converge at second order on both.
+  // Measured (finest pair): P1 pn_mean orders 2.00 / 2.00, P2 q_max orders 1.92 / 1.93
+  // (icosahedron / octahedron); finest P2 q_max 3.76e-3 (N_E = 5120) / 3.23e-3 (8192).
   MembraneOptions o;
   o.law = Law::kNeoHookean;
   for (auto base : {geo::BaseSolid::kIcosahedron, geo::BaseSolid::kOctahedron}) {
     const char* bname = base == geo::BaseSolid::kIcosahedron ? "icosahedron" : "octahedron";
-    std::vector<double> h, e1, e2;
+    std::vector<double> h, mean1, e2;
     const int s_max = base == geo::BaseSolid::kIcosahedron ? 4 : 5;  // octahedron: N_E ≤ 8192
-    for (int s = 2; s <= s_max; ++s) {
+    for (int s = s_max - 1; s <= s_max; ++s) {
       const geo::Mesh m1 = geo::make_sphere(base, s, 1), m2 = geo::make_sphere(base, s, 2);
       ASSERT_TRUE(geo::check_closed_surface(m1).ok);
       const InflationError a = inflate(m1, o), b = inflate(m2, o);
       h.push_back(mesh_size(m1));
-      e1.push_back(a.vector_max);
+      mean1.push_back(a.normal_mean);
       e2.push_back(b.vector_max);
       std::printf("make_sphere %-11s N_E %5d: P1 q_max %.3e pn_mean %.3e | P2 q_max %.3e pn_mean %.3e\n",
                   bname, m1.num_elements(), a.vector_max, a.normal_mean, b.vector_max, b.normal_mean);
     }
-    const size_t k = e2.size() - 1;
-    EXPECT_GT(rate(e2[k - 1], e2[k], h[k - 1], h[k]), 2.0 - 0.1) << bname;
-    if (base == geo::BaseSolid::kIcosahedron) {
-      EXPECT_NEAR(e1[2], 0.3391, 1e-3);  // the local generator's table (N_E = 5120)
-      EXPECT_NEAR(e2[2], 3.758e-3, 1e-5);
-    }
+    EXPECT_GT(rate(mean1[0], mean1[1], h[0], h[1]), 1.9) << bname;
+    EXPECT_GT(rate(e2[0], e2[1], h[0], h[1]), 1.8) << bname;
+    EXPECT_LT(e2[1], 7.5e-3) << bname;  // ≤ 2.3× the measured finest P2 error
   }
 }
 

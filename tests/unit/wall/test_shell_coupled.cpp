@@ -3,10 +3,11 @@
 // Ca_s = 0.6, N_E = 320) completes, solves the rotations every step (newton_iterations > 0),
 // keeps the volume, and follows the membrane run's Dxy(t): at α = 0.01 the bending stiffness
 // is ~α² G_s, so the shell and the membrane agree to well below the plotting accuracy of Fig.
-// 4.2 (measured: 1e-5 relative at t = 1, docs/validation.md).
+// 4.2 (measured here: ≤ 1.4e-5 relative to t = 0.6; docs/validation.md).
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "orchestrator/outputs.hpp"
 #include "tests/integration/process_helpers.hpp"
@@ -38,7 +39,10 @@ TEST(ShellCoupled, ShellRunFollowsTheMembraneRun) {
   for (size_t i = 1; i < s.rows.size(); ++i) {
     const double ds = s.rows[i][s.col("Dxy")], dm = m.rows[i][m.col("Dxy")];
     EXPECT_GT(dm, 0.05);
-    EXPECT_NEAR(ds, dm, 1e-3 * dm) << "t = " << s.rows[i][s.col("t")];
+    std::printf("t = %.1f: Dxy shell %.8f membrane %.8f, relative difference %.2e\n", s.rows[i][s.col("t")], ds, dm,
+                std::abs(ds - dm) / dm);
+    // Measured relative differences 1.1e-6, 6.6e-6, 1.37e-5 at t = 0.2, 0.4, 0.6: ≤ 2.9× looser.
+    EXPECT_NEAR(ds, dm, 4e-5 * dm) << "t = " << s.rows[i][s.col("t")];
     EXPECT_GE(s.rows[i][s.col("newton_iterations")], 1.0);
     EXPECT_LE(s.rows[i][s.col("newton_iterations")], 6.0);
     // The bending wall stores slightly more energy than the membrane alone.

@@ -84,7 +84,11 @@ TEST(ShellWallElement, MatchesTheFullElementOnAnUnstretchedPlate) {
   Mitc3Geometry ref;
   ref.X = {V3(0, 0, 0), V3(1.1, 0.1, 0), V3(0.2, 0.9, 0)};
   for (auto& f : ref.frame) f = make_director_frame(V3::UnitZ(), V3::UnitX());
-  for (double theta : {1e-3, 1e-4}) {
+  // Measured |bs/full − 1|: bending 8.8e-10 (θ = 1e-3), 1.9e-11 (θ = 1e-4) — the terms the
+  // bending–shear element drops (ξ³², membrane strain) are of higher order in θ; shear
+  // 4.4e-16, 2.2e-16 (round-off). Tolerances: bending ≤ 3× the measured value, shear 2e-15
+  // (≤ 9 ulp, room for a compiler's FMA contraction).
+  for (const auto& [theta, bending_tol] : {std::pair{1e-3, 2.5e-9}, std::pair{1e-4, 5e-11}}) {
     Mitc3Vector q = random_dofs(11, 0.0, theta);
     const Mitc3Geometry cur = perturb(ref, q);
     auto parts = [&](auto element) {
@@ -94,10 +98,11 @@ TEST(ShellWallElement, MatchesTheFullElementOnAnUnstretchedPlate) {
     const auto full = parts([&](double k) { return mitc3_nonlinear(ref, cur, material(k)).energy; });
     const auto bs = parts([&](double k) { return mitc3_bending_shear(ref, cur, material(k)).energy; });
     ASSERT_GT(full.first, 0.0);
-    std::printf("theta %.0e: bending bs/full = %.8f, shear bs/full = %.8f, bending/shear(k=1) = %.3e\n", theta,
-                bs.first / full.first, bs.second / full.second, full.first / full.second);
-    EXPECT_NEAR(bs.first / full.first, 1.0, 20 * theta) << "bending, theta = " << theta;
-    EXPECT_NEAR(bs.second / full.second, 1.0, 20 * theta) << "shear, theta = " << theta;
+    std::printf("theta %.0e: bending |bs/full - 1| = %.2e, shear |bs/full - 1| = %.2e, bending/shear(k=1) = %.3e\n",
+                theta, std::abs(bs.first / full.first - 1), std::abs(bs.second / full.second - 1),
+                full.first / full.second);
+    EXPECT_NEAR(bs.first / full.first, 1.0, bending_tol) << "bending, theta = " << theta;
+    EXPECT_NEAR(bs.second / full.second, 1.0, 2e-15) << "shear, theta = " << theta;
   }
 }
 

@@ -168,9 +168,11 @@ TEST(ShellWallSolver, InflationPressureIsTheMembraneOnePlusBending) {
       std::printf("alpha %.3f lambda %.1f: W_bs %.4e (analytic %.4e), p_shell %.6f p_membrane %.6f p_exact(4.5) %.6f,"
                   " p_shell - p_membrane %.3e (analytic p_b %.3e)\n",
                   alpha, lambda, r.bending_energy, Wb, ps, pm, p_exact, ps - pm, pb);
-      EXPECT_NEAR(r.bending_energy / Wb, 1.0, 0.05);
-      EXPECT_NEAR((ps - pm) / pb, 1.0, 0.1);
-      EXPECT_NEAR(ps / p_exact, 1.0, 1e-2);  // the P1 membrane error at s = 3 (0.7 %) dominates
+      // Measured (s = 3, both α, all λ): W_bs/analytic = 0.9952; (p_s − p_m)/p_b = 1.0089–1.0094;
+      // p_shell/p_exact = 1.0069 (the P1 membrane error at s = 3 dominates). Tolerances ≤ 2.2×.
+      EXPECT_NEAR(r.bending_energy / Wb, 1.0, 1e-2);
+      EXPECT_NEAR((ps - pm) / pb, 1.0, 2e-2);
+      EXPECT_NEAR(ps / p_exact, 1.0, 1e-2);
     }
   }
 }
