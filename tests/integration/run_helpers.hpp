@@ -22,7 +22,8 @@ inline std::string write_scene(const std::string& dir, const std::string& extra 
   std::ofstream(path) << "[mesh]\nsubdivisions = 2\n[flow]\nkind = \"shear\"\n"
                       << "[time]\nintegrator = \"rk2\"\ndt = 0.002\nt_end = 2.0\n"
                       << "[output]\nevery = 0.1\ncheckpoint_every = 0.2\n"
-                      << "[solvers]\nfluid_model = \"free-flow\"\nwall_physics = \"springs\"\ntimeout_s = 2.0\n" << extra;
+                      << "[solvers]\nfluid_model = \"free-flow\"\nwall_physics = \"springs\"\ntimeout_s = 2.0\n"
+                      << extra;
   return path;
 }
 

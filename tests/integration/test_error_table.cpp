@@ -168,9 +168,9 @@ TEST(ErrorTable, NoSessionFromALiveServerResendsTheSetupOnce) {
   ASSERT_FALSE(shell.endpoint.empty());
   InjectingRelay relay(shell.endpoint, 20, Error::NO_SESSION);
   const std::string d = temp_dir("no-session");
-  ASSERT_EQ(wait_for(spawn(run_args(write_scene(d, shell_at(relay.endpoint())), d + "/out")).pid,
-                     std::chrono::seconds(60)),
-            0);
+  ASSERT_EQ(
+      wait_for(spawn(run_args(write_scene(d, shell_at(relay.endpoint())), d + "/out")).pid, std::chrono::seconds(60)),
+      0);
   EXPECT_EQ(relay.injected(), 1);
   EXPECT_EQ(relay.setups(), 2);  // the first setup and the one re-sent
   expect_same_rows(ref, d + "/out");
@@ -181,9 +181,9 @@ TEST(ErrorTable, WallBadArgumentMidRunEndsWithExit2) {
   ASSERT_FALSE(shell.endpoint.empty());
   InjectingRelay relay(shell.endpoint, 300, Error::BAD_ARGUMENT);  // 2 per step: t ≈ 0.3
   const std::string d = temp_dir("bad-argument");
-  EXPECT_EQ(wait_for(spawn(run_args(write_scene(d, shell_at(relay.endpoint())), d + "/out")).pid,
-                     std::chrono::seconds(60)),
-            2);
+  EXPECT_EQ(
+      wait_for(spawn(run_args(write_scene(d, shell_at(relay.endpoint())), d + "/out")).pid, std::chrono::seconds(60)),
+      2);
   EXPECT_EQ(relay.injected(), 1);
   expect_failed(d + "/out", "BAD_ARGUMENT");
   expect_failed(d + "/out", "injected by the test relay");

@@ -27,14 +27,13 @@
 #include <cmath>
 #include <cstdio>
 #include <functional>
+#include <numbers>
 
 #include "fluid_test_support.hpp"
 #include "geometry/icosphere.hpp"
 
 namespace capsim::fluid::testing {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 /// The semi-axes (x, y, z) of the equal-volume spheroid of geo::map_to_spheroid, a/b = aspect.
 Eigen::Vector3d spheroid_axes(double aspect) {
@@ -64,7 +63,7 @@ Eigen::Vector3d resistance(const Eigen::Vector3d& ax) {
   const double chi = ellipsoid_integral(ax, -1);
   Eigen::Vector3d R;
   for (int i = 0; i < 3; ++i)
-    R(i) = 16 * kPi * ax.prod() / (chi + ax(i) * ax(i) * ellipsoid_integral(ax, i));
+    R(i) = 16 * std::numbers::pi * ax.prod() / (chi + ax(i) * ax(i) * ellipsoid_integral(ax, i));
   return R;
 }
 
@@ -73,13 +72,13 @@ Eigen::Vector3d resistance(const Eigen::Vector3d& ax) {
 std::array<double, 2> chwang_wu(double c, double b) {
   if (c > b) {  // prolate, e = √(1 − b²/c²), L = ln((1 + e)/(1 − e))
     const double e = std::sqrt(1 - b * b / (c * c)), L = std::log((1 + e) / (1 - e));
-    return {16 * kPi * c * e * e * e / ((1 + e * e) * L - 2 * e),
-            32 * kPi * c * e * e * e / (2 * e + (3 * e * e - 1) * L)};
+    return {16 * std::numbers::pi * c * e * e * e / ((1 + e * e) * L - 2 * e),
+            32 * std::numbers::pi * c * e * e * e / (2 * e + (3 * e * e - 1) * L)};
   }
   // oblate, e = √(1 − c²/b²)
   const double e = std::sqrt(1 - c * c / (b * b)), s = std::sqrt(1 - e * e), as = std::asin(e);
-  return {8 * kPi * b * e * e * e / (e * s - (1 - 2 * e * e) * as),
-          16 * kPi * b * e * e * e / ((1 + 2 * e * e) * as - e * s)};
+  return {8 * std::numbers::pi * b * e * e * e / (e * s - (1 - 2 * e * e) * as),
+          16 * std::numbers::pi * b * e * e * e / ((1 + 2 * e * e) * as - e * s)};
 }
 
 /// ρ(x) = (Σ x_i²/a_i⁴)^(−1/2) at every node.
@@ -102,13 +101,10 @@ geo::Mesh spheroid_mesh(geo::BaseSolid base, int s, double aspect) {
 /// Three meshes per base solid (icosahedron 42–642 nodes, octahedron 66–1026): small enough for
 /// CI (≈ 8 s of CPU for the whole file).
 std::array<int, 3> levels(geo::BaseSolid base) {
-  return base == geo::BaseSolid::kIcosahedron ? std::array<int, 3>{1, 2, 3}
-                                              : std::array<int, 3>{2, 3, 4};
+  return base == geo::BaseSolid::kIcosahedron ? std::array<int, 3>{1, 2, 3} : std::array<int, 3>{2, 3, 4};
 }
 
-const char* name(geo::BaseSolid b) {
-  return b == geo::BaseSolid::kIcosahedron ? "icosa" : "octa";
-}
+const char* name(geo::BaseSolid b) { return b == geo::BaseSolid::kIcosahedron ? "icosa" : "octa"; }
 
 /// Errors on the three meshes and the orders between them. Asserted: order ≥ 1.5 on the coarse
 /// pair (pre-asymptotic; measured 1.64–2.24), ≥ 1.8 on the fine pair (measured 1.89–2.10), and
@@ -123,8 +119,8 @@ void study(const char* what, geo::BaseSolid base, double max_fine,
     e[k] = error_of(m);
   }
   const double r1 = order(e[0], e[1], h[0], h[1]), r2 = order(e[1], e[2], h[1], h[2]);
-  std::printf("%-5s %-28s a/b=%.2f  %.3e %.3e %.3e  orders %.2f %.2f\n", name(base), what, aspect,
-              e[0], e[1], e[2], r1, r2);
+  std::printf("%-5s %-28s a/b=%.2f  %.3e %.3e %.3e  orders %.2f %.2f\n", name(base), what, aspect, e[0], e[1], e[2], r1,
+              r2);
   EXPECT_GT(r1, 1.5) << what;
   EXPECT_GT(r2, 1.8) << what;
   EXPECT_LT(e[2], max_fine) << what;
@@ -140,7 +136,7 @@ TEST(ExactReferences, ChwangWuDragMatchesTheEllipsoidIntegrals) {
     EXPECT_NEAR(R(0) / cw[1], 1.0, 1e-10) << aspect;
     EXPECT_NEAR(R(1) / cw[1], 1.0, 1e-10) << aspect;
   }
-  EXPECT_NEAR(resistance(Eigen::Vector3d::Ones())(0), 6 * kPi, 1e-10);  // Stokes
+  EXPECT_NEAR(resistance(Eigen::Vector3d::Ones())(0), 6 * std::numbers::pi, 1e-10);  // Stokes
 }
 
 class Base : public ::testing::TestWithParam<geo::BaseSolid> {};
@@ -149,15 +145,18 @@ TEST_P(Base, TranslatingSpheroids) {
   const Eigen::Vector3d U(0.3, -0.5, 0.8);
   for (double aspect : {2.0, 0.5}) {
     const Eigen::Vector3d ax = spheroid_axes(aspect);
-    const Eigen::Vector3d RU = resistance(ax).cwiseProduct(U) / (4 * kPi * ax.prod());
+    const Eigen::Vector3d RU = resistance(ax).cwiseProduct(U) / (4 * std::numbers::pi * ax.prod());
     // Finest: 1.07e-3, 1.66e-3 (icosa s = 3, a/b = 2, 1/2) / 7.7e-4, 1.29e-3 (octa s = 4).
-    study("translation", GetParam(), 2.5e-3, [&](const geo::Mesh& m) {
-      const Eigen::VectorXd r = rho(m.X, ax);
-      geo::Points q(m.num_nodes(), 3), ref(m.num_nodes(), 3);
-      for (int i = 0; i < m.num_nodes(); ++i) q.row(i) = -r(i) * RU.transpose();
-      ref.rowwise() = U.transpose();
-      return max_rel_error(solve(m, quiescent(), q).velocity, ref);
-    }, aspect);
+    study(
+        "translation", GetParam(), 2.5e-3,
+        [&](const geo::Mesh& m) {
+          const Eigen::VectorXd r = rho(m.X, ax);
+          geo::Points q(m.num_nodes(), 3), ref(m.num_nodes(), 3);
+          for (int i = 0; i < m.num_nodes(); ++i) q.row(i) = -r(i) * RU.transpose();
+          ref.rowwise() = U.transpose();
+          return max_rel_error(solve(m, quiescent(), q).velocity, ref);
+        },
+        aspect);
   }
 }
 
@@ -167,12 +166,15 @@ TEST_P(Base, SpheroidsRotatingAboutTheirAxis) {
     const Eigen::Vector3d ax = spheroid_axes(aspect);
     const double kappa = 2 / (ax(0) * ax(0) * ellipsoid_integral(ax, 0));
     // Finest: 3.31e-3, 2.31e-3 (icosa) / 2.19e-3, 1.24e-3 (octa).
-    study("rotation about the axis", GetParam(), 5e-3, [&](const geo::Mesh& m) {
-      const Eigen::VectorXd r = rho(m.X, ax);
-      geo::Points q = cross(W, m.X);
-      for (int i = 0; i < m.num_nodes(); ++i) q.row(i) *= -kappa * r(i);
-      return max_rel_error(solve(m, quiescent(), q).velocity, cross(W, m.X));
-    }, aspect);
+    study(
+        "rotation about the axis", GetParam(), 5e-3,
+        [&](const geo::Mesh& m) {
+          const Eigen::VectorXd r = rho(m.X, ax);
+          geo::Points q = cross(W, m.X);
+          for (int i = 0; i < m.num_nodes(); ++i) q.row(i) *= -kappa * r(i);
+          return max_rel_error(solve(m, quiescent(), q).velocity, cross(W, m.X));
+        },
+        aspect);
   }
 }
 
@@ -190,8 +192,8 @@ TEST_P(Base, RigidSphereInAGeneralLinearFlow) {
     BimOptions o;
     o.viscosity_ratio = lambda;
     // Finest: λ = 1 1.44e-3 / 1.09e-3, λ = 5 5.5e-4 / 4.2e-4 (icosa / octa).
-    study(lambda == 1 ? "rigid sphere, linear, lam=1" : "rigid sphere, linear, lam=5",
-          GetParam(), lambda == 1 ? 2.2e-3 : 8.5e-4, [&](const geo::Mesh& m0) {
+    study(lambda == 1 ? "rigid sphere, linear, lam=1" : "rigid sphere, linear, lam=5", GetParam(),
+          lambda == 1 ? 2.2e-3 : 8.5e-4, [&](const geo::Mesh& m0) {
             geo::Mesh m = m0;
             const geo::Points n = normals(m.X);
             m.X.rowwise() += x0.transpose();
@@ -251,8 +253,7 @@ TEST_P(Base, DropInPoiseuilleFlowFollowsFaxen) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Meshes, Base,
-                         ::testing::Values(geo::BaseSolid::kIcosahedron, geo::BaseSolid::kOctahedron),
+INSTANTIATE_TEST_SUITE_P(Meshes, Base, ::testing::Values(geo::BaseSolid::kIcosahedron, geo::BaseSolid::kOctahedron),
                          [](const auto& info) { return std::string(name(info.param)); });
 
 }  // namespace
