@@ -63,9 +63,9 @@ inline nlohmann::json read_summary(const std::string& run_dir) {
   return s.is_object() ? s : nlohmann::json::object();
 }
 
-/// A failed run's summary: DESIGN §7's contract, status "failed" with the cause in a non-empty
-/// "message", and, until every writer follows it, the older status "error: <cause>". The cause
-/// must contain `cause`.
+/// A failed run's summary: status "failed" with the cause in a non-empty "message" (the
+/// contract the run outputs are moving to) or, until every writer follows it, the older status
+/// "error: <cause>" of docs/outputs.md. The cause must contain `cause`.
 inline void expect_failed(const std::string& run_dir, const std::string& cause) {
   const nlohmann::json s = read_summary(run_dir);
   const std::string status = s.value("status", ""), message = s.value("message", "");
