@@ -11,6 +11,7 @@
 #include <string>
 
 #include "geometry/curved_geometry.hpp"
+#include "geometry/p2_shape.hpp"
 #include "geometry/mesh.hpp"
 #include "geometry/quadrature/dunavant.hpp"
 
@@ -95,14 +96,9 @@ VolumeMoments volume_moments_p2(const Points& Xg, const Triangles& Tg) {
     Eigen::Matrix<double, 3, 6> x;
     for (int k = 0; k < 6; ++k) x.col(k) = node(Xg, Tg(e, k)) - p;
     for (int q = 0; q < rule.size(); ++q) {
-      const double l1 = rule.xi[q], l2 = rule.eta[q], l0 = 1.0 - l1 - l2;
-      // P2 shape functions (vertices, then mid-edges 0–1, 1–2, 2–0) and their ξ, η derivatives.
-      const Eigen::Matrix<double, 6, 1> N{l0 * (2 * l0 - 1), l1 * (2 * l1 - 1), l2 * (2 * l2 - 1),
-                                          4 * l0 * l1, 4 * l1 * l2, 4 * l2 * l0};
-      const Eigen::Matrix<double, 6, 1> dxi{1 - 4 * l0, 4 * l1 - 1, 0, 4 * (l0 - l1), 4 * l2, -4 * l2};
-      const Eigen::Matrix<double, 6, 1> deta{1 - 4 * l0, 0, 4 * l2 - 1, -4 * l1, 4 * l1, 4 * (l0 - l2)};
-      const Eigen::Vector3d xq = x * N;
-      const Eigen::Vector3d a = (x * dxi).cross(x * deta);  // n dS / (dξ dη)
+      const P2Shape sh = p2_shape(rule.xi[q], rule.eta[q]);
+      const Eigen::Vector3d xq = x * sh.N;
+      const Eigen::Vector3d a = (x * sh.dxi).cross(x * sh.deta);  // n dS / (dξ dη)
       const double flux = 0.5 * rule.w[q] * xq.dot(a);      // reference area 1/2
       V += flux / 3.0;
       M1 += (flux / 4.0) * xq;
