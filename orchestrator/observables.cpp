@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "geometry/ellipsoid.hpp"
+#include "geometry/profile.hpp"
 #include "geometry/surface.hpp"
 #include "orchestrator/sides.hpp"
 
@@ -16,13 +17,16 @@ const std::vector<std::string>& timeseries_columns() {
       "energy", "tension_min", "tension_max",
       // Extensions (DESIGN §4): step, dt, normal load, marker, solver effort.
       "step", "dt", "max_normal_load", "marker_angle_deg", "marker_x", "marker_y", "marker_z", "fluid_iterations",
-      "newton_iterations", "volume_flux_removed"};
+      "newton_iterations", "volume_flux_removed",
+      // Large-deformation measures (geometry/profile.hpp, docs/validation.md "Large deformation").
+      "r_max", "r_min", "D_r", "D_section", "area_ratio_max", "power"};
   return c;
 }
 
 ObservableContext make_observable_context(const geo::Mesh& reference, bool curved_shape) {
   ObservableContext c;
   c.T = reference.T;
+  c.X0 = reference.X;
   c.curved_shape = curved_shape;
   c.volume0 = geo::enclosed_volume(reference.X, reference.T);
   double best = -INFINITY;
@@ -46,7 +50,7 @@ geo::Points area_weighted_normals(const geo::Points& X, const geo::Triangles& T)
 
 std::vector<double> observe(const ObservableContext& ctx, double t, long step, double dt,
                             const geo::Points& X, const WallOutput& wall, int fluid_iterations,
-                            double flux_removed) {
+                            double flux_removed, const geo::Points& velocity) {
   // Volume (and its error) stay polyhedral: that is the volume the orchestrator's correction
   // conserves (volume_gradient); the shape comes from the curved surface when asked.
   const geo::VolumeMoments m = geo::volume_moments(X, ctx.T);
@@ -61,10 +65,15 @@ std::vector<double> observe(const ObservableContext& ctx, double t, long step, d
   }
   const Eigen::RowVector3d p = X.row(ctx.marker_node) - m.centroid.transpose();
   const double marker_angle = std::atan2(p(1), p(0)) * 180.0 / std::numbers::pi;
+  const geo::RadialExtremes nodes = geo::node_radius_extremes(X, m.centroid);
+  const geo::RadialExtremes section = geo::shear_plane_section_extremes(X, ctx.T, m.centroid);
+  const bool have_power = wall.load.rows() == X.rows() && velocity.rows() == X.rows();
+  const double power = have_power ? geo::surface_power(X, ctx.T, wall.load, velocity) : NAN;
   return {t, tp.Dxy, tp.theta_deg, tp.D12, tp.D13, tp.D23, ell.L(0), ell.L(1), ell.L(2), m.volume,
           std::abs(m.volume - ctx.volume0) / ctx.volume0, area, wall.energy, wall.tension_min, wall.tension_max,
           static_cast<double>(step), dt, max_qn, marker_angle, X(ctx.marker_node, 0), X(ctx.marker_node, 1),
-          X(ctx.marker_node, 2), static_cast<double>(fluid_iterations), static_cast<double>(wall.newton_iterations), flux_removed};
+          X(ctx.marker_node, 2), static_cast<double>(fluid_iterations), static_cast<double>(wall.newton_iterations), flux_removed,
+          nodes.r_max, nodes.r_min, nodes.taylor(), section.taylor(), geo::max_area_ratio(X, ctx.X0, ctx.T), power};
 }
 
 }  // namespace capsim::orch

@@ -17,6 +17,7 @@ struct WallOutput;
 
 struct ObservableContext {
   geo::Triangles T;     ///< topology (#elements×3 or ×6)
+  geo::Points X0;       ///< reference positions (local area dilatation)
   double volume0 = 0;   ///< reference volume
   int marker_node = 0;  ///< node that starts nearest +e_x (tank-treading marker)
   /// Shape measures (Dxy, θ, D12…, L1–L3) from the curved surface through the nodes
@@ -26,10 +27,11 @@ struct ObservableContext {
 
 ObservableContext make_observable_context(const geo::Mesh& reference, bool curved_shape = true);
 
-/// One timeseries row (values in timeseries_columns() order).
+/// One timeseries row (values in timeseries_columns() order). `velocity` (#nodes×3, the one the
+/// integrator moves the nodes with) gives the column power = ∫ q·v dS; empty: power = NaN.
 std::vector<double> observe(const ObservableContext& ctx, double t, long step, double dt,
                             const geo::Points& X, const WallOutput& wall, int fluid_iterations,
-                            double flux_removed);
+                            double flux_removed, const geo::Points& velocity = {});
 
 /// Area-weighted outward node normals (#nodes×3, unit), from the flat vertex triangles; P2
 /// mid-edge nodes get the mean of their two elements' normals.

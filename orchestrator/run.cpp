@@ -357,7 +357,7 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
       if (!cached_first) cached_first = f(st.t, st.X, st.wall_state, st.last_velocity);
       const Stage& first = *cached_first;
       if (due(st.next_output, scene.output.every)) {
-        const auto row = observe(obs, st.t, st.step, st.dt, st.X, first.wall, first.fluid_iterations, first.flux_removed);
+        const auto row = observe(obs, st.t, st.step, st.dt, st.X, first.wall, first.fluid_iterations, first.flux_removed, first.velocity);
         ts.append(row);
         last_dxy = row[1];
         have_dxy = true;
@@ -366,7 +366,7 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
         st.rows_written = ts.rows();
       }
       if (!have_dxy) {  // a resumed run between output rows
-        last_dxy = observe(obs, st.t, st.step, st.dt, st.X, first.wall, first.fluid_iterations, first.flux_removed)[1];
+        last_dxy = observe(obs, st.t, st.step, st.dt, st.X, first.wall, first.fluid_iterations, first.flux_removed, first.velocity)[1];
         have_dxy = true;
       }
       if (due(st.next_vtk, scene.output.vtk_every)) {
@@ -380,7 +380,7 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
       const bool done = st.t >= t_end - eps;
       if (done) {
         if (st.last_row_t != st.t) {  // t_end off the output grid: still end with a row
-          ts.append(observe(obs, st.t, st.step, st.dt, st.X, first.wall, first.fluid_iterations, first.flux_removed));
+          ts.append(observe(obs, st.t, st.step, st.dt, st.X, first.wall, first.fluid_iterations, first.flux_removed, first.velocity));
           st.last_row_t = st.t;
           st.rows_written = ts.rows();
         }

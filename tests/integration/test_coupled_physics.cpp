@@ -97,3 +97,26 @@ TEST(CoupledPhysics, CurvedP2WallAgreesWithFlatP1) {
   EXPECT_GT(d2, 0.3);
   EXPECT_LT(b.rows.back()[b.col("volume_error")], 5e-3);
 }
+
+TEST(CoupledPhysics, ElasticEnergyChangesByThePowerOfTheLoad) {
+  // With the flat consistent mass, M q = ∂W/∂x and the column power = vᵀ M q = ∫ q·v dS, so
+  // dE/dt = power exactly for the velocity the nodes move with (volume correction off: its
+  // projection moves nodes without a velocity). E(t) − E(0) against the trapezoidal ∫ power dt
+  // over every RK2 step then differs by the O(dt²) time error only: 9.4e-6 relative at
+  // dt = 0.005 (s = 1, γ̇t ≤ 1). The row-sum mass (M q = ∂W/∂x with another M) misses by
+  // 1.4e-2, and a load off by any factor from the reported energy (a modulus or Ca_s convention
+  // applied to one but not the other) would miss by O(1).
+  const std::string d = proc::temp_dir("power");
+  ASSERT_EQ(run_capsim({"run", scene(), "--out", d, "--quiet", "--set", "mesh.subdivisions=1", "--set", "time.t_end=1",
+                        "--set", "time.integrator=rk2", "--set", "time.dt=0.005", "--set", "output.every=0.005", "--set",
+                        "wall.mass_matrix=consistent", "--set", "time.volume_correction=false"}),
+            0);
+  const orch::Table t = orch::read_csv(d + "/timeseries.csv");
+  const size_t P = t.col("power"), E = t.col("energy"), T = t.col("t");
+  double work = 0.0;
+  for (size_t i = 1; i < t.rows.size(); ++i)
+    work += 0.5 * (t.rows[i][P] + t.rows[i - 1][P]) * (t.rows[i][T] - t.rows[i - 1][T]);
+  const double dE = t.rows.back()[E] - t.rows.front()[E];
+  EXPECT_GT(dE, 1.0);  // the capsule has stored energy by γ̇t = 1 (1.41 measured)
+  EXPECT_NEAR(work, dE, 3e-5 * dE);
+}

@@ -2,5 +2,6 @@
 capsim_add_test(geo_mesh SOURCES test_mesh.cpp LIBS capsim::geometry LABELS unit)
 capsim_add_test(geo_icosphere SOURCES test_icosphere.cpp LIBS capsim::geometry LABELS unit)
 capsim_add_test(geo_surface SOURCES test_surface.cpp LIBS capsim::geometry LABELS unit)
+capsim_add_test(geo_profile SOURCES test_profile.cpp LIBS capsim::geometry LABELS unit)
 capsim_add_test(geo_ellipsoid SOURCES test_ellipsoid.cpp LIBS capsim::geometry LABELS unit)
 capsim_add_test(geo_quadrature SOURCES test_quadrature.cpp LIBS capsim::geometry LABELS unit)
