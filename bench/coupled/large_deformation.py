@@ -130,11 +130,17 @@ def cmd_small(args):
         for sub in args.subdivisions:
             for ca in args.ca:
                 sets = ["mesh.subdivisions=%d" % sub, "flow.capillary=%g" % ca, "time.t_end=%g" % args.t_end, "wall.law=%s" % law]
-                row, _ = one(args, "small-%s-%g-s%d" % (law, ca, sub), sets, {"law": law, "Ca_s": ca, "s": sub})
-                row["Dxy/Ca_s"] = row["Dxy"] / ca
+                row, ts = one(args, "small-%s-%g-s%d" % (law, ca, sub), sets, {"law": law, "Ca_s": ca, "s": sub})
+                # The plateau before the compressed NH membrane wrinkles at the mesh scale (from
+                # γ̇t ≈ 1.8 at s = 3, Ca_s = 0.02): mean over --window, not over the last time unit.
+                w0, w1 = args.window
+                row["Dxy_window"] = late_mean(ts, "Dxy", w0, w1)
+                row["theta_window"] = late_mean(ts, "theta_deg", w0, w1)
+                row["window"] = "%g-%g" % (w0, w1)
+                row["Dxy/Ca_s"] = row["Dxy_window"] / ca
                 rows.append(row)
     write_csv(os.path.join(args.results, "large-small%s.csv" % args.suffix), rows)
-    table(rows, ["law", "s", "Ca_s", "Dxy", "Dxy/Ca_s", "theta_deg", "wall_s", "status"])
+    table(rows, ["law", "s", "Ca_s", "window", "Dxy_window", "Dxy/Ca_s", "theta_window", "Dxy", "wall_s", "status"])
 
 
 def cmd_power(args):
@@ -206,6 +212,7 @@ def main():
     p.add_argument("--subdivisions", nargs="+", type=int, default=[3])
     p.add_argument("--t-end", type=float, default=10.0)
     p.add_argument("--dt", type=float, default=0.002)
+    p.add_argument("--window", nargs=2, type=float, default=[1.0, 1.5], help="small: the time window of the plateau")
     p.add_argument("--reuse", action="store_true", help="re-tabulate runs whose folder under --out already has a summary.json")
     args = p.parse_args()
     {"levers": cmd_levers, "ca": cmd_ca, "small": cmd_small, "power": cmd_power, "references": cmd_references}[args.study](args)
