@@ -40,7 +40,8 @@ RadialExtremes shear_plane_section_extremes(const Points& X, const Triangles& T,
       r.r_max = std::max(r.r_max, d);
       r.r_min = std::min(r.r_min, d);
     }
-  if (!(r.r_max > 0.0)) throw std::invalid_argument("shear_plane_section_extremes: the plane z = c_z misses the surface");
+  if (!(r.r_max > 0.0))
+    throw std::invalid_argument("shear_plane_section_extremes: the plane z = c_z misses the surface");
   return r;
 }
 

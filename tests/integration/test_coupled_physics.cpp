@@ -118,5 +118,5 @@ TEST(CoupledPhysics, ElasticEnergyChangesByThePowerOfTheLoad) {
     work += 0.5 * (t.rows[i][P] + t.rows[i - 1][P]) * (t.rows[i][T] - t.rows[i - 1][T]);
   const double dE = t.rows.back()[E] - t.rows.front()[E];
   EXPECT_GT(dE, 1.0);  // the capsule has stored energy by γ̇t = 1 (1.41 measured)
-  EXPECT_NEAR(work, dE, 3e-5 * dE);
+  EXPECT_NEAR(work, dE, 2.5e-5 * dE);  // 2.7× the measured 9.4e-6
 }
