@@ -136,7 +136,8 @@ BoundaryIntegralSolver& BoundaryIntegralSolver::operator=(BoundaryIntegralSolver
 
 BimResult BoundaryIntegralSolver::evaluate(double /*t: the flows are steady*/,
                                            const geo::Points& X, const geo::Points& q,
-                                           const geo::Points& warm_start) const {
+                                           const geo::Points& warm_start,
+                                           const geo::Deadline& deadline) const {
   const Impl& m = *impl_;
   const BimOptions& o = m.options;
   const int nn = m.num_nodes;
@@ -235,6 +236,7 @@ BimResult BoundaryIntegralSolver::evaluate(double /*t: the flows are steady*/,
     go.restart = o.gmres_restart;
     go.max_iterations = o.max_iterations;
     go.tolerance = o.tolerance;
+    go.deadline = deadline;
     const LinearOperator A = [&](const Eigen::VectorXd& x, Eigen::VectorXd& y) {
       apply_D(x, Dv);
       y = x - c * flat(Dv);
@@ -243,7 +245,7 @@ BimResult BoundaryIntegralSolver::evaluate(double /*t: the flows are steady*/,
     res.iterations = r.iterations;
     res.residual = r.residual;
     if (!r.converged) {
-      res.status = BimStatus::kNotConverged;
+      res.status = r.deadline_exceeded ? BimStatus::kDeadlineExceeded : BimStatus::kNotConverged;
       res.message = r.message;
     }
   } else {
@@ -251,6 +253,7 @@ BimResult BoundaryIntegralSolver::evaluate(double /*t: the flows are steady*/,
     ro.omega = o.relaxation_factor > 0.0 ? o.relaxation_factor : 1.8 / (1.0 + lambda);
     ro.tolerance = o.relaxation_tolerance;
     ro.max_iterations = o.max_iterations;
+    ro.deadline = deadline;
     const FixedPointMap F = [&](const Eigen::VectorXd& x, Eigen::VectorXd& Fx) {
       apply_D(x, Dv);
       Fx = bv + c * flat(Dv);
@@ -260,7 +263,7 @@ BimResult BoundaryIntegralSolver::evaluate(double /*t: the flows are steady*/,
     const double bn = bv.norm();
     res.residual = bn > 0 ? r.residual_norm / bn : r.residual_norm;
     if (!r.converged) {
-      res.status = BimStatus::kNotConverged;
+      res.status = r.deadline_exceeded ? BimStatus::kDeadlineExceeded : BimStatus::kNotConverged;
       res.message = r.message;
     }
   }

@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "geometry/deadline.hpp"
 #include "geometry/flows.hpp"
 #include "geometry/mesh.hpp"
 
@@ -42,7 +43,9 @@ struct BimOptions {
   void validate() const;
 };
 
-enum class BimStatus { kOk, kNotConverged, kNumericalFailure };
+/// kDeadlineExceeded: the λ ≠ 1 iteration was stopped by the caller's deadline (not a
+/// numerical outcome: the same request with more time may well converge).
+enum class BimStatus { kOk, kNotConverged, kNumericalFailure, kDeadlineExceeded };
 
 struct BimResult {
   BimStatus status = BimStatus::kOk;
@@ -63,10 +66,12 @@ class BoundaryIntegralSolver {
   BoundaryIntegralSolver& operator=(BoundaryIntegralSolver&&) noexcept;
 
   /// Velocities of the nodes at positions X (#nodes×3) under loads q (#nodes×3) at time t.
-  /// `warm_start` (#nodes×3 or empty) seeds the λ ≠ 1 iteration. Throws std::invalid_argument
-  /// on wrong sizes; numerical outcomes are reported in BimResult::status.
+  /// `warm_start` (#nodes×3 or empty) seeds the λ ≠ 1 iteration, which stops at `deadline`
+  /// (checked once per iteration). Throws std::invalid_argument on wrong sizes; numerical
+  /// outcomes are reported in BimResult::status.
   BimResult evaluate(double t, const geo::Points& X, const geo::Points& q,
-                     const geo::Points& warm_start = geo::Points()) const;
+                     const geo::Points& warm_start = geo::Points(),
+                     const geo::Deadline& deadline = geo::Deadline()) const;
 
  private:
   struct Impl;

@@ -38,6 +38,10 @@ GmresReport gmres(const LinearOperator& A, const Eigen::VectorXd& b, Eigen::Vect
     H.setZero();
     int k = 0;
     for (; k < m && rep.iterations < o.max_iterations; ++k) {
+      if (o.deadline.expired()) {
+        rep.deadline_exceeded = true;
+        break;
+      }
       A(V[k], w);
       ++rep.iterations;
       for (int j = 0; j <= k; ++j) {
@@ -64,6 +68,7 @@ GmresReport gmres(const LinearOperator& A, const Eigen::VectorXd& b, Eigen::Vect
       }
     }
     // x += V_k y with H(0:k, 0:k) y = g(0:k).
+    if (rep.deadline_exceeded && k == 0) break;
     Eigen::VectorXd y = H.topLeftCorner(k, k).triangularView<Eigen::Upper>().solve(g.head(k));
     for (int j = 0; j < k; ++j) x += y(j) * V[j];
     if (std::abs(g(k)) <= o.tolerance * bnorm) {
@@ -73,6 +78,10 @@ GmresReport gmres(const LinearOperator& A, const Eigen::VectorXd& b, Eigen::Vect
       rep.converged = true;
       return rep;
     }
+    if (rep.deadline_exceeded) {
+      rep.residual = std::abs(g(k)) / bnorm;
+      break;
+    }
     A(x, w);
     r = b - w;
     beta = r.norm();
@@ -81,6 +90,11 @@ GmresReport gmres(const LinearOperator& A, const Eigen::VectorXd& b, Eigen::Vect
       rep.message = "GMRES: non-finite residual";
       return rep;
     }
+  }
+  if (rep.deadline_exceeded) {
+    rep.message = "GMRES: deadline passed after " + std::to_string(rep.iterations) +
+                  " iterations (relative residual " + std::to_string(rep.residual) + ")";
+    return rep;
   }
   if (beta <= o.tolerance * bnorm) rep.converged = true;
   if (!rep.converged)

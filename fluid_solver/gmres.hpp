@@ -8,18 +8,22 @@
 #include <functional>
 #include <string>
 
+#include "geometry/deadline.hpp"
+
 namespace capsim::fluid {
 
 struct GmresOptions {
   int restart = 30;          ///< Krylov dimension before a restart
   int max_iterations = 200;  ///< operator applications at most
   double tolerance = 1e-8;   ///< stop when ‖b − A x‖₂ ≤ tolerance ‖b‖₂
+  geo::Deadline deadline;    ///< checked before every operator application; default: none
 };
 
 struct GmresReport {
   bool converged = false;
   int iterations = 0;     ///< operator applications (the initial residual excluded)
   double residual = 0.0;  ///< final ‖b − A x‖₂ / ‖b‖₂ (GMRES recurrence when converged)
+  bool deadline_exceeded = false;  ///< stopped by options.deadline (x: the last iterate)
   std::string message;
 };
 

@@ -9,6 +9,11 @@ RelaxationReport relax(const FixedPointMap& F, Eigen::VectorXd& v, const Relaxat
   RelaxationReport rep;
   Eigen::VectorXd Fv(v.size()), dv(v.size());
   while (rep.iterations < o.max_iterations) {
+    if (o.deadline.expired()) {
+      rep.deadline_exceeded = true;
+      rep.message = "relaxation: deadline passed after " + std::to_string(rep.iterations) + " iterations";
+      return rep;
+    }
     F(v, Fv);
     ++rep.iterations;
     dv = o.omega * (Fv - v);

@@ -8,12 +8,15 @@
 #include <functional>
 #include <string>
 
+#include "geometry/deadline.hpp"
+
 namespace capsim::fluid {
 
 struct RelaxationOptions {
   double omega = 1.0;        ///< relaxation factor ω
   double tolerance = 1e-6;   ///< stop when ‖Δv‖∞ < ω·tolerance
   int max_iterations = 500;  ///< applications of F at most
+  geo::Deadline deadline;    ///< checked before every application of F; default: none
 };
 
 struct RelaxationReport {
@@ -21,6 +24,7 @@ struct RelaxationReport {
   int iterations = 0;
   double last_step = 0.0;  ///< ‖v^{n+1} − v^n‖∞ of the last iteration
   double residual_norm = 0.0;  ///< ‖F(v^n) − v^n‖₂ = ‖Δv‖₂/ω of the last iteration
+  bool deadline_exceeded = false;  ///< stopped by options.deadline (v: the last iterate)
   std::string message;
 };
 

@@ -33,7 +33,9 @@ struct MembraneOptions {
   void validate() const;
 };
 
-enum class WallStatus { kOk, kNumericalFailure };
+/// kDeadlineExceeded: an iterative solve (the shell's rotation Newton) was stopped by the
+/// caller's deadline; not a numerical outcome.
+enum class WallStatus { kOk, kNumericalFailure, kDeadlineExceeded };
 
 struct MembraneResult {
   WallStatus status = WallStatus::kOk;

@@ -111,7 +111,8 @@ const geo::Points& ShellWallSolver::reference_directors() const { return impl_->
 const ShellWallOptions& ShellWallSolver::options() const { return impl_->options; }
 int ShellWallSolver::num_nodes() const { return impl_->n; }
 
-ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Points& directors) const {
+ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Points& directors,
+                                          const geo::Deadline& deadline) const {
   const Impl& m = *impl_;
   if (x.rows() != m.n)
     throw std::invalid_argument("ShellWallSolver::evaluate: x has " + std::to_string(x.rows()) + " rows, the mesh " +
@@ -174,6 +175,11 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
   int halvings = 0;
   bool backtrack_allowed = false;
   for (int it = 0;; ++it) {
+    if (deadline.expired()) {
+      fail("rotation Newton stopped by the deadline after " + std::to_string(r.newton_increments.size()) + " iterations");
+      r.status = WallStatus::kDeadlineExceeded;
+      return r;
+    }
     if (const std::string err = assemble(); !err.empty()) return fail(err);
     double energy = 0.0;
     for (int e = 0; e < ne; ++e) energy += el[e].energy;

@@ -19,6 +19,7 @@
 #include <memory>
 #include <string>
 
+#include "geometry/deadline.hpp"
 #include "geometry/mesh.hpp"
 #include "shell_solver/laws/law.hpp"
 #include "shell_solver/membrane_solver.hpp"
@@ -71,8 +72,10 @@ class ShellWallSolver {
   /// Load at positions x (#nodes×3), Newton on the rotations started from `directors`
   /// (#nodes×3, the previous result's; empty: the vertex normals of x). Throws std::invalid_argument on wrong sizes;
   /// non-finite input, a degenerate element, Newton not converging or a failed factorisation
-  /// give status = kNumericalFailure with a message. Calls are serialised (thread-safe).
-  ShellWallResult evaluate(const geo::Points& x, const geo::Points& directors = geo::Points()) const;
+  /// give status = kNumericalFailure with a message; a Newton still iterating at `deadline`
+  /// stops with kDeadlineExceeded. Calls are serialised (thread-safe).
+  ShellWallResult evaluate(const geo::Points& x, const geo::Points& directors = geo::Points(),
+                           const geo::Deadline& deadline = geo::Deadline()) const;
 
   /// Reference directors (unit vertex normals of the reference mesh).
   const geo::Points& reference_directors() const;

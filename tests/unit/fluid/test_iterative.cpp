@@ -1,6 +1,7 @@
 // Verify that restarted GMRES and the seed's relaxation (Eq. 3.23–3.25) solve the λ ≠ 1
 // equation to the same velocities within their tolerances, that warm starts pay off, that the
-// results do not depend on the OpenMP thread count (bitwise), and that bad input is rejected
+// results do not depend on the OpenMP thread count (bitwise), that both stop at their
+// deadline with the last iterate (a status, not a failure), and that bad input is rejected
 // with std::invalid_argument naming the problem.
 #include <gtest/gtest.h>
 
@@ -47,6 +48,63 @@ TEST(Relaxation, ConvergesForAContractionAndReportsItsSteps) {
       relax([&](const Eigen::VectorXd& x, Eigen::VectorXd& F) { F = 0.5 * M * x + c; }, v, o);
   EXPECT_TRUE(r.converged);
   EXPECT_LT((v - (Eigen::Matrix3d::Identity() - 0.5 * M).inverse() * c).norm(), 1e-10);
+}
+
+TEST(Gmres, StopsAtItsDeadlineWithTheLastIterate) {
+  // The operator itself moves the deadline to the past at its 4th application, so the stop is
+  // exact and needs no clock. GMRES(30): the initial residual + 3 Krylov steps, then it stops.
+  // GMRES(2): the 4th application is the restart's residual, after 2 Krylov steps. A is the
+  // nonsymmetric tridiagonal (−0.5, 2, −1): no convergence to 1e-14 in 3 steps.
+  Eigen::MatrixXd A = 2.0 * Eigen::MatrixXd::Identity(40, 40);
+  for (int i = 0; i + 1 < 40; ++i) {
+    A(i, i + 1) = -1.0;
+    A(i + 1, i) = -0.5;
+  }
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(40, -1.0, 2.0);
+  for (const auto [restart, iterations] : {std::pair{2, 2}, std::pair{30, 3}}) {
+    GmresOptions o;
+    o.restart = restart;
+    o.tolerance = 1e-14;
+    int applications = 0;
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(40);
+    const GmresReport r = gmres(
+        [&](const Eigen::VectorXd& v, Eigen::VectorXd& y) {
+          y = A * v;
+          if (++applications == 4) o.deadline = geo::Deadline::in_seconds(-1.0);
+        },
+        b, x, o);
+    EXPECT_TRUE(r.deadline_exceeded);
+    EXPECT_FALSE(r.converged);
+    EXPECT_EQ(r.iterations, iterations) << "restart " << restart;
+    EXPECT_NE(r.message.find("deadline"), std::string::npos) << r.message;
+    EXPECT_LT((b - A * x).norm(), b.norm());  // the iterate so far, not the initial guess
+  }
+  // Passed already: not one iteration.
+  GmresOptions o;
+  o.deadline = geo::Deadline::in_seconds(-1.0);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(40);
+  const GmresReport r = gmres([&](const Eigen::VectorXd& v, Eigen::VectorXd& y) { y = A * v; }, b, x, o);
+  EXPECT_TRUE(r.deadline_exceeded);
+  EXPECT_EQ(r.iterations, 0);
+}
+
+TEST(Relaxation, StopsAtItsDeadlineWithTheLastIterate) {
+  const Eigen::Vector3d c(1, 2, 3);
+  RelaxationOptions o;
+  o.omega = 0.9;
+  o.tolerance = 1e-14;
+  int applications = 0;
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(3);
+  const RelaxationReport r = relax(
+      [&](const Eigen::VectorXd& x, Eigen::VectorXd& F) {
+        F = 0.5 * x + c;
+        if (++applications == 3) o.deadline = geo::Deadline::in_seconds(-1.0);
+      },
+      v, o);
+  EXPECT_TRUE(r.deadline_exceeded);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.iterations, 3);
+  EXPECT_NE(r.message.find("deadline"), std::string::npos) << r.message;
 }
 
 struct Pair {
