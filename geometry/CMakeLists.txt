@@ -6,6 +6,7 @@ add_library(capsim_geometry
   curved_geometry.cpp
   ellipsoid.cpp
   flows.cpp
+  orientation.cpp
   quadrature/dunavant.cpp
   quadrature/gauss_legendre.cpp
 )
