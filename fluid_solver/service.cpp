@@ -4,7 +4,9 @@
 #include <chrono>
 #include <cmath>
 
+#include "geometry/orientation.hpp"
 #include "protocol/convert.hpp"
+#include "protocol/request_limits.hpp"
 
 namespace capsim::fluid {
 
@@ -14,14 +16,23 @@ using E = capsim::v1::Error;
 
 struct FluidService::Session {
   geo::Mesh mesh;
+  std::vector<std::array<int, 3>> neighbours;  // geo::edge_neighbours(mesh.T), for the fold test
   geo::BackgroundFlow flow;
   double viscosity_ratio = 1.0;
   capsim::v1::FluidModel model = capsim::v1::BOUNDARY_INTEGRAL;
   std::unique_ptr<BoundaryIntegralSolver> bim;
 };
 
+namespace {
+// Bytes a cached session is accounted for in the session cache: its setup's wire size times
+// kSessionBytesPerSetupByte, the largest heap a session was seen to hold per setup byte after
+// its first evaluation (icosphere s = 3, 4, mallinfo2: 107 (λ = 1, full rule) to 313 (λ = 5, adaptive)).
+constexpr size_t kSessionBytesPerSetupByte = 320;
+size_t session_bytes(const capsim::v1::FluidSetup& s) { return kSessionBytesPerSetupByte * s.ByteSizeLong(); }
+}  // namespace
+
 FluidService::FluidService(FluidServiceOptions options)
-    : options_(options), sessions_(options.max_sessions) {}
+    : options_(options), sessions_(options.max_sessions, options.max_session_bytes) {}
 FluidService::~FluidService() = default;
 
 std::vector<std::string> FluidService::capabilities() const {
@@ -29,6 +40,7 @@ std::vector<std::string> FluidService::capabilities() const {
 }
 
 Envelope FluidService::handle(const Envelope& request) {
+  protocol::require_session_id(request);
   switch (request.body_case()) {
     case Envelope::kFluidSetup: return setup(request);
     case Envelope::kFluidEvaluate: return evaluate(request);
@@ -40,8 +52,11 @@ Envelope FluidService::handle(const Envelope& request) {
 
 Envelope FluidService::setup(const Envelope& request) {
   const auto& s = request.fluid_setup();
+  protocol::require_known_enums(s, "fluid_setup");
+  protocol::require_solver_limits(s.options().tolerance(), s.options().max_iterations(), "fluid_setup.options");
   auto session = std::make_unique<Session>();
   session->mesh = protocol::from_wire(s.mesh());
+  session->neighbours = geo::edge_neighbours(session->mesh.T);
   session->flow = protocol::from_wire(s.flow());
   double lambda = s.flow().viscosity_ratio();
   if (lambda == 0.0) lambda = 1.0;  // proto3 default: unset means λ = 1
@@ -68,16 +83,15 @@ Envelope FluidService::setup(const Envelope& request) {
     } catch (const std::invalid_argument& e) {
       throw RequestError(E::BAD_ARGUMENT, e.what());
     }
-  } else if (session->model != capsim::v1::FREE_FLOW) {
-    throw RequestError(E::BAD_ARGUMENT, "unknown fluid model " + std::to_string(session->model));
   }
-  sessions_.put(request.session_id(), std::move(session));
+  sessions_.put(request.session_id(), std::move(session), session_bytes(s));
   Envelope r = protocol::reply_to(request);
   r.mutable_ack();
   return r;
 }
 
 Envelope FluidService::evaluate(const Envelope& request) {
+  const geo::Deadline deadline = geo::Deadline::in_seconds(options_.deadline_s);
   const Session& s = sessions_.get(request.session_id(), "FluidSetup");
   const auto& ev = request.fluid_evaluate();
   if (!std::isfinite(ev.time())) throw RequestError(E::BAD_ARGUMENT, "time is not finite");
@@ -87,23 +101,25 @@ Envelope FluidService::evaluate(const Envelope& request) {
   geo::Points warm;
   if (ev.warm_start_size() > 0) warm = protocol::get_points(ev.warm_start(), n, "warm_start");
   protocol::require_nondegenerate(X, s.mesh.T, "positions");
+  protocol::require_unfolded(X, s.mesh.X, s.mesh.T, s.neighbours, "positions");
   const auto t0 = std::chrono::steady_clock::now();
   Envelope r = protocol::reply_to(request);
   auto* out = r.mutable_fluid_result();
   if (s.model == capsim::v1::FREE_FLOW) {
     protocol::set_points(out->mutable_velocities(), s.flow.velocity(X));
   } else {
-    const BimResult res = s.bim->evaluate(ev.time(), X, q, warm);
+    const BimResult res = s.bim->evaluate(ev.time(), X, q, warm, deadline);
+    if (res.status == BimStatus::kDeadlineExceeded)
+      throw RequestError(E::DEADLINE_EXCEEDED, "boundary integral solve ran past the server's deadline of " +
+                                                   std::to_string(options_.deadline_s) + " s: " + res.message);
     if (res.status != BimStatus::kOk)
       throw RequestError(E::NUMERICAL_FAILURE, "boundary integral solve failed: " + res.message);
-    for (Eigen::Index i = 0; i < res.velocity.size(); ++i)
-      if (!std::isfinite(res.velocity.data()[i]))
-        throw RequestError(E::NUMERICAL_FAILURE, "boundary integral solve produced non-finite velocities");
     protocol::set_points(out->mutable_velocities(), res.velocity);
     out->set_iterations(static_cast<uint32_t>(res.iterations));
     out->set_residual(res.residual);
   }
   out->set_compute_seconds(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  protocol::require_finite_reply(r);  // every model, the free-flow stub included
   return r;
 }
 

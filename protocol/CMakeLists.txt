@@ -5,6 +5,7 @@ add_library(capsim_protocol
   ${CAPSIM_PROTO_SRCS}
   envelope.cpp
   convert.cpp
+  request_limits.cpp
   transport.cpp
   endpoint.cpp
 )

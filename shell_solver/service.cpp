@@ -4,7 +4,9 @@
 #include <cmath>
 #include <optional>
 
+#include "geometry/orientation.hpp"
 #include "protocol/convert.hpp"
+#include "protocol/request_limits.hpp"
 #include "shell_solver/membrane_solver.hpp"
 #include "shell_solver/shell_wall_solver.hpp"
 #include "shell_solver/stub_springs.hpp"
@@ -18,13 +20,15 @@ using W = capsim::v1::WallSpec;
 
 struct WallService::Session {
   geo::Mesh mesh;
+  std::vector<std::array<int, 3>> neighbours;  // geo::edge_neighbours(mesh.T), for the fold test
   capsim::v1::WallPhysics physics = capsim::v1::FINITE_ELEMENT;
   std::optional<EdgeSprings> springs;
   std::optional<MembraneSolver> membrane;
   std::optional<ShellWallSolver> shell;  // wall.model = shell (MITC3, seed Eq. 2.53–2.54)
 };
 
-WallService::WallService(WallServiceOptions options) : options_(options), sessions_(options.max_sessions) {}
+WallService::WallService(WallServiceOptions options)
+    : options_(options), sessions_(options.max_sessions, options.max_session_bytes) {}
 WallService::~WallService() = default;
 
 std::vector<std::string> WallService::capabilities() const {
@@ -32,6 +36,7 @@ std::vector<std::string> WallService::capabilities() const {
 }
 
 Envelope WallService::handle(const Envelope& request) {
+  protocol::require_session_id(request);
   switch (request.body_case()) {
     case Envelope::kShellSetup: return setup(request);
     case Envelope::kShellEvaluate: return evaluate(request);
@@ -54,12 +59,19 @@ void check_wall(const W& w) {
   if (w.model() == W::SHELL && !(w.poisson() >= 0 && w.poisson() <= 0.5))
     bad("wall.poisson must be in [0, 0.5] for a shell, got " + std::to_string(w.poisson()));
 }
+// Bytes a cached session is accounted for in the session cache: its setup's wire size times
+// kSessionBytesPerSetupByte, the largest heap a session was seen to hold per setup byte after
+// its first evaluation (icosphere s = 3, 4, mallinfo2: 23 (membrane) to 139 (MITC3 shell)).
+constexpr size_t kSessionBytesPerSetupByte = 140;
+size_t session_bytes(const capsim::v1::ShellSetup& s) { return kSessionBytesPerSetupByte * s.ByteSizeLong(); }
 }  // namespace
 
 Envelope WallService::setup(const Envelope& request) {
   const auto& s = request.shell_setup();
+  protocol::require_known_enums(s, "shell_setup");
   auto session = std::make_unique<Session>();
   session->mesh = protocol::from_wire(s.mesh());
+  session->neighbours = geo::edge_neighbours(session->mesh.T);
   check_wall(s.wall());
   session->physics = s.physics();
   const double Gs = 1.0 / s.wall().capillary();
@@ -101,13 +113,14 @@ Envelope WallService::setup(const Envelope& request) {
     }
     default: throw RequestError(E::BAD_ARGUMENT, "unknown wall physics " + std::to_string(s.physics()));
   }
-  sessions_.put(request.session_id(), std::move(session));
+  sessions_.put(request.session_id(), std::move(session), session_bytes(s));
   Envelope r = protocol::reply_to(request);
   r.mutable_ack();
   return r;
 }
 
 Envelope WallService::evaluate(const Envelope& request) {
+  const geo::Deadline deadline = geo::Deadline::in_seconds(options_.deadline_s);
   const Session& s = sessions_.get(request.session_id(), "ShellSetup");
   const auto& ev = request.shell_evaluate();
   if (!std::isfinite(ev.time())) throw RequestError(E::BAD_ARGUMENT, "time is not finite");
@@ -115,6 +128,7 @@ Envelope WallService::evaluate(const Envelope& request) {
   const geo::Points X = protocol::get_points(ev.positions(), n, "positions");
   protocol::require_finite(ev.state(), "state");
   protocol::require_nondegenerate(X, s.mesh.T, "positions");
+  protocol::require_unfolded(X, s.mesh.X, s.mesh.T, s.neighbours, "positions");
   const auto t0 = std::chrono::steady_clock::now();
   Envelope r = protocol::reply_to(request);
   auto* out = r.mutable_shell_result();
@@ -135,7 +149,10 @@ Envelope WallService::evaluate(const Envelope& request) {
         // State: the current director of every node (3 × #nodes), empty at the start; the
         // rotation Newton starts from it (Eq. 3.19–3.22 warm start) or from the vertex normals.
         const geo::Points D = ev.state().empty() ? geo::Points() : protocol::get_points(ev.state(), n, "state");
-        const ShellWallResult res = s.shell->evaluate(X, D);
+        const ShellWallResult res = s.shell->evaluate(X, D, deadline);
+        if (res.status == WallStatus::kDeadlineExceeded)
+          throw RequestError(E::DEADLINE_EXCEEDED, "shell solve ran past the server's deadline of " +
+                                                       std::to_string(options_.deadline_s) + " s: " + res.message);
         if (res.status != WallStatus::kOk) throw RequestError(E::NUMERICAL_FAILURE, "shell solve failed: " + res.message);
         protocol::set_points(out->mutable_loads(), res.load);
         protocol::set_points(out->mutable_state(), res.directors);
@@ -149,8 +166,6 @@ Envelope WallService::evaluate(const Envelope& request) {
       }
       const MembraneResult res = s.membrane->evaluate(X);
       if (res.status != WallStatus::kOk) throw RequestError(E::NUMERICAL_FAILURE, "membrane solve failed: " + res.message);
-      for (Eigen::Index i = 0; i < res.load.size(); ++i)
-        if (!std::isfinite(res.load.data()[i])) throw RequestError(E::NUMERICAL_FAILURE, "membrane solve produced non-finite loads");
       protocol::set_points(out->mutable_loads(), res.load);
       out->set_energy(res.energy);
       out->set_tension_min(res.tension_min);
@@ -164,6 +179,7 @@ Envelope WallService::evaluate(const Envelope& request) {
   // is exercised end to end (the MITC3 shell returns its directors instead).
   if (!s.shell) *out->mutable_state() = ev.state();
   out->set_compute_seconds(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  protocol::require_finite_reply(r);  // every physics, the stubs included
   return r;
 }
 

@@ -14,7 +14,11 @@
 namespace capsim::wall {
 
 struct WallServiceOptions {
-  size_t max_sessions = 16;
+  size_t max_sessions = 16;                    ///< least recently used sessions beyond this are dropped
+  size_t max_session_bytes = size_t(4) << 30;  ///< … and beyond this many accounted bytes
+  /// Per-request deadline of the shell's rotation Newton, seconds from the request's arrival:
+  /// Error{DEADLINE_EXCEEDED} past it (below the orchestrator's default timeout_s, 120 s).
+  double deadline_s = 60.0;
 };
 
 class WallService {

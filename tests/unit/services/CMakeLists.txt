@@ -1,1 +1,2 @@
 capsim_add_test(test_services SOURCES test_services.cpp LIBS capsim_fluid_service capsim_wall_service LABELS unit)
+capsim_add_test(test_hostile_requests SOURCES test_hostile_requests.cpp LIBS capsim_fluid_service capsim_wall_service LABELS unit)

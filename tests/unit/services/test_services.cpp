@@ -7,57 +7,21 @@
 #include <cmath>
 
 #include "fluid_solver/service.hpp"
-#include "geometry/icosphere.hpp"
 #include "protocol/convert.hpp"
 #include "tests/support/request_error_code.hpp"
+#include "tests/support/service_requests.hpp"
 #include "shell_solver/service.hpp"
 
 using namespace capsim;
 using capsim::v1::Error;
 using protocol::Envelope;
 
-namespace {
 using testing_support::code_of;
-
-const geo::Mesh& mesh() {
-  static const geo::Mesh m = geo::make_sphere(geo::BaseSolid::kIcosahedron, 2);
-  return m;
-}
-
-Envelope fluid_setup(const std::string& sid, capsim::v1::FlowSpec::Kind kind) {
-  Envelope e = protocol::make_request(sid, 1);
-  auto* s = e.mutable_fluid_setup();
-  *s->mutable_mesh() = protocol::to_wire(mesh());
-  s->mutable_flow()->set_kind(kind);
-  s->set_model(capsim::v1::FREE_FLOW);
-  return e;
-}
-
-Envelope fluid_eval(const std::string& sid, const geo::Points& X) {
-  Envelope e = protocol::make_request(sid, 2);
-  auto* ev = e.mutable_fluid_evaluate();
-  protocol::set_points(ev->mutable_positions(), X);
-  protocol::set_points(ev->mutable_loads(), geo::Points::Zero(X.rows(), 3));
-  return e;
-}
-
-Envelope wall_setup(const std::string& sid, capsim::v1::WallPhysics physics) {
-  Envelope e = protocol::make_request(sid, 1);
-  auto* s = e.mutable_shell_setup();
-  *s->mutable_mesh() = protocol::to_wire(mesh());
-  s->mutable_wall()->set_capillary(0.5);
-  s->set_physics(physics);
-  return e;
-}
-
-Envelope wall_eval(const std::string& sid, const geo::Points& X, std::vector<double> state = {}) {
-  Envelope e = protocol::make_request(sid, 2);
-  auto* ev = e.mutable_shell_evaluate();
-  protocol::set_points(ev->mutable_positions(), X);
-  ev->mutable_state()->Add(state.begin(), state.end());
-  return e;
-}
-}  // namespace
+using testing_support::fluid_eval;
+using testing_support::fluid_setup;
+using testing_support::mesh;
+using testing_support::wall_eval;
+using testing_support::wall_setup;
 
 TEST(FluidService, FreeFlowReturnsTheBackgroundFlow) {
   fluid::FluidService svc;

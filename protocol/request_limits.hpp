@@ -1,0 +1,46 @@
+// Bounds a server applies to every request so that no request, however hostile, can make it
+// deaf or answer with garbage (capsim.proto, "Bounds"): session ids of at most 256 bytes, enum
+// fields holding a value the protocol names, solver parameters within fixed limits, replies
+// without NaN/Inf, and walls that are not folded or turned inside out. Each check throws
+// RequestError with the code the protocol gives it and a message naming the field or element.
+#pragma once
+
+#include <google/protobuf/message.h>
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "geometry/mesh.hpp"
+#include "protocol/envelope.hpp"
+
+namespace capsim::protocol {
+
+inline constexpr size_t kMaxSessionIdBytes = 256;
+/// Smallest explicit solver tolerance and largest explicit iteration count (0 = the default).
+inline constexpr double kMinSolverTolerance = 1e-14;
+inline constexpr uint32_t kMaxSolverIterations = 10000;
+
+/// BAD_ARGUMENT if request.session_id() is longer than kMaxSessionIdBytes.
+void require_session_id(const Envelope& request);
+
+/// BAD_ARGUMENT naming the field (`path`.field.subfield) if any enum field of `message`, in
+/// nested messages too, holds a number its enum does not define (proto3 keeps such values).
+void require_known_enums(const google::protobuf::Message& message, const std::string& path);
+
+/// BAD_ARGUMENT if an explicit tolerance (≠ 0) is below kMinSolverTolerance (or not finite,
+/// or negative) or an explicit max_iterations exceeds kMaxSolverIterations; `what` prefixes
+/// the field names ("fluid_setup.options").
+void require_solver_limits(double tolerance, uint32_t max_iterations, const std::string& what);
+
+/// NUMERICAL_FAILURE naming the field and index if any double of `reply` (nested messages and
+/// repeated fields included) is NaN or ±Inf.
+void require_finite_reply(const google::protobuf::Message& reply);
+
+/// NUMERICAL_FAILURE naming the element if the wall at X (#nodes×3) is folded or turned inside
+/// out against its reference X0 (geo::find_folded_element; neighbours = geo::edge_neighbours(T)).
+void require_unfolded(const geo::Points& X, const geo::Points& X0, const geo::Triangles& T,
+                      const std::vector<std::array<int, 3>>& neighbours, const std::string& what);
+
+}  // namespace capsim::protocol
