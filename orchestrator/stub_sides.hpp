@@ -1,10 +1,20 @@
 // In-process stubs behind the side interfaces, for tests and quick checks: a fluid that
-// ignores the capsule (v = v∞(x)) and a wall that exerts no load.
+// ignores the capsule (v = v∞(x)) and a wall that exerts no load. Like the servers, they never
+// hand back NaN or Inf: such an output is SideError{kNumerical} (a server's NUMERICAL_FAILURE).
 #pragma once
+
+#include <cmath>
 
 #include "orchestrator/sides.hpp"
 
 namespace capsim::orch {
+
+/// Throws SideError{kNumerical} naming `side` and `what` if any of the n values at `v` is NaN/Inf.
+inline void require_finite_output(const double* v, Eigen::Index n, const std::string& side, const std::string& what) {
+  for (Eigen::Index i = 0; i < n; ++i)
+    if (!std::isfinite(v[i]))
+      throw SideError(FailureKind::kNumerical, side + ": non-finite " + what + " at index " + std::to_string(i));
+}
 
 class FreeFlowFluid : public FluidSide {
  public:
@@ -12,6 +22,7 @@ class FreeFlowFluid : public FluidSide {
   FluidOutput evaluate(double, const geo::Points& X, const geo::Points&, const geo::Points&) override {
     FluidOutput o;
     o.velocity = flow_.velocity(X);
+    require_finite_output(o.velocity.data(), o.velocity.size(), describe(), "velocity");
     return o;
   }
   std::string describe() const override { return "in-process free-flow stub"; }
@@ -27,6 +38,7 @@ class ZeroLoadWall : public WallSide {
     WallOutput o;
     o.load = geo::Points::Zero(X.rows(), 3);
     o.state = state;
+    require_finite_output(o.state.data(), static_cast<Eigen::Index>(o.state.size()), describe(), "state");
     return o;
   }
   std::string describe() const override { return "in-process zero-load stub"; }

@@ -8,7 +8,9 @@ It binds a ZeroMQ ROUTER socket and answers, one frame per Envelope:
   FluidEvaluate -> FluidResult(velocities = v∞(positions))
 and every bad request with the Error the contract names: BAD_MESSAGE (several frames, not an
 Envelope, no body, a request this server does not handle, oversized), VERSION_MISMATCH,
-NO_SESSION, BAD_ARGUMENT (wrong lengths, NaN/Inf, bad indices, BOUNDARY_INTEGRAL asked for).
+NO_SESSION, BAD_ARGUMENT (wrong lengths, NaN/Inf, bad indices, BOUNDARY_INTEGRAL asked for, a
+session_id over 256 bytes, an enum value the .proto does not name, an out-of-bounds tolerance or
+max_iterations), NUMERICAL_FAILURE (a velocity that would not be finite).
 
     stub_fluid_server.py --bind tcp://127.0.0.1:PORT [--gen-dir DIR]
 
@@ -28,6 +30,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import capsim_client  # noqa: E402  (load_pb: protoc at run time)
 
 NAME = "capsim-fluid-python-stub"
+MAX_SESSION_ID_BYTES = 256                      # capsim.proto, "Bounds"
+MIN_TOLERANCE, MAX_ITERATIONS = 1e-14, 10000    # explicit FluidOptions bounds (0 = default)
 
 
 class RequestError(Exception):
@@ -69,6 +73,18 @@ class FluidStub:
                 self.bad("%s: non-finite value %r at index %d" % (what, v, i))
         return values
 
+    def known_enums(self, message, path):
+        """BAD_ARGUMENT naming the field if an enum field (nested too) holds an unnamed number."""
+        for field, value in message.ListFields():
+            name = "%s.%s" % (path, field.name)
+            if field.enum_type is not None:
+                values = value if field.label == field.LABEL_REPEATED else [value]
+                for v in values:
+                    if v not in field.enum_type.values_by_number:
+                        self.bad("%s: unknown value %d" % (name, v))
+            elif field.message_type is not None and field.label != field.LABEL_REPEATED:
+                self.known_enums(value, name)
+
     # -- dispatch --
 
     def answer(self, frames):
@@ -95,6 +111,9 @@ class FluidStub:
         body = request.WhichOneof("body")
         self.counts[body] = self.counts.get(body, 0) + 1
         try:
+            if len(request.session_id.encode()) > MAX_SESSION_ID_BYTES:
+                self.bad("session_id of %d bytes is longer than the limit of %d bytes"
+                         % (len(request.session_id.encode()), MAX_SESSION_ID_BYTES))
             if body == "ping":
                 r = self.reply_to(request)
                 r.pong.protocol_version = capsim_client.PROTOCOL_VERSION
@@ -123,6 +142,13 @@ class FluidStub:
         s = request.fluid_setup
         if not request.session_id:
             self.bad("session_id must not be empty")
+        self.known_enums(s, "fluid_setup")
+        o = s.options
+        if o.tolerance != 0 and not (MIN_TOLERANCE <= o.tolerance < 1):
+            self.bad("fluid_setup.options.tolerance = %r: must be 0 or in [%g, 1)" % (o.tolerance, MIN_TOLERANCE))
+        if o.max_iterations > MAX_ITERATIONS:
+            self.bad("fluid_setup.options.max_iterations = %d: must be 0 or at most %d"
+                     % (o.max_iterations, MAX_ITERATIONS))
         if s.model != pb.FREE_FLOW:
             self.bad("this Python stub only runs model FREE_FLOW, got %s" % pb.FluidModel.Name(s.model))
         m = s.mesh
@@ -185,6 +211,10 @@ class FluidStub:
                 v += [U * (1 - (X[i + 1] ** 2 + X[i + 2] ** 2) / R2), 0.0, 0.0]
         else:
             v = capsim_client.background_velocity(flow.kind, X, list(flow.gradient))
+        for i, vi in enumerate(v):
+            if not math.isfinite(vi):
+                raise RequestError(pb.Error.NUMERICAL_FAILURE, "the reply would carry a non-finite value %r in "
+                                   "fluid_result.velocities[%d]" % (vi, i))
         r = self.reply_to(request)
         r.fluid_result.velocities.extend(v)
         r.fluid_result.compute_seconds = time.perf_counter() - t0

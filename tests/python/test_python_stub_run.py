@@ -97,6 +97,34 @@ class PythonStubRunTest(unittest.TestCase):
             self.assertEqual(c.fluid_evaluate("s", 0.0, Y, X, check=False).error.code, pb.Error.BAD_ARGUMENT)
             self.assertEqual(c.ping().server, "capsim-fluid-python-stub")
 
+    def test_1b_stub_refuses_hostile_values(self):
+        """Hostile setups are BAD_ARGUMENT and a non-finite velocity NUMERICAL_FAILURE (issue 11)."""
+        pb = self.pb
+        X, T = capsim_client.icosphere(1)
+        with capsim_client.Client(self.endpoint, timeout_ms=5000) as c:
+            def setup(sid="h", **options):
+                fs = pb.FluidSetup(mesh=c.mesh(X, T), flow=pb.FlowSpec(kind=pb.FlowSpec.SHEAR), model=pb.FREE_FLOW)
+                for k, v in options.items():
+                    setattr(fs.options, k, v)
+                return c.request(sid, check=False, fluid_setup=fs)
+            for sid, options, field in (("x" * 257, {}, "session_id"),
+                                        ("h", {"method": 42}, "fluid_setup.options.method"),
+                                        ("h", {"tolerance": 1e-300}, "tolerance"),
+                                        ("h", {"max_iterations": 2 ** 31 - 1}, "max_iterations")):
+                r = setup(sid, **options)
+                self.assertEqual(r.error.code, pb.Error.BAD_ARGUMENT, (field, r))
+                self.assertIn(field, r.error.message)
+                self.assertEqual(c.ping().server, "capsim-fluid-python-stub")
+            # v = U (1 − (y² + z²)/R²) overflows for R = 1e-160 (R² = 1e-320).
+            fs = pb.FluidSetup(mesh=c.mesh(X, T), model=pb.FREE_FLOW,
+                               flow=pb.FlowSpec(kind=pb.FlowSpec.POISEUILLE, centerline_velocity=1, tube_radius=1e-160))
+            self.assertTrue(c.request("p", fluid_setup=fs).HasField("ack"))
+            type(self).own_evaluations += 1
+            r = c.fluid_evaluate("p", 0.0, X, [0.0] * len(X), check=False)
+            self.assertEqual(r.error.code, pb.Error.NUMERICAL_FAILURE, r)
+            self.assertIn("fluid_result.velocities", r.error.message)
+            self.assertEqual(c.ping().server, "capsim-fluid-python-stub")
+
     def test_2_capsim_run_through_the_stub(self):
         out = os.path.join(self.tmp, "out")
         scene = os.path.join(self.tmp, "scene.toml")
