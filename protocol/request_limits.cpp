@@ -23,10 +23,32 @@ void check_enum(const FieldDescriptor& f, int value, const std::string& name) {
   throw RequestError(E::BAD_ARGUMENT, name + ": unknown value " + std::to_string(value) + " (known: " + known + ")");
 }
 
-void check_double(double v, const std::string& name) {
+// Calls leaf(message, field, "path.field") for every field that is not a message, in `m` and
+// in every set sub-message (repeated ones as "path.field[k]"), in field order.
+template <class Leaf>
+void visit_leaf_fields(const Message& m, const std::string& path, const Leaf& leaf) {
+  const auto* d = m.GetDescriptor();
+  const auto* r = m.GetReflection();
+  for (int i = 0; i < d->field_count(); ++i) {
+    const FieldDescriptor& f = *d->field(i);
+    const std::string name = (path.empty() ? "" : path + ".") + std::string(f.name());
+    if (f.cpp_type() != FieldDescriptor::CPPTYPE_MESSAGE) {
+      leaf(m, f, name);
+    } else if (!f.is_repeated()) {
+      if (r->HasField(m, &f)) visit_leaf_fields(r->GetMessage(m, &f), name, leaf);
+    } else {
+      for (int k = 0; k < r->FieldSize(m, &f); ++k)
+        visit_leaf_fields(r->GetRepeatedMessage(m, &f, k), name + "[" + std::to_string(k) + "]", leaf);
+    }
+  }
+}
+
+// index < 0: a singular field. The message is built only on failure (replies hold 3 × #nodes values).
+void check_double(double v, const std::string& name, int index = -1) {
   if (std::isfinite(v)) return;
   std::ostringstream m;
   m << "the reply would carry a non-finite value " << v << " in " << name;
+  if (index >= 0) m << "[" << index << "]";
   throw RequestError(E::NUMERICAL_FAILURE, m.str());
 }
 }  // namespace
@@ -39,25 +61,13 @@ void require_session_id(const Envelope& request) {
 }
 
 void require_known_enums(const Message& m, const std::string& path) {
-  const auto* d = m.GetDescriptor();
-  const auto* r = m.GetReflection();
-  for (int i = 0; i < d->field_count(); ++i) {
-    const FieldDescriptor& f = *d->field(i);
-    const std::string name = path + "." + std::string(f.name());
-    if (f.cpp_type() == FieldDescriptor::CPPTYPE_ENUM) {
-      if (!f.is_repeated()) check_enum(f, r->GetEnumValue(m, &f), name);
-      else
-        for (int k = 0; k < r->FieldSize(m, &f); ++k)
-          check_enum(f, r->GetRepeatedEnumValue(m, &f, k), name + "[" + std::to_string(k) + "]");
-    } else if (f.cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE) {
-      if (!f.is_repeated()) {
-        if (r->HasField(m, &f)) require_known_enums(r->GetMessage(m, &f), name);
-      } else {
-        for (int k = 0; k < r->FieldSize(m, &f); ++k)
-          require_known_enums(r->GetRepeatedMessage(m, &f, k), name + "[" + std::to_string(k) + "]");
-      }
-    }
-  }
+  visit_leaf_fields(m, path, [](const Message& msg, const FieldDescriptor& f, const std::string& name) {
+    if (f.cpp_type() != FieldDescriptor::CPPTYPE_ENUM) return;
+    const auto* r = msg.GetReflection();
+    if (!f.is_repeated()) return check_enum(f, r->GetEnumValue(msg, &f), name);
+    for (int k = 0; k < r->FieldSize(msg, &f); ++k)
+      check_enum(f, r->GetRepeatedEnumValue(msg, &f, k), name + "[" + std::to_string(k) + "]");
+  });
 }
 
 void require_solver_limits(double tolerance, uint32_t max_iterations, const std::string& what) {
@@ -73,33 +83,15 @@ void require_solver_limits(double tolerance, uint32_t max_iterations, const std:
                                             std::to_string(kMaxSolverIterations));
 }
 
-namespace {
-void require_finite_fields(const Message& m, const std::string& path) {
-  const auto* d = m.GetDescriptor();
-  const auto* r = m.GetReflection();
-  for (int i = 0; i < d->field_count(); ++i) {
-    const FieldDescriptor& f = *d->field(i);
-    const std::string name = (path.empty() ? "" : path + ".") + std::string(f.name());
-    if (f.cpp_type() == FieldDescriptor::CPPTYPE_DOUBLE) {
-      if (!f.is_repeated()) {
-        check_double(r->GetDouble(m, &f), name);
-        continue;
-      }
-      const auto values = r->GetRepeatedFieldRef<double>(m, &f);
-      for (int k = 0; k < values.size(); ++k) check_double(values.Get(k), name + "[" + std::to_string(k) + "]");
-    } else if (f.cpp_type() == FieldDescriptor::CPPTYPE_MESSAGE) {
-      if (!f.is_repeated()) {
-        if (r->HasField(m, &f)) require_finite_fields(r->GetMessage(m, &f), name);
-      } else {
-        for (int k = 0; k < r->FieldSize(m, &f); ++k)
-          require_finite_fields(r->GetRepeatedMessage(m, &f, k), name + "[" + std::to_string(k) + "]");
-      }
-    }
-  }
+void require_finite_reply(const Message& reply) {
+  visit_leaf_fields(reply, "", [](const Message& msg, const FieldDescriptor& f, const std::string& name) {
+    if (f.cpp_type() != FieldDescriptor::CPPTYPE_DOUBLE) return;
+    const auto* r = msg.GetReflection();
+    if (!f.is_repeated()) return check_double(r->GetDouble(msg, &f), name);
+    const auto values = r->GetRepeatedFieldRef<double>(msg, &f);
+    for (int k = 0; k < values.size(); ++k) check_double(values.Get(k), name, k);
+  });
 }
-}  // namespace
-
-void require_finite_reply(const Message& reply) { require_finite_fields(reply, ""); }
 
 void require_unfolded(const geo::Points& X, const geo::Points& X0, const geo::Triangles& T,
                       const std::vector<std::array<int, 3>>& neighbours, const std::string& what) {
