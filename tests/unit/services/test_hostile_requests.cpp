@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <numbers>
 #include <functional>
 
 #include "fluid_solver/service.hpp"
@@ -46,7 +47,7 @@ Envelope shell_model_setup(const std::string& sid) {
 // Ellipsoidal stretch (1.2, 0.9, 1/1.08) rotated by π about z: large, admissible, and every
 // deformed normal opposite to its reference normal on the x-y plane.
 geo::Points stretched_and_turned(const geo::Points& X0) {
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Eigen::Matrix3d S = Eigen::Vector3d(1.2, 0.9, 1.0 / 1.08).asDiagonal();
   return X0 * (R * S).transpose();
 }
