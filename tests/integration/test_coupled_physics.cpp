@@ -50,8 +50,13 @@ TEST(CoupledPhysics, UnstableStepIsCaughtOrHalved) {
   a.insert(a.end(), common.begin(), common.end());
   EXPECT_EQ(run_capsim(a), 2);
   const std::string s = proc::slurp(stop + "/summary.json");
-  EXPECT_NE(s.find("\"status\": \"error: relative volume error"), std::string::npos) << s;
-  EXPECT_NE(s.find("reduce time.dt"), std::string::npos) << s;
+  // Caught by the orchestrator's volume check after the step, or earlier, at a stage, by a
+  // server's fold test (an element turned over: NUMERICAL_FAILURE naming it), whichever first.
+  const bool volume = s.find("\"status\": \"error: relative volume error") != std::string::npos &&
+                      s.find("reduce time.dt") != std::string::npos;
+  const bool folded = s.find("NUMERICAL_FAILURE: positions: element ") != std::string::npos &&
+                      s.find(" is folded over its neighbours") != std::string::npos;
+  EXPECT_TRUE(volume || folded) << s;
   std::vector<std::string> b = {"run", scene(), "--out", halve, "--set", "time.on_failure=halve"};
   b.insert(b.end(), common.begin(), common.end());
   EXPECT_EQ(run_capsim(b), 0);

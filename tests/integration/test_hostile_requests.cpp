@@ -1,5 +1,5 @@
 // Verify that the real server executables, reached over TCP, refuse hostile requests at once
-// and stay responsive (issue 11): the GMRES request that used to wedge capsim-fluid (tolerance
+// and stay responsive: the GMRES request that used to wedge capsim-fluid (tolerance
 // 1e-300, max_iterations 2^31 − 1) is BAD_ARGUMENT and a Ping right after is answered; an
 // iteration past --deadline-s is DEADLINE_EXCEEDED and the next request is served; a 257-byte
 // session id and an unknown enum value are BAD_ARGUMENT.

@@ -98,7 +98,7 @@ class PythonStubRunTest(unittest.TestCase):
             self.assertEqual(c.ping().server, "capsim-fluid-python-stub")
 
     def test_1b_stub_refuses_hostile_values(self):
-        """Hostile setups are BAD_ARGUMENT and a non-finite velocity NUMERICAL_FAILURE (issue 11)."""
+        """Hostile setups are BAD_ARGUMENT and a non-finite velocity NUMERICAL_FAILURE."""
         pb = self.pb
         X, T = capsim_client.icosphere(1)
         with capsim_client.Client(self.endpoint, timeout_ms=5000) as c:

@@ -1,4 +1,4 @@
-// Verify that the fluid and wall services refuse every hostile or broken request of issue 11
+// Verify that the fluid and wall services refuse every hostile or broken request
 // with the typed error capsim.proto gives it (without a socket): session ids over 256 bytes
 // and unknown enum values are BAD_ARGUMENT naming the field, solver parameters out of bounds
 // are BAD_ARGUMENT, an iteration past the server's deadline is DEADLINE_EXCEEDED (never
