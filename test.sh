@@ -4,7 +4,7 @@
 # ctest, e.g. ./test.sh -L unit.
 set -euo pipefail
 cd "$(dirname "$0")"
-scripts/setup.sh
+scripts/setup.sh --test
 scripts/build.sh
 cd build
 if [ $# -gt 0 ]; then

@@ -1,6 +1,10 @@
 #!/usr/bin/env bash
 # Install the Debian packages capsim needs, if any are missing. Idempotent and quick when
 # everything is already there (one dpkg query, no network).
+#   scripts/setup.sh           what ./run.sh needs (build and run)
+#   scripts/setup.sh --test    also the tools only the tests need (./test.sh, .ci/run): clang
+#                              and its sanitizer/libFuzzer runtime (libclang-rt-14-dev, a
+#                              Recommends that --no-install-recommends skips), llvm-symbolizer
 set -euo pipefail
 
 PACKAGES=(
@@ -14,6 +18,12 @@ PACKAGES=(
   python3 python3-zmq python3-protobuf
   iproute2
 )
+TEST_PACKAGES=(clang libclang-rt-14-dev llvm-14)
+if [ "${1:-}" = "--test" ]; then
+  PACKAGES+=("${TEST_PACKAGES[@]}")
+elif [ $# -gt 0 ]; then
+  echo "usage: scripts/setup.sh [--test]" >&2; exit 2
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
