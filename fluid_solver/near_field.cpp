@@ -262,12 +262,18 @@ void build_near_field(const Discretization& d, const geo::Points& X,
   double cell = std::max(reach, 1e-300);
   long dim[3];
   for (;;) {
-    for (int k = 0; k < 3; ++k) dim[k] = static_cast<long>((hi(k) - lo(k)) / cell) + 1;
+    // Non-finite or huge spans (positions near the double range) get one cell: a cast to long
+    // of NaN or of a value past its range is undefined (found by fuzz_fluid).
+    for (int k = 0; k < 3; ++k) {
+      const double span = (hi(k) - lo(k)) / cell;
+      dim[k] = (span >= 0 && span < 1e9 ? static_cast<long>(span) : 0L) + 1;
+    }
     if (double(dim[0]) * dim[1] * dim[2] <= 8.0 * ne + 64) break;
     cell *= 2;
   }
   auto coord = [&](double p, int k) {
-    return std::clamp(static_cast<long>(std::floor((p - lo(k)) / cell)), 0L, dim[k] - 1);
+    const double q = std::floor((p - lo(k)) / cell);
+    return q >= 0 && q < static_cast<double>(dim[k]) ? static_cast<long>(q) : q >= 0 ? dim[k] - 1 : 0L;
   };
   const long ncell = dim[0] * dim[1] * dim[2];
   std::vector<int> cell_start(ncell + 1, 0), cell_elem(ne), cell_of(ne);

@@ -108,7 +108,12 @@ Envelope FluidService::evaluate(const Envelope& request) {
   if (s.model == capsim::v1::FREE_FLOW) {
     protocol::set_points(out->mutable_velocities(), s.flow.velocity(X));
   } else {
-    const BimResult res = s.bim->evaluate(ev.time(), X, q, warm, deadline);
+    BimResult res;
+    try {
+      res = s.bim->evaluate(ev.time(), X, q, warm, deadline);
+    } catch (const std::invalid_argument& e) {  // e.g. an element the curved lift degenerates (fuzz_fluid)
+      throw RequestError(E::BAD_ARGUMENT, std::string("positions: ") + e.what());
+    }
     if (res.status == BimStatus::kDeadlineExceeded)
       throw RequestError(E::DEADLINE_EXCEEDED, "boundary integral solve ran past the server's deadline of " +
                                                    std::to_string(options_.deadline_s) + " s: " + res.message);
