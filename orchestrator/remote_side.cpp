@@ -132,8 +132,7 @@ Envelope Connection::exchange(Envelope request, bool allow_replay) {
   }
 }
 
-void RemoteFluid::setup(const FluidSetupData& d) {
-  num_nodes_ = d.mesh.num_nodes();
+Envelope fluid_setup_request(const FluidSetupData& d) {
   Envelope e = protocol::make_request("", 0);
   auto* s = e.mutable_fluid_setup();
   *s->mutable_mesh() = protocol::to_wire(d.mesh);
@@ -145,23 +144,26 @@ void RemoteFluid::setup(const FluidSetupData& d) {
   o->set_quadrature(d.quadrature == "full" ? O::FULL : d.quadrature == "adaptive" ? O::ADAPTIVE : O::DEFAULT_QUADRATURE);
   o->set_geometry(d.geometry == "flat" ? O::FLAT : d.geometry == "curved" ? O::CURVED : O::DEFAULT_GEOMETRY);
   o->set_tolerance(d.tolerance);
-  conn_.setup(std::move(e));
+  return e;
 }
 
-FluidOutput RemoteFluid::evaluate(double t, const geo::Points& X, const geo::Points& q, const geo::Points& warm) {
+Envelope fluid_evaluate_request(double t, const geo::Points& X, const geo::Points& q, const geo::Points& warm) {
   Envelope e = protocol::make_request("", 0);
   auto* ev = e.mutable_fluid_evaluate();
   ev->set_time(t);
   protocol::set_points(ev->mutable_positions(), X);
   protocol::set_points(ev->mutable_loads(), q);
   if (warm.rows() == X.rows()) protocol::set_points(ev->mutable_warm_start(), warm);
-  const Envelope rep = conn_.call(std::move(e));
-  if (!rep.has_fluid_result()) throw SideError(FailureKind::kInternal, describe() + ": reply is not a FluidResult");
+  return e;
+}
+
+FluidOutput fluid_output_of(const Envelope& rep, int num_nodes, const std::string& who) {
+  if (!rep.has_fluid_result()) throw SideError(FailureKind::kInternal, who + ": reply is not a FluidResult");
   FluidOutput out;
   try {
-    out.velocity = protocol::get_points(rep.fluid_result().velocities(), num_nodes_, "FluidResult.velocities");
+    out.velocity = protocol::get_points(rep.fluid_result().velocities(), num_nodes, "FluidResult.velocities");
   } catch (const protocol::RequestError& err) {
-    throw SideError(FailureKind::kInternal, describe() + ": " + err.what());
+    throw SideError(FailureKind::kInternal, who + ": " + err.what());
   }
   out.iterations = static_cast<int>(rep.fluid_result().iterations());
   out.residual = rep.fluid_result().residual();
@@ -169,8 +171,16 @@ FluidOutput RemoteFluid::evaluate(double t, const geo::Points& X, const geo::Poi
   return out;
 }
 
-void RemoteWall::setup(const WallSetupData& d) {
+void RemoteFluid::setup(const FluidSetupData& d) {
   num_nodes_ = d.mesh.num_nodes();
+  conn_.setup(fluid_setup_request(d));
+}
+
+FluidOutput RemoteFluid::evaluate(double t, const geo::Points& X, const geo::Points& q, const geo::Points& warm) {
+  return fluid_output_of(conn_.call(fluid_evaluate_request(t, X, q, warm)), num_nodes_, describe());
+}
+
+Envelope wall_setup_request(const WallSetupData& d) {
   Envelope e = protocol::make_request("", 0);
   auto* s = e.mutable_shell_setup();
   *s->mutable_mesh() = protocol::to_wire(d.mesh);
@@ -184,34 +194,46 @@ void RemoteWall::setup(const WallSetupData& d) {
   w->set_thickness(d.thickness);
   s->set_physics(d.physics == "springs" ? capsim::v1::SPRINGS : d.physics == "zero-load" ? capsim::v1::ZERO_LOAD : capsim::v1::FINITE_ELEMENT);
   s->set_mass(d.mass_matrix == "row-sum" ? capsim::v1::ROW_SUM : d.mass_matrix == "voronoi" ? capsim::v1::VORONOI : capsim::v1::CONSISTENT);
-  conn_.setup(std::move(e));
+  return e;
 }
 
-WallOutput RemoteWall::evaluate(double t, const geo::Points& X, const std::vector<double>& state) {
+Envelope wall_evaluate_request(double t, const geo::Points& X, const std::vector<double>& state) {
   Envelope e = protocol::make_request("", 0);
   auto* ev = e.mutable_shell_evaluate();
   ev->set_time(t);
   protocol::set_points(ev->mutable_positions(), X);
   ev->mutable_state()->Add(state.begin(), state.end());
-  const Envelope rep = conn_.call(std::move(e));
-  if (!rep.has_shell_result()) throw SideError(FailureKind::kInternal, describe() + ": reply is not a ShellResult");
+  return e;
+}
+
+WallOutput wall_output_of(const Envelope& rep, int num_nodes, const std::string& who) {
+  if (!rep.has_shell_result()) throw SideError(FailureKind::kInternal, who + ": reply is not a ShellResult");
   const auto& r = rep.shell_result();
   WallOutput out;
   try {
-    out.load = protocol::get_points(r.loads(), num_nodes_, "ShellResult.loads");
+    out.load = protocol::get_points(r.loads(), num_nodes, "ShellResult.loads");
     protocol::require_finite(r.state(), "ShellResult.state");
   } catch (const protocol::RequestError& err) {
-    throw SideError(FailureKind::kInternal, describe() + ": " + err.what());
+    throw SideError(FailureKind::kInternal, who + ": " + err.what());
   }
   out.state.assign(r.state().begin(), r.state().end());
   out.energy = r.energy();
   out.tension_min = r.tension_min();
   out.tension_max = r.tension_max();
   out.newton_iterations = static_cast<int>(r.newton_iterations());
-  if (r.node_tension_min_size() == num_nodes_) out.node_tension_min = Eigen::Map<const Eigen::VectorXd>(r.node_tension_min().data(), num_nodes_);
-  if (r.node_tension_max_size() == num_nodes_) out.node_tension_max = Eigen::Map<const Eigen::VectorXd>(r.node_tension_max().data(), num_nodes_);
+  if (r.node_tension_min_size() == num_nodes) out.node_tension_min = Eigen::Map<const Eigen::VectorXd>(r.node_tension_min().data(), num_nodes);
+  if (r.node_tension_max_size() == num_nodes) out.node_tension_max = Eigen::Map<const Eigen::VectorXd>(r.node_tension_max().data(), num_nodes);
   out.compute_seconds = r.compute_seconds();
   return out;
+}
+
+void RemoteWall::setup(const WallSetupData& d) {
+  num_nodes_ = d.mesh.num_nodes();
+  conn_.setup(wall_setup_request(d));
+}
+
+WallOutput RemoteWall::evaluate(double t, const geo::Points& X, const std::vector<double>& state) {
+  return wall_output_of(conn_.call(wall_evaluate_request(t, X, state)), num_nodes_, describe());
 }
 
 }  // namespace capsim::orch

@@ -57,6 +57,17 @@ class Connection {
   int restarts_ = 0;
 };
 
+// The messages a RemoteFluid / RemoteWall sends and how it reads the replies, as pure functions
+// (no socket), so tests can put the orchestrator's own requests through the services in-process.
+protocol::Envelope fluid_setup_request(const FluidSetupData& data);
+protocol::Envelope fluid_evaluate_request(double t, const geo::Points& X, const geo::Points& q, const geo::Points& warm);
+/// Throws SideError(kInternal) naming `who` when the reply is not a well-formed FluidResult.
+FluidOutput fluid_output_of(const protocol::Envelope& reply, int num_nodes, const std::string& who);
+protocol::Envelope wall_setup_request(const WallSetupData& data);
+protocol::Envelope wall_evaluate_request(double t, const geo::Points& X, const std::vector<double>& state);
+/// Throws SideError(kInternal) naming `who` when the reply is not a well-formed ShellResult.
+WallOutput wall_output_of(const protocol::Envelope& reply, int num_nodes, const std::string& who);
+
 class RemoteFluid : public FluidSide {
  public:
   RemoteFluid(zmq::context_t& context, ConnectionOptions options) : conn_(context, std::move(options)) {}

@@ -204,6 +204,26 @@ double automatic_dt(const Scene& s, const geo::Mesh& mesh) {
   return s.output.every / n;
 }
 
+FluidSetupData fluid_setup_data(const Scene& scene, const geo::Mesh& mesh) {
+  return FluidSetupData{mesh, flow_of(scene), scene.flow.viscosity_ratio, scene.solvers.fluid_model,
+                        scene.solvers.fluid_method, scene.solvers.fluid_quadrature, scene.solvers.fluid_tolerance,
+                        scene.solvers.fluid_geometry};
+}
+
+WallSetupData wall_setup_data(const Scene& scene, const geo::Mesh& mesh) {
+  WallSetupData wd;
+  wd.mesh = mesh;
+  wd.model = scene.wall.model;
+  wd.law = scene.wall.law;
+  wd.physics = scene.solvers.wall_physics;
+  wd.capillary = scene.flow.capillary;
+  wd.skalak_c = scene.wall.skalak_c;
+  wd.poisson = scene.wall.poisson;
+  wd.thickness = scene.wall.thickness;
+  wd.mass_matrix = scene.wall.mass_matrix;
+  return wd;
+}
+
 RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFactory& factory) {
   g_interrupt = 0;
   const std::string dir = opt.out_dir;
@@ -272,21 +292,8 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
   try {
     fluid = factory.make_fluid(scene, dir, sid);
     wall = factory.make_wall(scene, dir, sid);
-    FluidSetupData fd{mesh, flow_of(scene), scene.flow.viscosity_ratio, scene.solvers.fluid_model,
-                      scene.solvers.fluid_method, scene.solvers.fluid_quadrature, scene.solvers.fluid_tolerance,
-                      scene.solvers.fluid_geometry};
-    fluid->setup(fd);
-    WallSetupData wd;
-    wd.mesh = mesh;
-    wd.model = scene.wall.model;
-    wd.law = scene.wall.law;
-    wd.physics = scene.solvers.wall_physics;
-    wd.capillary = scene.flow.capillary;
-    wd.skalak_c = scene.wall.skalak_c;
-    wd.poisson = scene.wall.poisson;
-    wd.thickness = scene.wall.thickness;
-    wd.mass_matrix = scene.wall.mass_matrix;
-    wall->setup(wd);
+    fluid->setup(fluid_setup_data(scene, mesh));
+    wall->setup(wall_setup_data(scene, mesh));
     spdlog::info("fluid: {}; wall: {}", fluid->describe(), wall->describe());
   } catch (const SideError& e) {
     spdlog::error("{}", e.what());

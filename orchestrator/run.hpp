@@ -16,6 +16,11 @@ namespace capsim::orch {
 /// Reference wall mesh of a scene (sphere or tilted spheroid, ℓ = 1).
 geo::Mesh build_reference_mesh(const Scene& scene);
 
+/// What a run sends its two sides at setup, from the scene and its reference mesh (the only
+/// place where scene keys become side parameters; tests put these through the services).
+FluidSetupData fluid_setup_data(const Scene& scene, const geo::Mesh& mesh);
+WallSetupData wall_setup_data(const Scene& scene, const geo::Mesh& mesh);
+
 struct RunOptions {
   std::string out_dir;
   bool resume = false;
