@@ -1,2 +1,4 @@
 capsim_add_test(test_services SOURCES test_services.cpp LIBS capsim_fluid_service capsim_wall_service LABELS unit)
 capsim_add_test(test_hostile_requests SOURCES test_hostile_requests.cpp LIBS capsim_fluid_service capsim_wall_service LABELS unit)
+capsim_add_test(test_parameter_round_trip SOURCES test_parameter_round_trip.cpp
+  LIBS capsim::orch capsim_fluid_service capsim_wall_service LABELS unit)
