@@ -1,7 +1,8 @@
 // Verify, with both real servers and real physics (boundary integrals + membrane), CI-sized
-// versions of the coupled results of docs/validation.md: the small-deformation limit
-// Dxy/Ca_s → 25/12, θ → 45° (Barthès-Biesel & Rallison 1981), and that a time step past the
-// stability limit of Eq. 3.1 is caught (clear error, or rejected and halved), never silent.
+// versions of the coupled results of docs/validation.md: a time step past the stability limit
+// of Eq. 3.1 is caught (clear error, or rejected and halved), never silent; RKC2 and P2 walls.
+// The small-deformation limit (Barthès-Biesel & Rallison 1981) per law and per λ is
+// test_small_deformation.cpp.
 #include <gtest/gtest.h>
 
 #include <filesystem>
@@ -19,26 +20,6 @@ int run_capsim(const std::vector<std::string>& args) {
 }
 std::string scene() { return std::string(std::getenv("CAPSIM_SOURCE_DIR")) + "/scenes/default.toml"; }
 }  // namespace
-
-TEST(CoupledPhysics, SmallDeformationLimit) {
-  // Ca_s = 0.025 on N_E = 320: Dxy/Ca_s = 25/12 (1 + O(Ca_s)) and θ = 45° − O(Ca_s). The
-  // O(Ca_s) corrections and the coarse mesh allow a few per cent; a wrong sign, factor or law
-  // would be far outside.
-  const std::string d = proc::temp_dir("small-def");
-  ASSERT_EQ(run_capsim({"run", scene(), "--out", d, "--quiet", "--set", "mesh.subdivisions=2", "--set",
-                        "flow.capillary=0.025", "--set", "time.t_end=2", "--set", "output.every=0.05"}),
-            0);
-  const orch::Table t = orch::read_csv(d + "/timeseries.csv");
-  const auto& last = t.rows.back();
-  const double ratio = last[t.col("Dxy")] / 0.025;
-  EXPECT_NEAR(ratio, 25.0 / 12.0, 0.08 * 25.0 / 12.0) << "Dxy/Ca_s";
-  EXPECT_GT(last[t.col("theta_deg")], 40.0);
-  EXPECT_LT(last[t.col("theta_deg")], 45.5);
-  EXPECT_LT(last[t.col("volume_error")], 1e-3);
-  // Steady: the last two tenths of the run agree.
-  const double earlier = t.rows[t.rows.size() - 5][t.col("Dxy")];
-  EXPECT_NEAR(earlier, last[t.col("Dxy")], 1e-3 * 25.0 / 12.0 * 0.025 * 10);
-}
 
 TEST(CoupledPhysics, UnstableStepIsCaughtOrHalved) {
   const std::string stop = proc::temp_dir("unstable-stop"), halve = proc::temp_dir("unstable-halve");
