@@ -41,19 +41,25 @@ TEST(Mitc3Benchmarks, ScordelisLoConvergesAtSecondOrder) {
   const double e32 = 1 - normalized("scordelis-lo", 32);
   EXPECT_GT(rate(e8, e16), 1.5);
   EXPECT_GT(rate(e16, e32), 1.5);
-  EXPECT_LT(std::abs(e32), 0.02);
+  // Against the published 0.3024 at N = 32: measured 1.66 % below (docs/validation.md table).
+  EXPECT_GT(e32, 0.0);
+  EXPECT_LT(e32, 0.02);
 }
 
 TEST(Mitc3Benchmarks, PinchedCylinderConvergesAtSecondOrder) {
   const double e16 = 1 - normalized("pinched-cylinder", 16), e32 = 1 - normalized("pinched-cylinder", 32);
   EXPECT_GT(rate(e16, e32), 1.8);
-  EXPECT_LT(std::abs(e32), 0.06);
+  // Against the published 1.8248e-5 at N = 32: measured 4.86 % below.
+  EXPECT_GT(e32, 0.0);
+  EXPECT_LT(e32, 0.06);
 }
 
 TEST(Mitc3Benchmarks, PinchedHemisphereConvergesAtSecondOrder) {
   const double e16 = 1 - normalized("pinched-hemisphere", 16), e32 = 1 - normalized("pinched-hemisphere", 32);
   EXPECT_GT(rate(e16, e32), 1.8);
-  EXPECT_LT(std::abs(e32), 0.03);
+  // Against the published 0.094 at N = 32: measured 2.36 % below.
+  EXPECT_GT(e32, 0.0);
+  EXPECT_LT(e32, 0.03);
 }
 
 TEST(Mitc3Benchmarks, ClampedPlateConvergesToKirchhoff) {
