@@ -10,25 +10,12 @@
 // in README.md ("It prints steady Dxy = …").
 #include <gtest/gtest.h>
 
-#include <cmath>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "process_helpers.hpp"
 
 using namespace capsim;
-
-namespace {
-// The number after `"key": ` in the "steady" block of summary.json.
-double steady_value(const std::string& summary, const std::string& key) {
-  const size_t block = summary.find("\"steady\": {");
-  const size_t at = summary.find("\"" + key + "\": ", block);
-  if (block == std::string::npos || at == std::string::npos) {
-    ADD_FAILURE() << "no steady " << key << " in " << summary;
-    return NAN;
-  }
-  return std::stod(summary.substr(at + key.size() + 4));
-}
-}  // namespace
 
 TEST(DefaultSceneGuard, SteadyDxyAndThetaAreTheQuotedOnes) {
   const std::string d = proc::temp_dir("default-scene");
@@ -36,9 +23,10 @@ TEST(DefaultSceneGuard, SteadyDxyAndThetaAreTheQuotedOnes) {
   ASSERT_EQ(proc::wait_for(proc::spawn({proc::bin("capsim"), "run", scene, "--out", d, "--quiet"}).pid,
                            std::chrono::seconds(300)),
             0);
-  const std::string summary = proc::slurp(d + "/summary.json");
-  EXPECT_NE(summary.find("\"status\": \"completed\""), std::string::npos) << summary;
-  EXPECT_NEAR(steady_value(summary, "Dxy"), 0.522202, 4e-5);
-  EXPECT_NEAR(steady_value(summary, "theta_deg"), 19.7115, 0.01);
-  EXPECT_LT(steady_value(summary, "volume_error"), 1e-10);
+  const nlohmann::json summary = nlohmann::json::parse(proc::slurp(d + "/summary.json"));
+  EXPECT_EQ(summary["status"], "completed");
+  const nlohmann::json& steady = summary["steady"];
+  EXPECT_NEAR(steady["Dxy"].get<double>(), 0.522202, 4e-5);
+  EXPECT_NEAR(steady["theta_deg"].get<double>(), 19.7115, 0.01);
+  EXPECT_LT(steady["volume_error"].get<double>(), 1e-10);
 }
