@@ -7,14 +7,14 @@
 //
 // Linear theory (unit radius, μ = γ̇ = 1, E the rate of strain, n the normal, s = n·E·n). At first
 // order the wall displacement is u = a(t) s n + b(t) P·E·n. Its tension τ = (K_s − G_s)(tr ε) P +
-// 2 G_s ε, with ε = sym ∇_s u_t + w P, has ∇_s·τ = (2c − 6 G_s b) P·E·n + (2 G_s b − 2c) s n,
+// 2 G_s ε, with ε = sym ∇_s u_t + w P (u_t = b P·E·n, w = a s), has ∇_s·τ = (2c − 6 G_s b) P·E·n + (2 G_s b − 2c) s n,
 // c = 2 K_s a − (3 K_s − G_s) b. The fluids (Lamb's l = 2 solutions inside and outside, the
 // surface moving with velocity (ḃ P·E·n + ȧ s n) relative to the rotation) load the wall with
 // [5 − 5ḃ + 2ȧ − λ(5ḃ − 3ȧ)] P·E·n + [5 + 3ḃ − 6ȧ − λ(6.5ȧ − 4.5ḃ)] s n; the balance of the two
-// is the ODE of linear_theory() below. Checks of the algebra: at rest (ḃ = ȧ = 0) the load is the
+// (∇_s·τ + load = 0) is the ODE of linear_theory() below. Checks of the algebra: at rest (ḃ = ȧ = 0) the load is the
 // rigid sphere's 5 E·n; with no wall (G_s = K_s = 0) the normal surface velocity is the clean
 // drop's 5/(2λ + 3) with the familiar (19λ + 16) in the elimination; the steady state is
-// independent of λ, D = a/2 = (5/8)(3 + G_s/K_s) Ca_s, which is (5/4)(2 + ν_s)/(1 + ν_s) Ca_s with
+// independent of λ, D = a/2 (max n·E·n = 1/2 in shear) = (5/8)(3 + G_s/K_s) Ca_s, which is (5/4)(2 + ν_s)/(1 + ν_s) Ca_s with
 // ν_s = (K_s − G_s)/(K_s + G_s), and 25/12 Ca_s for K_s = 3 G_s (neo-Hookean, B-B & R's value).
 // K_s/G_s: neo-Hookean 3, Skalak 1 + 2C, generalized Hooke (1 + ν_s)/(1 − ν_s)
 // (shell_solver/laws/*.hpp).
