@@ -14,10 +14,9 @@
 // (∇_s·τ + load = 0) is the ODE of linear_theory() below. Checks of the algebra: at rest (ḃ = ȧ = 0) the load is the
 // rigid sphere's 5 E·n; with no wall (G_s = K_s = 0) the normal surface velocity is the clean
 // drop's 5/(2λ + 3) with the familiar (19λ + 16) in the elimination; the steady state is
-// independent of λ, D = a/2 (max n·E·n = 1/2 in shear) = (5/8)(3 + G_s/K_s) Ca_s, which is (5/4)(2 + ν_s)/(1 + ν_s) Ca_s with
-// ν_s = (K_s − G_s)/(K_s + G_s), and 25/12 Ca_s for K_s = 3 G_s (neo-Hookean, B-B & R's value).
-// K_s/G_s: neo-Hookean 3, Skalak 1 + 2C, generalized Hooke (1 + ν_s)/(1 − ν_s)
-// (shell_solver/laws/*.hpp).
+// independent of λ, D = a/2 (max n·E·n = 1/2 in shear) = (5/8)(3 + G_s/K_s) Ca_s, which is (5/4)(2 + ν_s)/(1 + ν_s)
+// Ca_s with ν_s = (K_s − G_s)/(K_s + G_s), and 25/12 Ca_s for K_s = 3 G_s (neo-Hookean, B-B & R's value). K_s/G_s:
+// neo-Hookean 3, Skalak 1 + 2C, generalized Hooke (1 + ν_s)/(1 − ν_s) (shell_solver/laws/*.hpp).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -37,8 +36,16 @@ struct Series {
 
 Series run(const std::string& name, const std::vector<std::string>& sets) {
   const std::string d = proc::temp_dir(name);
-  std::vector<std::string> argv = {proc::bin("capsim"), "run", std::string(std::getenv("CAPSIM_SOURCE_DIR")) + "/scenes/default.toml",
-                                   "--out", d, "--quiet", "--set", "mesh.subdivisions=2", "--set", "solvers.threads=1"};
+  std::vector<std::string> argv = {proc::bin("capsim"),
+                                   "run",
+                                   std::string(std::getenv("CAPSIM_SOURCE_DIR")) + "/scenes/default.toml",
+                                   "--out",
+                                   d,
+                                   "--quiet",
+                                   "--set",
+                                   "mesh.subdivisions=2",
+                                   "--set",
+                                   "solvers.threads=1"};
   for (const auto& s : sets) {
     argv.push_back("--set");
     argv.push_back(s);
@@ -97,8 +104,7 @@ double theory_half_time(double lambda, double ks_over_gs, double ca) {
 double run_half_time(const Series& s) {
   const double half = s.dxy.back() / 2;
   for (size_t i = 1; i < s.t.size(); ++i)
-    if (s.dxy[i] >= half)
-      return s.t[i - 1] + (half - s.dxy[i - 1]) / (s.dxy[i] - s.dxy[i - 1]) * (s.t[i] - s.t[i - 1]);
+    if (s.dxy[i] >= half) return s.t[i - 1] + (half - s.dxy[i - 1]) / (s.dxy[i] - s.dxy[i - 1]) * (s.t[i] - s.t[i - 1]);
   ADD_FAILURE() << "Dxy never reached half its final value";
   return NAN;
 }
@@ -167,11 +173,13 @@ TEST(SmallDeformation, EachLawFollowsTheLinearTheoryOfItsAreaModulus) {
     for (double T : {4.0, 8.0, 16.0, 32.0}) {
       const double theory = linear_theory(1.0, law.ks_over_gs, 1.0, T);
       const double got = d_over_ca_at(a, 0.0125, T);
-      std::printf("%s T* = %g: D/Ca_s %.4f, theory %.4f, %+.2f %%\n", law.name, T, got, theory, 100 * (got / theory - 1));
+      std::printf("%s T* = %g: D/Ca_s %.4f, theory %.4f, %+.2f %%\n", law.name, T, got, theory,
+                  100 * (got / theory - 1));
       EXPECT_NEAR(got / theory, 1.0, law.band) << "T* = " << T;
     }
     const double theta0 = 2 * a.theta.back() - b.theta.back();
-    std::printf("%s theta %.3f (Ca_s 0.0125), %.3f (0.025), extrapolated %.3f\n", law.name, a.theta.back(), b.theta.back(), theta0);
+    std::printf("%s theta %.3f (Ca_s 0.0125), %.3f (0.025), extrapolated %.3f\n", law.name, a.theta.back(),
+                b.theta.back(), theta0);
     EXPECT_NEAR(theta0, 45.0, 0.25);
     EXPECT_LT(a.theta.back(), 45.0);
   }
@@ -193,7 +201,8 @@ TEST(SmallDeformation, ViscosityRatioSetsTheTransientAsTheLinearTheory) {
     for (double t : {0.025, 0.05, 0.1, 0.2, 0.3}) {
       if (t > t_end + 1e-12) continue;
       const double theory = linear_theory(lambda, 3.0, 0.025, t), got = d_over_ca_at(s, 0.025, t / 0.025);
-      std::printf("lambda %g t = %g: D/Ca_s %.4f, theory %.4f, %+.2f %%\n", lambda, t, got, theory, 100 * (got / theory - 1));
+      std::printf("lambda %g t = %g: D/Ca_s %.4f, theory %.4f, %+.2f %%\n", lambda, t, got, theory,
+                  100 * (got / theory - 1));
       EXPECT_NEAR(got / theory, 1.0, 0.03) << "lambda " << lambda << ", t = " << t;
     }
   }
@@ -220,7 +229,8 @@ TEST(SmallDeformation, ViscosityRatioFiveDeformsLessAtCa03ByTheMeasuredAmount) {
       if (s.t[i] >= 5.0 - 1e-9) sum += s.dxy[i], ++n;
     steady[k++] = sum / n;
   }
-  std::printf("Ca_s = 0.3: Dxy(lambda = 1) %.4f, Dxy(lambda = 5) %.4f, ratio %.4f\n", steady[0], steady[1], steady[1] / steady[0]);
+  std::printf("Ca_s = 0.3: Dxy(lambda = 1) %.4f, Dxy(lambda = 5) %.4f, ratio %.4f\n", steady[0], steady[1],
+              steady[1] / steady[0]);
   EXPECT_NEAR(steady[1] / steady[0], 0.672, 0.03);
   EXPECT_NEAR(steady[1] / steady[0], 0.2672 / 0.3890, 0.03);
 }

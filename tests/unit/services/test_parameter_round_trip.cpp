@@ -55,7 +55,9 @@ geo::Points deformed(const geo::Points& X) {
   return x;
 }
 
-double rel_diff(const geo::Points& a, const geo::Points& b) { return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff(); }
+double rel_diff(const geo::Points& a, const geo::Points& b) {
+  return (a - b).cwiseAbs().maxCoeff() / b.cwiseAbs().maxCoeff();
+}
 
 protocol::Envelope with_session(protocol::Envelope request) {
   request.set_session_id("round-trip");
@@ -159,9 +161,10 @@ TEST(ParameterRoundTrip, EveryWallLawMassAndModelReachesTheKernel) {
     double c, nu;
   };
   // Non-default C and ν throughout: a defaulted value would give the default's numbers.
-  const std::vector<LawCase> laws = {{{"wall.law=neo-hookean", "wall.poisson=0.3"}, Law::kNeoHookean, 1.0, 0.3},
-                                     {{"wall.law=skalak", "wall.skalak_c=2.5", "wall.poisson=0.2"}, Law::kSkalak, 2.5, 0.2},
-                                     {{"wall.law=hooke", "wall.poisson=0.3"}, Law::kHooke, 1.0, 0.3}};
+  const std::vector<LawCase> laws = {
+      {{"wall.law=neo-hookean", "wall.poisson=0.3"}, Law::kNeoHookean, 1.0, 0.3},
+      {{"wall.law=skalak", "wall.skalak_c=2.5", "wall.poisson=0.2"}, Law::kSkalak, 2.5, 0.2},
+      {{"wall.law=hooke", "wall.poisson=0.3"}, Law::kHooke, 1.0, 0.3}};
   for (const LawCase& lc : laws)
     for (const std::string model : {"membrane", "shell"})
       for (const std::string mass : {"default", "consistent", "row-sum", "voronoi"}) {
@@ -189,8 +192,8 @@ TEST(ParameterRoundTrip, CurvedP2MembraneReachesTheKernelWithItsConsistentMass) 
   m.skalak_c = 0.4;
   m.capillary = 0.25;
   m.mass = "consistent";
-  const orch::Scene scene = scene_with({"mesh.element=p2", "mesh.subdivisions=1", "wall.law=skalak", "wall.skalak_c=0.4",
-                                        "flow.capillary=0.25"});
+  const orch::Scene scene = scene_with(
+      {"mesh.element=p2", "mesh.subdivisions=1", "wall.law=skalak", "wall.skalak_c=0.4", "flow.capillary=0.25"});
   const geo::Mesh mesh = orch::build_reference_mesh(scene);
   ASSERT_EQ(mesh.order, 2);
   const geo::Points x = deformed(mesh.X);
@@ -328,8 +331,8 @@ TEST(ParameterRoundTrip, DefaultsToleranceGeometryAndFlowsReachTheKernel) {
   server_default.quadrature = fluid::QuadratureMode::kFull;  // "default" = the server's: full
   server_default.lambda = 0.5;
   server_default.tolerance = 1e-4;
-  check_fluid_round_trip({"solvers.fluid_quadrature=default", "flow.viscosity_ratio=0.5", "solvers.fluid_tolerance=1e-4"},
-                         server_default);
+  check_fluid_round_trip(
+      {"solvers.fluid_quadrature=default", "flow.viscosity_ratio=0.5", "solvers.fluid_tolerance=1e-4"}, server_default);
   FluidMeaning pois = defaults;
   pois.flow.kind = geo::FlowKind::kPoiseuille;
   pois.flow.centerline_velocity = 2.5;

@@ -39,8 +39,8 @@ TEST(Mitc3SzePublished, SlitAnnularPlateAtN16FollowsThePublishedPathFromBelow) {
     ASSERT_EQ(pt.reference.size(), pt.values.size());
     for (size_t q = 0; q < pt.values.size(); ++q) {
       const double dev = pt.values[q] / pt.reference[q] - 1.0;
-      std::printf("  lambda %.1f %s: %.4f, Sze %.3f, %+.2f %%\n", pt.load_fraction, r.path_names[q].c_str(), pt.values[q],
-                  pt.reference[q], 100 * dev);
+      std::printf("  lambda %.1f %s: %.4f, Sze %.3f, %+.2f %%\n", pt.load_fraction, r.path_names[q].c_str(),
+                  pt.values[q], pt.reference[q], 100 * dev);
       EXPECT_LT(dev, 0.0) << r.path_names[q] << " at " << pt.load_fraction;
       EXPECT_GT(dev, -0.03) << r.path_names[q] << " at " << pt.load_fraction;
     }
@@ -64,7 +64,8 @@ TEST(Mitc3SzePublished, HemisphereExtrapolatedFromN16And32FollowsThePublishedPat
       const double extrapolated = fine.values[q] + (fine.values[q] - coarse->values[q]) / 3.0;
       const double dev = extrapolated / fine.reference[q] - 1.0;
       std::printf("  lambda %.1f %s: N=16 %.4f, N=32 %.4f, extrapolated %.4f, Sze %.3f, %+.2f %%\n", fine.load_fraction,
-                  b.path_names[q].c_str(), coarse->values[q], fine.values[q], extrapolated, fine.reference[q], 100 * dev);
+                  b.path_names[q].c_str(), coarse->values[q], fine.values[q], extrapolated, fine.reference[q],
+                  100 * dev);
       EXPECT_NEAR(dev, 0.0, 0.015) << b.path_names[q] << " at " << fine.load_fraction;
       EXPECT_GT(fine.values[q], coarse->values[q]);
     }
