@@ -7,6 +7,7 @@ add_library(capsim_orch
   checkpoint.cpp
   outputs.cpp
   integrator.cpp
+  run_folder.cpp
   run.cpp
 )
 target_include_directories(capsim_orch PUBLIC ${PROJECT_SOURCE_DIR})

@@ -8,40 +8,84 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <stdexcept>
 
 namespace capsim::orch {
+namespace {
+[[noreturn]] void fail(const std::string& what, int err) {
+  throw OutputError(what + ": " + std::strerror(err));
+}
+}  // namespace
 
-void write_file_atomic(const std::string& path, const std::string& bytes) {
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) throw std::runtime_error("cannot create " + tmp + ": " + std::strerror(errno));
+void write_all(int fd, const std::string& bytes, const std::string& what) {
   size_t done = 0;
   while (done < bytes.size()) {
     const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      const std::string err = std::strerror(errno);
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      throw std::runtime_error("cannot write " + tmp + ": " + err);
-    }
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) fail("cannot write " + what, errno);
+    if (n == 0) fail("cannot write " + what, EIO);
     done += static_cast<size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0) {
+}
+
+void sync_fd(int fd, const std::string& what) {
+  if (::fsync(fd) != 0) fail("cannot flush " + what, errno);
+}
+
+void write_file_atomic(const std::string& path, const std::string& bytes) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) fail("cannot create " + tmp, errno);
+  try {
+    write_all(fd, bytes, tmp);
+    sync_fd(fd, tmp);
+  } catch (const OutputError&) {
+    ::close(fd);
     ::unlink(tmp.c_str());
-    throw std::runtime_error("cannot flush " + tmp + ": " + std::strerror(errno));
+    throw;
+  }
+  if (::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    fail("cannot close " + tmp, err);
   }
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
     ::unlink(tmp.c_str());
-    throw std::runtime_error("cannot rename " + tmp + " to " + path + ": " + std::strerror(errno));
+    fail("cannot rename " + tmp + " to " + path, err);
   }
   const std::string dir = std::filesystem::path(path).parent_path().string();
-  const int dfd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
+  const int dfd = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dfd < 0) fail("cannot open folder " + dir, errno);
+  const int rc = ::fsync(dfd), err = errno;
+  ::close(dfd);
+  if (rc != 0 && err != EINVAL) fail("cannot flush folder " + dir, err);  // EINVAL: fs without folder fsync
+}
+
+std::string write_file_best_effort(const std::string& path, const std::string& bytes) {
+  std::string atomic_error;
+  try {
+    write_file_atomic(path, bytes);
+    return "";
+  } catch (const OutputError& e) {
+    atomic_error = e.what();
   }
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) return atomic_error + "; in place: cannot open " + path + ": " + std::strerror(errno);
+  try {
+    write_all(fd, bytes, path);
+    sync_fd(fd, path);
+  } catch (const OutputError& e) {
+    ::close(fd);
+    return atomic_error + "; in place: " + e.what();
+  }
+  ::close(fd);
+  return "";
+}
+
+void create_folders(const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw OutputError("cannot create folder " + dir + ": " + ec.message());
 }
 
 std::string read_file(const std::string& path) {

@@ -1,6 +1,7 @@
 #include "orchestrator/checkpoint.hpp"
 
 #include <algorithm>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <stdexcept>
@@ -123,22 +124,28 @@ RunState decode_checkpoint(const std::string& bytes, uint64_t scene_hash) {
   return s;
 }
 
+std::string checkpoint_name(long step) {
+  char name[64];
+  std::snprintf(name, sizeof(name), "step_%010ld.ckpt", step);
+  return name;
+}
+
 std::string write_checkpoint(const std::string& dir, const RunState& s, uint64_t scene_hash, int keep) {
   namespace fs = std::filesystem;
-  fs::create_directories(dir);
-  char name[64];
-  std::snprintf(name, sizeof(name), "step_%010ld.ckpt", s.step);
-  const std::string path = (fs::path(dir) / name).string();
+  create_folders(dir);
+  const std::string path = (fs::path(dir) / checkpoint_name(s.step)).string();
   write_file_atomic(path, encode_checkpoint(s, scene_hash));
   std::vector<fs::path> all;
-  for (const auto& e : fs::directory_iterator(dir))
-    if (e.path().extension() == ".ckpt") all.push_back(e.path());
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
+    if (it->path().extension() == ".ckpt") all.push_back(it->path());
   std::sort(all.begin(), all.end());
-  for (size_t i = 0; i + keep < all.size(); ++i) fs::remove(all[i]);
+  for (size_t i = 0; i + keep < all.size(); ++i) fs::remove(all[i], ec);
   return path;
 }
 
-std::optional<RunState> latest_checkpoint(const std::string& dir, uint64_t scene_hash, std::vector<std::string>* skipped) {
+std::optional<RunState> latest_checkpoint(const std::string& dir, uint64_t scene_hash, std::vector<std::string>* skipped,
+                                          long max_rows) {
   namespace fs = std::filesystem;
   if (!fs::is_directory(dir)) return std::nullopt;
   std::vector<fs::path> all;
@@ -147,7 +154,11 @@ std::optional<RunState> latest_checkpoint(const std::string& dir, uint64_t scene
   std::sort(all.rbegin(), all.rend());
   for (const auto& p : all) {
     try {
-      return decode_checkpoint(read_file(p.string()), scene_hash);
+      RunState s = decode_checkpoint(read_file(p.string()), scene_hash);
+      if (max_rows < 0 || s.rows_written <= max_rows) return s;
+      if (skipped)
+        skipped->push_back(p.string() + ": counts " + std::to_string(s.rows_written) + " timeseries rows, the CSV holds " +
+                           std::to_string(max_rows) + " (falling back to an older checkpoint)");
     } catch (const std::exception& e) {
       if (skipped) skipped->push_back(p.string() + ": " + e.what());
     }

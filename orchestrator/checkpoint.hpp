@@ -40,10 +40,14 @@ std::string encode_checkpoint(const RunState& s, uint64_t scene_hash);
 /// Throws std::runtime_error describing what is wrong (truncated, checksum, version, scene).
 RunState decode_checkpoint(const std::string& bytes, uint64_t scene_hash);
 
+/// "step_XXXXXXXXXX.ckpt": the file name of the checkpoint at `step`.
+std::string checkpoint_name(long step);
 /// Write `checkpoints/step_XXXXXXXXXX.ckpt` atomically and keep the newest `keep` files.
+/// Throws OutputError when the checkpoint cannot be written (removing old ones is best effort).
 std::string write_checkpoint(const std::string& dir, const RunState& s, uint64_t scene_hash, int keep = 3);
-/// Newest checkpoint in `dir` that decodes; `skipped` gets one line per rejected file.
+/// Newest checkpoint in `dir` that decodes and counts at most `max_rows` timeseries rows (the
+/// rows the CSV still holds); `skipped` gets one line per rejected file.
 std::optional<RunState> latest_checkpoint(const std::string& dir, uint64_t scene_hash,
-                                          std::vector<std::string>* skipped);
+                                          std::vector<std::string>* skipped, long max_rows = -1);
 
 }  // namespace capsim::orch

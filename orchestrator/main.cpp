@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 
 #include "orchestrator/run.hpp"
 #include "orchestrator/scene.hpp"
@@ -21,13 +22,14 @@ int main(int argc, char** argv) {
 
   std::string scene_path, out_dir = "out", resume_dir;
   std::vector<std::string> sets;
-  double t_end = -1;
-  bool quiet = false;
+  double t_end = std::numeric_limits<double>::quiet_NaN();
+  bool quiet = false, force = false;
 
   auto* run = app.add_subcommand("run", "run a scene");
   run->add_option("scene", scene_path, "scene file (TOML)")->required()->check(CLI::ExistingFile);
   run->add_option("--out", out_dir, "output folder")->capture_default_str();
   run->add_option("--set", sets, "override a scene key: --set flow.capillary=0.3 (repeatable)");
+  run->add_flag("--force", force, "replace the run folder DIR (removes only what its manifest .capsim-run lists)");
   run->add_flag("--quiet", quiet, "no progress line, warnings only on the terminal");
 
   auto* resume = app.add_subcommand("resume", "continue a run from its newest valid checkpoint");
@@ -59,6 +61,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  std::signal(SIGXFSZ, SIG_IGN);  // past a file-size limit a write fails with EFBIG (checked) instead of killing capsim
   try {
     if (app.got_subcommand("keys")) {
       for (const auto& [k, d] : SceneConfig::documented_keys()) std::printf("%-28s %s\n", k.c_str(), d.c_str());
@@ -85,14 +88,14 @@ int main(int argc, char** argv) {
       SceneConfig c = SceneConfig::from_file(scene_path);
       for (const auto& s : sets) c.set(s);
       c.validate();
-      out = execute(c, {.out_dir = out_dir, .resume = false, .t_end_override = -1, .quiet = quiet}, *factory);
+      out = execute(c, {.out_dir = out_dir, .resume = false, .force = force, .quiet = quiet}, *factory);
     } else {
       const std::string scene_file = (std::filesystem::path(resume_dir) / "scene.toml").string();
       if (!std::filesystem::exists(scene_file)) throw SceneError("cannot resume " + resume_dir + ": no scene.toml there");
       SceneConfig c = SceneConfig::from_file(scene_file);
       out = execute(c, {.out_dir = resume_dir, .resume = true, .t_end_override = t_end, .quiet = quiet}, *factory);
     }
-    if (out.exit_code != 0) std::fprintf(stderr, "capsim: %s\n", out.status.c_str());
+    if (out.exit_code != 0) std::fprintf(stderr, "capsim: %s: %s\n", out.status.c_str(), out.message.c_str());
     return out.exit_code;
   } catch (const SceneError& e) {
     std::fprintf(stderr, "capsim: %s\n", e.what());

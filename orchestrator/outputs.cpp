@@ -1,8 +1,14 @@
 #include "orchestrator/outputs.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <stdexcept>
 
@@ -27,32 +33,40 @@ std::vector<std::string> split(const std::string& line) {
 }
 }  // namespace
 
-TimeseriesWriter::TimeseriesWriter(const std::string& path, const std::vector<std::string>& columns, long keep_rows)
-    : ncols_(columns.size()) {
-  std::string header;
-  for (size_t i = 0; i < columns.size(); ++i) header += (i ? "," : "") + columns[i];
-  if (keep_rows >= 0 && fs::exists(path)) {
-    // Cut back to header + keep_rows rows, dropping a torn last line if the crash left one.
-    std::ifstream in(path);
-    std::string line, kept;
-    long n = -1;
-    while (n < keep_rows && std::getline(in, line)) {
-      if (in.eof() && !line.empty()) break;  // no trailing newline: torn row
-      kept += line + "\n";
-      ++n;
-    }
-    in.close();
-    if (n < keep_rows)
-      throw std::runtime_error(path + " holds " + std::to_string(std::max(0L, n)) + " rows, the checkpoint expects " + std::to_string(keep_rows));
-    write_file_atomic(path, kept);
-    rows_ = keep_rows;
-    out_.open(path, std::ios::app);
-  } else {
-    out_.open(path, std::ios::trunc);
-    out_ << header << "\n";
+namespace {
+/// Header + the first `keep_rows` complete rows of `path`; throws if it holds fewer.
+std::string kept_rows(const std::string& path, long keep_rows) {
+  std::ifstream in(path);
+  std::string line, kept;
+  long n = -1;
+  while (n < keep_rows && std::getline(in, line)) {
+    if (in.eof()) break;  // no trailing newline: torn row
+    kept += line + "\n";
+    ++n;
   }
-  if (!out_) throw std::runtime_error("cannot write " + path);
-  out_.flush();
+  if (n < keep_rows)
+    throw std::runtime_error(path + " holds " + std::to_string(std::max(0L, n)) + " rows, the checkpoint expects " + std::to_string(keep_rows));
+  return kept;
+}
+}  // namespace
+
+TimeseriesWriter::TimeseriesWriter(const std::string& path, const std::vector<std::string>& columns, long keep_rows)
+    : path_(path), ncols_(columns.size()) {
+  std::string content;
+  for (size_t i = 0; i < columns.size(); ++i) content += (i ? "," : "") + columns[i];
+  content += "\n";
+  if (keep_rows >= 0 && fs::exists(path)) {
+    content = kept_rows(path, keep_rows);
+    rows_ = keep_rows;
+  }
+  write_file_atomic(path, content);
+  fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC);
+  if (fd_ < 0) throw OutputError("cannot open " + path + ": " + std::strerror(errno));
+  bytes_ = static_cast<long long>(content.size());
+}
+
+TimeseriesWriter::~TimeseriesWriter() {
+  if (fd_ >= 0) ::close(fd_);
 }
 
 void TimeseriesWriter::append(const std::vector<double>& row) {
@@ -62,9 +76,25 @@ void TimeseriesWriter::append(const std::vector<double>& row) {
     if (i) line += ',';
     line += fmt(row[i]);
   }
-  out_ << line << "\n";
-  out_.flush();
+  line += '\n';
+  try {
+    write_all(fd_, line, path_);
+  } catch (const OutputError&) {
+    if (::ftruncate(fd_, bytes_) != 0) {}  // best effort: drop the torn row (read_csv skips it anyway)
+    throw;
+  }
+  bytes_ += static_cast<long long>(line.size());
   ++rows_;
+}
+
+void TimeseriesWriter::sync() { sync_fd(fd_, path_); }
+
+long count_complete_rows(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  long n = -1;
+  while (std::getline(in, line) && !in.eof()) ++n;
+  return std::max(0L, n);
 }
 
 size_t Table::col(const std::string& name) const {
@@ -80,7 +110,7 @@ Table read_csv(const std::string& path) {
   std::string line;
   if (!std::getline(in, line)) return t;
   t.columns = split(line);
-  while (std::getline(in, line)) {
+  while (std::getline(in, line) && !in.eof()) {  // a last line without newline is torn
     if (line.empty()) continue;
     std::vector<double> row;
     for (const auto& f : split(line)) row.push_back(std::strtod(f.c_str(), nullptr));
@@ -105,9 +135,15 @@ std::map<std::string, double> steady_means(const Table& t, double window) {
   return out;
 }
 
+std::string vtk_snapshot_name(long index) {
+  char name[64];
+  std::snprintf(name, sizeof(name), "vtk/step_%08ld.vtp", index);
+  return name;
+}
+
 void write_vtk_snapshot(const std::string& dir, long index, double t, const geo::Points& X,
                         const geo::Triangles& T, const VtkFields& f) {
-  fs::create_directories(fs::path(dir) / "vtk");
+  create_folders((fs::path(dir) / "vtk").string());
   std::ostringstream o;
   o.precision(12);
   const long n = X.rows(), ne = T.rows();
@@ -140,20 +176,15 @@ void write_vtk_snapshot(const std::string& dir, long index, double t, const geo:
   if (f.tension_min && f.tension_min->size() == n) scal("tension_min", *f.tension_min);
   if (f.tension_max && f.tension_max->size() == n) scal("tension_max", *f.tension_max);
   o << "</PointData>\n</Piece>\n</PolyData>\n</VTKFile>\n";
-  char name[64];
-  std::snprintf(name, sizeof(name), "step_%08ld.vtp", index);
-  write_file_atomic((fs::path(dir) / "vtk" / name).string(), o.str());
+  write_file_atomic((fs::path(dir) / vtk_snapshot_name(index)).string(), o.str());
 }
 
 void write_pvd(const std::string& dir, const std::vector<std::pair<long, double>>& snaps) {
   std::ostringstream o;
   o.precision(17);
   o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
-  for (const auto& [i, t] : snaps) {
-    char name[64];
-    std::snprintf(name, sizeof(name), "vtk/step_%08ld.vtp", i);
-    o << "  <DataSet timestep=\"" << t << "\" part=\"0\" file=\"" << name << "\"/>\n";
-  }
+  for (const auto& [i, t] : snaps)
+    o << "  <DataSet timestep=\"" << t << "\" part=\"0\" file=\"" << vtk_snapshot_name(i) << "\"/>\n";
   o << "</Collection>\n</VTKFile>\n";
   write_file_atomic((fs::path(dir) / "capsule.pvd").string(), o.str());
 }

@@ -3,7 +3,6 @@
 // vtk/step_*.vtp with positions, velocity, load, normal load and tensions).
 #pragma once
 
-#include <fstream>
 #include <map>
 #include <string>
 #include <vector>
@@ -16,20 +15,34 @@ class TimeseriesWriter {
  public:
   /// Open DIR/timeseries.csv. With `keep_rows` < 0 the file is created anew with its header;
   /// otherwise the existing file is cut back to its header and first `keep_rows` data rows
-  /// (resume: rows written after the checkpoint are dropped and recomputed).
+  /// (resume: rows written after the checkpoint are dropped and recomputed). Throws
+  /// OutputError when the file cannot be written, std::runtime_error when it holds fewer rows.
   TimeseriesWriter(const std::string& path, const std::vector<std::string>& columns, long keep_rows);
-  /// Append one row and flush it to the OS (a crash loses at most the rows since the last
-  /// checkpoint, which resume recomputes).
+  ~TimeseriesWriter();
+  TimeseriesWriter(const TimeseriesWriter&) = delete;
+  TimeseriesWriter& operator=(const TimeseriesWriter&) = delete;
+  /// Append one row (one write(2), checked). On failure the file is cut back to its complete
+  /// rows where the file system allows it, and OutputError is thrown.
   void append(const std::vector<double>& row);
+  /// fsync the rows written so far: called before every checkpoint, so that a checkpoint never
+  /// counts rows that are not on disk. Throws OutputError.
+  void sync();
   long rows() const { return rows_; }
 
  private:
-  std::ofstream out_;
+  std::string path_;
+  int fd_ = -1;
   long rows_ = 0;
+  long long bytes_ = 0;  ///< file size after the last complete row
   size_t ncols_;
 };
 
-/// Read a timeseries.csv back: column names and rows.
+/// Number of complete data rows (newline-terminated lines after the header) in a CSV file;
+/// 0 when it is absent or holds only a header.
+long count_complete_rows(const std::string& path);
+
+/// Read a timeseries.csv back: column names and rows (a last line without its newline, torn
+/// by a failed write, is left out).
 struct Table {
   std::vector<std::string> columns;
   std::vector<std::vector<double>> rows;
@@ -52,6 +65,8 @@ struct VtkFields {
 /// snapshots written so far (index 0 … count−1, with their times).
 void write_vtk_snapshot(const std::string& dir, long index, double t, const geo::Points& X,
                         const geo::Triangles& T, const VtkFields& fields);
+/// "vtk/step_XXXXXXXX.vtp": the snapshot file of `index`, relative to the run folder.
+std::string vtk_snapshot_name(long index);
 void write_pvd(const std::string& dir, const std::vector<std::pair<long, double>>& snapshots);
 
 /// Minimal JSON emission for summary.json (strings escaped).

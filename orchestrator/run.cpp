@@ -23,6 +23,7 @@
 #include "orchestrator/outputs.hpp"
 #include "orchestrator/process.hpp"
 #include "orchestrator/remote_side.hpp"
+#include "orchestrator/run_folder.hpp"
 #include "orchestrator/stub_sides.hpp"
 
 namespace capsim::orch {
@@ -142,9 +143,10 @@ struct CallTiming {
   double fluid_peak_mb = 0, wall_peak_mb = 0;  ///< servers' peak resident memory (0: unknown)
 };
 
-void write_summary(const std::string& dir, const std::string& status, const std::string& message, const RunState& st,
-                   double wall_time, double t_end, double dt, int restarts, const MeshInfo& mesh,
-                   const CallTiming& timing = {}) {
+/// Rewrite DIR/summary.json (best effort: "" on success, else why it could not be written).
+std::string write_summary(const std::string& dir, const std::string& status, const std::string& message, const RunState& st,
+                          double wall_time, double t_end, double dt, int restarts, const MeshInfo& mesh,
+                          const CallTiming& timing = {}) {
   std::ostringstream o;
   o.precision(17);
   o << "{\n  \"status\": \"" << json_escape(status) << "\",\n";
@@ -173,7 +175,84 @@ void write_summary(const std::string& dir, const std::string& status, const std:
   } catch (const std::exception&) {
   }
   o << "\n  }\n}\n";
-  write_file_atomic((fs::path(dir) / "summary.json").string(), o.str());
+  return write_file_best_effort((fs::path(dir) / "summary.json").string(), o.str());
+}
+
+/// Set `status` and `message` in DIR/summary.json and keep its other fields (a resume refused
+/// before any state is loaded); a summary that is absent becomes those two fields. Best effort.
+std::string mark_summary(const std::string& dir, const std::string& status, const std::string& message) {
+  const std::string path = (fs::path(dir) / "summary.json").string();
+  std::string text;
+  try {
+    text = read_file(path);
+  } catch (const std::exception&) {
+  }
+  std::istringstream in(text);
+  std::string line, out;
+  bool has_status = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("  \"status\": ", 0) == 0) line = "  \"status\": \"" + json_escape(status) + "\",", has_status = true;
+    if (line.rfind("  \"message\": ", 0) == 0) line = "  \"message\": \"" + json_escape(message) + "\",";
+    out += line + "\n";
+  }
+  if (!has_status) out = "{\n  \"status\": \"" + json_escape(status) + "\",\n  \"message\": \"" + json_escape(message) + "\"\n}\n";
+  return write_file_best_effort(path, out);
+}
+
+/// The closing log lines: where the calls' time went, and the steady means.
+void log_session_end(const std::string& dir, const std::string& status, const RunState& st, double wall_time, double t_end,
+                     const CallTiming& timing) {
+  if (timing.fluid_call_s > 0)
+    spdlog::info("time in calls: fluid {:.3f} s ({:.1f} % outside its compute: serialisation + transport), wall {:.3f} s ({:.1f} %)",
+                 timing.fluid_call_s, 100 * (1 - timing.fluid_compute_s / timing.fluid_call_s), timing.wall_call_s,
+                 timing.wall_call_s > 0 ? 100 * (1 - timing.wall_compute_s / timing.wall_call_s) : 0.0);
+  std::map<std::string, double> means;
+  try {
+    means = steady_means(read_csv((fs::path(dir) / "timeseries.csv").string()), std::max(1.0, 0.1 * t_end));
+  } catch (const std::exception&) {
+  }
+  spdlog::info("{} at t = {} after {} steps in {:.2f} s; steady Dxy = {:.6f}, theta = {:.3f} deg", status, st.t, st.step,
+               wall_time, means.count("Dxy") ? means.at("Dxy") : NAN, means.count("theta_deg") ? means.at("theta_deg") : NAN);
+}
+
+/// How a session ends. The first failure is kept: a full disk that also refuses the final
+/// checkpoint still reports the write that failed first.
+struct Ending {
+  std::string status = "completed", message;
+  int exit_code = 0;
+  void fail(const std::string& cause, int code) {
+    if (status == "failed") return;
+    message = message.empty() ? cause : message + "; " + cause;
+    status = "failed";
+    exit_code = code;
+  }
+};
+
+/// List in the manifest every fixed-name output of a run before any of them is written
+/// (checkpoints and snapshots are listed one by one as they are written).
+void record_outputs(RunFolder& folder, const Scene& s) {
+  for (const char* e : {"capsim.log", "scene.toml", "summary.json", "timeseries.csv", "checkpoints/", "logs/"}) folder.record(e);
+  if (s.solvers.fluid == "spawn") folder.record("logs/fluid.log");
+  if (s.solvers.shell == "spawn") folder.record("logs/shell.log");
+  if (s.output.vtk_every > 0) folder.record("vtk/"), folder.record("capsule.pvd");
+}
+
+/// Resume: the newest valid checkpoint whose rows timeseries.csv still holds. A CSV shorter
+/// than the newest checkpoint (rows lost by a crash or a full disk) falls back to an older one,
+/// and the rows after it are recomputed. Throws SceneError when none is usable.
+RunState resume_state(const std::string& dir, uint64_t hash, const geo::Mesh& mesh) {
+  const std::string ckdir = (fs::path(dir) / "checkpoints").string();
+  const long rows = count_complete_rows((fs::path(dir) / "timeseries.csv").string());
+  std::vector<std::string> skipped;
+  auto ck = latest_checkpoint(ckdir, hash, &skipped, rows);
+  for (const auto& s : skipped) spdlog::warn("skipping checkpoint {}", s);
+  if (!ck)
+    throw SceneError("cannot resume " + dir + ": no valid checkpoint in " + ckdir +
+                     (skipped.empty() ? "" : " (" + std::to_string(skipped.size()) + " skipped, see capsim.log); start again with capsim run --force"));
+  if (ck->X.rows() != mesh.num_nodes())
+    throw SceneError("cannot resume " + dir + ": checkpoint has " + std::to_string(ck->X.rows()) + " nodes, the scene's mesh " + std::to_string(mesh.num_nodes()));
+  spdlog::info("resuming {} at t = {}, step {}", dir, ck->t, ck->step);
+  return std::move(*ck);
 }
 
 }  // namespace
@@ -227,18 +306,26 @@ WallSetupData wall_setup_data(const Scene& scene, const geo::Mesh& mesh) {
 RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFactory& factory) {
   g_interrupt = 0;
   const std::string dir = opt.out_dir;
-  fs::create_directories(fs::path(dir) / "logs");
   SceneConfig config = config_in;
-  if (opt.resume && opt.t_end_override > 0) {
+  if (opt.resume && !std::isnan(opt.t_end_override)) {
     std::ostringstream v;
     v.precision(17);
     v << "time.t_end=" << opt.t_end_override;
     config.set(v.str());
   }
   const Scene scene = config.scene();
-  setup_logging(dir, opt.quiet);
+  using Mode = RunFolder::Mode;
+  RunFolder folder = RunFolder::open(dir, opt.resume ? Mode::kResume : opt.force ? Mode::kReplace : Mode::kNew);
+  try {
+    record_outputs(folder, scene);
+    create_folders((fs::path(dir) / "logs").string());
+    setup_logging(dir, opt.quiet);
+  } catch (const std::exception& e) {  // OutputError, or spdlog's when capsim.log cannot be opened
+    const std::string m = std::string("cannot start the run: ") + e.what();
+    mark_summary(dir, "failed", m);
+    return {2, "failed", m};
+  }
   const auto session_start = Clock::now();
-  write_file_atomic((fs::path(dir) / "scene.toml").string(), config.to_toml());
   const uint64_t hash = scene_hash(config);
 
   const geo::Mesh mesh = build_reference_mesh(scene);
@@ -254,19 +341,19 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
   RunState st;
   const std::string ckdir = (fs::path(dir) / "checkpoints").string();
   if (opt.resume) {
-    std::vector<std::string> skipped;
-    auto ck = latest_checkpoint(ckdir, hash, &skipped);
-    for (const auto& s : skipped) spdlog::warn("skipping checkpoint {}", s);
-    if (!ck) throw SceneError("cannot resume " + dir + ": no valid checkpoint in " + ckdir);
-    st = std::move(*ck);
-    if (st.X.rows() != mesh.num_nodes())
-      throw SceneError("cannot resume " + dir + ": checkpoint has " + std::to_string(st.X.rows()) + " nodes, the scene's mesh " + std::to_string(mesh.num_nodes()));
-    spdlog::info("resuming {} at t = {}, step {}", dir, st.t, st.step);
+    try {
+      st = resume_state(dir, hash, mesh);
+    } catch (const SceneError& e) {
+      spdlog::error("{}", e.what());
+      if (const std::string err = mark_summary(dir, "failed", e.what()); !err.empty()) spdlog::error("summary.json: {}", err);
+      throw;
+    }
+    if (scene.time.t_end < st.t - 1e-12 * std::max(1.0, st.t))
+      throw SceneError("--t-end " + std::to_string(scene.time.t_end) + " is below the run's current time t = " + std::to_string(st.t) +
+                       ": a run cannot be shortened; give --t-end >= " + std::to_string(st.t));
   } else {
     st.X = mesh.X;
     st.dt = scene.time.dt > 0 ? scene.time.dt : automatic_dt(scene, mesh);
-    fs::remove_all(ckdir);
-    fs::remove_all(fs::path(dir) / "vtk");
   }
   const double dt_nominal = scene.time.dt > 0 ? scene.time.dt : automatic_dt(scene, mesh);
   const double wall_time_base = st.wall_time_s;
@@ -279,8 +366,7 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
   const std::string sid = random_session_id();
   std::unique_ptr<FluidSide> fluid;
   std::unique_ptr<WallSide> wall;
-  RunOutcome outcome;
-  std::string message;
+  Ending end;
   int restarts = 0;
   auto count_restarts = [&] {
     int r = 0;
@@ -289,22 +375,24 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
     return r;
   };
 
+  std::optional<TimeseriesWriter> ts;
   try {
+    write_file_atomic((fs::path(dir) / "scene.toml").string(), config.to_toml());
     fluid = factory.make_fluid(scene, dir, sid);
     wall = factory.make_wall(scene, dir, sid);
     fluid->setup(fluid_setup_data(scene, mesh));
     wall->setup(wall_setup_data(scene, mesh));
     spdlog::info("fluid: {}; wall: {}", fluid->describe(), wall->describe());
+    ts.emplace((fs::path(dir) / "timeseries.csv").string(), timeseries_columns(), opt.resume ? st.rows_written : -1);
+    if (const std::string err = write_summary(dir, "running", "", st, wall_time(), scene.time.t_end, st.dt, 0, mesh_info); !err.empty())
+      throw OutputError(err);
   } catch (const SideError& e) {
     spdlog::error("{}", e.what());
-    st.wall_time_s = wall_time();
-    write_checkpoint(ckdir, st, hash);  // so `capsim resume` works once the server is back
-    write_summary(dir, "error: " + std::string(e.what()), e.what(), st, wall_time(), scene.time.t_end, st.dt, count_restarts(), mesh_info);
-    return {3, "error: " + std::string(e.what())};
+    end.fail(e.what(), 3);  // the final checkpoint below lets `capsim resume` go on once the server is back
+  } catch (const OutputError& e) {
+    spdlog::error("{}", e.what());
+    end.fail(e.what(), 2);
   }
-
-  TimeseriesWriter ts((fs::path(dir) / "timeseries.csv").string(), timeseries_columns(), opt.resume ? st.rows_written : -1);
-  write_summary(dir, "running", "", st, wall_time(), scene.time.t_end, st.dt, 0, mesh_info);
 
   CallTiming timing;
   const StageFunction f = [&](double t, const geo::Points& X, const std::vector<double>& state, const geo::Points& warm) {
@@ -346,12 +434,13 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
   bool have_dxy = false;  // from the first stage when a resumed run starts between rows
   std::optional<RunState> previous;  // state before the last step, for rejection
   const double dt_min = dt_nominal / 1024.0;
-  std::string status = "completed";
   constexpr long kRhoEvery = 25;  // steps between spectral-radius estimates (RKC)
   int max_rkc_stages = 0;
 
   auto save_checkpoint = [&] {
     st.wall_time_s = wall_time();
+    if (ts) ts->sync();  // the rows it counts are on disk before the checkpoint is
+    folder.record("checkpoints/" + checkpoint_name(st.step));
     const std::string p = write_checkpoint(ckdir, st, hash);
     spdlog::debug("checkpoint {}", p);
   };
@@ -359,18 +448,18 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
   std::optional<Stage> cached_first;  // stage 1 at (st.t, st.X), kept across an error-test rejection
   const bool adaptive = is_adaptive(method);
   const double dt_max = scene.output.every;
-  while (true) {
+  while (end.status == "completed") {
     try {
       if (!cached_first) cached_first = f(st.t, st.X, st.wall_state, st.last_velocity);
       const Stage& first = *cached_first;
       if (due(st.next_output, scene.output.every)) {
         const auto row = observe(obs, st.t, st.step, st.dt, st.X, first.wall, first.fluid_iterations, first.flux_removed, first.velocity);
-        ts.append(row);
+        ts->append(row);
         last_dxy = row[1];
         have_dxy = true;
         st.last_row_t = st.t;
         while (due(st.next_output, scene.output.every)) ++st.next_output;
-        st.rows_written = ts.rows();
+        st.rows_written = ts->rows();
       }
       if (!have_dxy) {  // a resumed run between output rows
         last_dxy = observe(obs, st.t, st.step, st.dt, st.X, first.wall, first.fluid_iterations, first.flux_removed, first.velocity)[1];
@@ -378,6 +467,7 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
       }
       if (due(st.next_vtk, scene.output.vtk_every)) {
         const VtkFields vf{&first.velocity, &first.wall.load, &first.wall.node_tension_min, &first.wall.node_tension_max};
+        folder.record(vtk_snapshot_name(st.vtk_written));
         write_vtk_snapshot(dir, st.vtk_written, st.t, st.X, mesh.T, vf);
         snapshots.emplace_back(st.vtk_written, st.t);
         write_pvd(dir, snapshots);
@@ -387,9 +477,9 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
       const bool done = st.t >= t_end - eps;
       if (done) {
         if (st.last_row_t != st.t) {  // t_end off the output grid: still end with a row
-          ts.append(observe(obs, st.t, st.step, st.dt, st.X, first.wall, first.fluid_iterations, first.flux_removed, first.velocity));
+          ts->append(observe(obs, st.t, st.step, st.dt, st.X, first.wall, first.fluid_iterations, first.flux_removed, first.velocity));
           st.last_row_t = st.t;
-          st.rows_written = ts.rows();
+          st.rows_written = ts->rows();
         }
         break;
       }
@@ -398,8 +488,9 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
         save_checkpoint();
       }
       if (g_interrupt) {
-        status = "interrupted";
-        message = "stopped by a signal; resume with: capsim resume " + dir;
+        end.status = "interrupted";
+        end.message = "stopped by a signal; resume with: capsim resume " + dir;
+        end.exit_code = 130;
         break;
       }
       // Next event time: step sizes are clipped so outputs, snapshots and checkpoints fall
@@ -495,11 +586,14 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
         st = *previous;
         st.fluid_evaluations = fe, st.wall_evaluations = we;
       }
-      status = "error: " + std::string(e.what());
-      message = e.what();
       spdlog::error("{}", e.what());
-      outcome.exit_code = e.kind() == FailureKind::kUnreachable ? 3 : 2;
-      break;
+      end.fail(e.what(), e.kind() == FailureKind::kUnreachable ? 3 : 2);
+    } catch (const OutputError& e) {  // full disk, file-size limit, I/O error: the rows so far stay valid
+      spdlog::error("{}", e.what());
+      end.fail(e.what(), 2);
+    } catch (const std::exception& e) {
+      spdlog::error("internal error: {}", e.what());
+      end.fail(std::string("internal error: ") + e.what(), 2);
     }
   }
   progress.finish();
@@ -507,24 +601,24 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
     spdlog::info("RKC2: up to {} stages per step this session; last spectral radius estimate {:.4g} at step {}",
                  max_rkc_stages, st.spectral_radius, st.spectral_radius_step);
   restarts = count_restarts();
-  timing.fluid_peak_mb = fluid->peak_memory_bytes() / 1048576.0;
-  timing.wall_peak_mb = wall->peak_memory_bytes() / 1048576.0;
+  if (fluid) timing.fluid_peak_mb = fluid->peak_memory_bytes() / 1048576.0;
+  if (wall) timing.wall_peak_mb = wall->peak_memory_bytes() / 1048576.0;
   try {
     save_checkpoint();
   } catch (const std::exception& e) {
     spdlog::error("final checkpoint failed: {}", e.what());
+    end.fail(std::string("final checkpoint: ") + e.what(), 2);
   }
-  if (status == "interrupted") outcome.exit_code = 130;
-  write_summary(dir, status, message, st, wall_time(), t_end, st.dt, restarts, mesh_info, timing);
-  if (timing.fluid_call_s > 0)
-    spdlog::info("time in calls: fluid {:.3f} s ({:.1f} % outside its compute: serialisation + transport), wall {:.3f} s ({:.1f} %)",
-                 timing.fluid_call_s, 100 * (1 - timing.fluid_compute_s / timing.fluid_call_s), timing.wall_call_s,
-                 timing.wall_call_s > 0 ? 100 * (1 - timing.wall_compute_s / timing.wall_call_s) : 0.0);
-  const auto means = steady_means(read_csv((fs::path(dir) / "timeseries.csv").string()), std::max(1.0, 0.1 * t_end));
-  spdlog::info("{} at t = {} after {} steps in {:.2f} s; steady Dxy = {:.6f}, theta = {:.3f} deg", status, st.t, st.step,
-               wall_time(), means.count("Dxy") ? means.at("Dxy") : NAN, means.count("theta_deg") ? means.at("theta_deg") : NAN);
-  outcome.status = status;
-  return outcome;
+  if (const std::string err = write_summary(dir, end.status, end.message, st, wall_time(), t_end, st.dt, restarts, mesh_info, timing);
+      !err.empty()) {
+    // Even the in-place rewrite failed (a full disk): the exit code and stderr carry the status.
+    const std::string cause = "summary.json not written (" + err + ")";
+    if (end.status == "failed") end.message += "; " + cause;
+    else end.fail(cause, 2);
+    spdlog::error("{}", cause);
+  }
+  log_session_end(dir, end.status, st, wall_time(), t_end, timing);
+  return {end.exit_code, end.status, end.message};
 }
 
 }  // namespace capsim::orch

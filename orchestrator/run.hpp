@@ -4,6 +4,7 @@
 // so that the rows equal those of an uninterrupted run.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <string>
 
@@ -24,13 +25,15 @@ WallSetupData wall_setup_data(const Scene& scene, const geo::Mesh& mesh);
 struct RunOptions {
   std::string out_dir;
   bool resume = false;
-  double t_end_override = -1;  ///< resume --t-end (ignored when < 0)
+  bool force = false;          ///< run --force: replace a run folder (only what its manifest lists)
+  double t_end_override = std::numeric_limits<double>::quiet_NaN();  ///< resume --t-end (NaN: keep)
   bool quiet = false;          ///< no terminal progress line
 };
 
 struct RunOutcome {
-  int exit_code = 0;  ///< 0 completed, 1 scene error, 2 solver/numerical failure, 3 unreachable, 130 interrupted
-  std::string status; ///< "completed", "interrupted", or "error: …"
+  int exit_code = 0;  ///< 0 completed, 1 scene or run-folder error, 2 failed (solver, numerical, a write), 3 unreachable, 130 interrupted
+  std::string status; ///< "completed", "interrupted" or "failed" (as summary.json)
+  std::string message;  ///< the cause, for "failed" and "interrupted"
 };
 
 /// Sides for a run are made by this factory; tests inject their own (e.g. to kill a server).
@@ -44,7 +47,8 @@ struct SideFactory {
 /// The standard factory: "stub" → in-process stubs, "spawn" → child servers, else endpoints.
 std::unique_ptr<SideFactory> default_side_factory();
 
-/// Run (or resume) with `config`; for resume, `config` is read from DIR/scene.toml.
+/// Run (or resume) with `config`; for resume, `config` is read from DIR/scene.toml. Opens
+/// DIR as a run folder first (orchestrator/run_folder.hpp: RunFolderError when refused).
 RunOutcome execute(const SceneConfig& config, const RunOptions& options, SideFactory& factory);
 
 /// Automatic time step of a scene (time.dt = 0): a fraction of the membrane stability limit

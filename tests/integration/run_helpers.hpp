@@ -63,19 +63,13 @@ inline nlohmann::json read_summary(const std::string& run_dir) {
   return s.is_object() ? s : nlohmann::json::object();
 }
 
-/// A failed run's summary: status "failed" with the cause in a non-empty "message" (the
-/// contract the run outputs are moving to) or, until every writer follows it, the older status
-/// "error: <cause>" of docs/outputs.md. The cause must contain `cause`.
+/// A failed run's summary: status "failed" with the cause in a non-empty "message"
+/// (docs/outputs.md). The message must contain `cause`.
 inline void expect_failed(const std::string& run_dir, const std::string& cause) {
   const nlohmann::json s = read_summary(run_dir);
-  const std::string status = s.value("status", ""), message = s.value("message", "");
-  if (status == "failed") {
-    EXPECT_FALSE(message.empty()) << s.dump();
-    EXPECT_NE(message.find(cause), std::string::npos) << s.dump();
-  } else {
-    ASSERT_EQ(status.rfind("error: ", 0), 0u) << "neither \"failed\" nor \"error: …\": " << s.dump();
-    EXPECT_NE(status.find(cause), std::string::npos) << s.dump();
-  }
+  const std::string message = s.value("message", "");
+  EXPECT_EQ(s.value("status", ""), "failed") << s.dump();
+  EXPECT_NE(message.find(cause), std::string::npos) << s.dump();
 }
 
 }  // namespace capsim::proc

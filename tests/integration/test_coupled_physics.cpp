@@ -33,7 +33,8 @@ TEST(CoupledPhysics, UnstableStepIsCaughtOrHalved) {
   const std::string s = proc::slurp(stop + "/summary.json");
   // Caught by the orchestrator's volume check after the step, or earlier, at a stage, by a
   // server's fold test (an element turned over: NUMERICAL_FAILURE naming it), whichever first.
-  const bool volume = s.find("\"status\": \"error: relative volume error") != std::string::npos &&
+  EXPECT_NE(s.find("\"status\": \"failed\""), std::string::npos) << s;
+  const bool volume = s.find("\"message\": \"relative volume error") != std::string::npos &&
                       s.find("reduce time.dt") != std::string::npos;
   const bool folded = s.find("NUMERICAL_FAILURE: positions: element ") != std::string::npos &&
                       s.find(" is folded over its neighbours") != std::string::npos;

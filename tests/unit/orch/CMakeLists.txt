@@ -3,3 +3,4 @@ capsim_add_test(test_orch_checkpoint SOURCES test_checkpoint.cpp LIBS capsim::or
 capsim_add_test(test_orch_integrator SOURCES test_integrator.cpp LIBS capsim::orch LABELS unit convergence)
 capsim_add_test(test_orch_run SOURCES test_run.cpp LIBS capsim::orch LABELS unit)
 capsim_add_test(test_orch_stub_sides SOURCES test_stub_sides.cpp LIBS capsim::orch LABELS unit)
+capsim_add_test(test_orch_run_folder SOURCES test_run_folder.cpp LIBS capsim::orch LABELS unit)

@@ -7,11 +7,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 
 #include "orchestrator/outputs.hpp"
 #include "orchestrator/observables.hpp"
 #include "orchestrator/run.hpp"
+#include "orchestrator/run_folder.hpp"
 #include "orchestrator/stub_sides.hpp"
 
 using namespace capsim;
@@ -279,4 +281,81 @@ TEST(Run, ResumingACompletedRunAddsNoRow) {
   const Table b = read_csv(d + "/timeseries.csv");
   ASSERT_EQ(b.rows.size(), a.rows.size());
   EXPECT_EQ(b.rows.back(), a.rows.back());
+}
+
+namespace {
+// Cut timeseries.csv back to its header and first `rows` rows (as a crash or a full disk may).
+void keep_csv_rows(const std::string& dir, long rows) {
+  std::ifstream in(dir + "/timeseries.csv");
+  std::string line, kept;
+  for (long n = -1; n < rows && std::getline(in, line); ++n) kept += line + "\n";
+  in.close();
+  std::ofstream(dir + "/timeseries.csv") << kept;
+}
+RunOutcome resume(const std::string& dir, double t_end = std::numeric_limits<double>::quiet_NaN()) {
+  auto f = default_side_factory();
+  return execute(SceneConfig::from_file(dir + "/scene.toml"), {.out_dir = dir, .resume = true, .t_end_override = t_end, .quiet = true}, *f);
+}
+}  // namespace
+
+// Issue 11: a CSV shorter than the newest checkpoint (rows lost) resumes from the newest
+// checkpoint whose rows it holds, and the rows it lost are recomputed to the same values.
+TEST(Run, ResumeFallsBackToTheNewestCheckpointTheCsvHolds) {
+  const std::string full = fresh_dir("fallback-full"), part = fresh_dir("fallback-part");
+  const Table a = run_scene(stub_scene("hyperbolic", "rk2", 0.01, 3.0), full);
+  run_scene(stub_scene("hyperbolic", "rk2", 0.01, 2.0), part);  // checkpoints kept: t = 1, 1.5, 2
+  keep_csv_rows(part, 13);                                        // rows t = 0 … 1.2: only t = 1 is covered
+  const RunOutcome o = resume(part, 3.0);
+  ASSERT_EQ(o.exit_code, 0) << o.message;
+  const Table b = read_csv(part + "/timeseries.csv");
+  ASSERT_EQ(b.rows.size(), a.rows.size());
+  for (size_t i = 0; i < a.rows.size(); ++i) EXPECT_EQ(a.rows[i], b.rows[i]) << "row " << i;
+  const std::string log = slurp(part + "/capsim.log");
+  EXPECT_NE(log.find("counts 21 timeseries rows, the CSV holds 13"), std::string::npos) << log;
+  EXPECT_NE(log.find("resuming " + part + " at t = 1,"), std::string::npos) << log;
+}
+
+// Issue 11: resume with every checkpoint corrupt is refused, and summary.json says so.
+TEST(Run, ResumeWithEveryCheckpointCorruptMarksTheSummaryFailed) {
+  const std::string d = fresh_dir("all-corrupt");
+  run_scene(stub_scene("shear", "rk2", 0.05, 1.0), d);
+  for (const auto& e : fs::directory_iterator(d + "/checkpoints")) fs::resize_file(e.path(), 10);
+  EXPECT_THROW(resume(d, 2.0), SceneError);
+  const std::string s = slurp(d + "/summary.json");
+  EXPECT_NE(s.find("\"status\": \"failed\""), std::string::npos) << s;
+  EXPECT_NE(s.find("no valid checkpoint"), std::string::npos) << s;
+  EXPECT_NE(s.find("\"steps\": 20"), std::string::npos) << s;  // the other fields are kept
+}
+
+// Issue 11: resume --t-end below the run's time is an error, and nothing is rewritten.
+TEST(Run, ResumeToAnEarlierEndIsRefused) {
+  const std::string d = fresh_dir("t-end-back");
+  run_scene(stub_scene("shear", "rk2", 0.05, 2.0), d);
+  const std::string scene = slurp(d + "/scene.toml"), csv = slurp(d + "/timeseries.csv");
+  try {
+    resume(d, 1.0);
+    FAIL() << "expected a SceneError";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("below the run's current time t = 2"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(slurp(d + "/scene.toml"), scene);
+  EXPECT_EQ(slurp(d + "/timeseries.csv"), csv);
+  EXPECT_EQ(resume(d, 2.0).exit_code, 0);  // the same end is no error
+}
+
+// Issue 11: a second run on a run folder is refused unless forced; forced, it starts afresh
+// (no checkpoint or snapshot of the first run survives into the second).
+TEST(Run, SecondRunOnARunFolderNeedsForce) {
+  const std::string d = fresh_dir("rerun");
+  SceneConfig c = stub_scene("shear", "rk2", 0.05, 1.0);
+  c.set("output.vtk_every=0.5");
+  run_scene(c, d);
+  auto f = default_side_factory();
+  EXPECT_THROW(execute(c, {.out_dir = d, .quiet = true}, *f), RunFolderError);
+  c.set("output.vtk_every=0");
+  c.set("time.t_end=0.5");
+  ASSERT_EQ(execute(c, {.out_dir = d, .force = true, .quiet = true}, *f).exit_code, 0);
+  EXPECT_FALSE(fs::exists(d + "/vtk"));
+  EXPECT_FALSE(fs::exists(d + "/checkpoints/step_0000000020.ckpt"));
+  EXPECT_EQ(read_csv(d + "/timeseries.csv").rows.size(), 6u);
 }

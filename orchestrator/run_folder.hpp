@@ -1,0 +1,56 @@
+// Run folders (DESIGN §7). A run folder holds capsim's manifest `.capsim-run`: one path a line,
+// relative to the folder, of everything capsim wrote there (folders end in '/'); each entry is
+// appended before its file is first written, so the manifest never misses a file (it may list
+// files removed since, such as old checkpoints). `capsim run`
+// writes only into an absent or empty folder, or into a run folder with --force, which removes
+// exactly the listed entries (files, then folders that are empty then), never anything else.
+// `.capsim-lock` holds an flock(2) for the one live run or resume; the kernel drops it when that
+// process dies, so a stale lock file of a dead process is simply taken over.
+#pragma once
+
+#include <set>
+#include <string>
+
+#include "orchestrator/scene.hpp"
+
+namespace capsim::orch {
+
+inline constexpr const char* kManifestName = ".capsim-run";
+inline constexpr const char* kLockName = ".capsim-lock";
+
+/// The folder cannot be used as asked (foreign, already a run folder, in use); exit code 1.
+class RunFolderError : public SceneError {
+ public:
+  using SceneError::SceneError;
+};
+
+class RunFolder {
+ public:
+  enum class Mode {
+    kNew,      ///< capsim run: DIR absent, empty, or refused
+    kReplace,  ///< capsim run --force: as kNew, or a run folder whose listed entries are removed
+    kResume,   ///< capsim resume: DIR exists (a folder of an older capsim without manifest is adopted)
+  };
+  /// Check DIR for `mode`, create it if needed, take the lock, prepare the manifest; throws
+  /// RunFolderError saying why DIR is refused, OutputError when it cannot be written.
+  static RunFolder open(const std::string& dir, Mode mode);
+  RunFolder(RunFolder&& other) noexcept;
+  RunFolder& operator=(RunFolder&&) = delete;
+  RunFolder(const RunFolder&) = delete;
+  ~RunFolder();
+
+  /// List `relative` (a file, or a folder with a trailing '/') in the manifest before capsim
+  /// first writes it; a no-op when listed already. Throws OutputError.
+  void record(const std::string& relative);
+  const std::string& dir() const { return dir_; }
+
+ private:
+  RunFolder(std::string dir, int lock_fd) : dir_(std::move(dir)), lock_fd_(lock_fd) {}
+  void write_manifest() const;
+  std::string dir_;
+  int lock_fd_ = -1;
+  int manifest_fd_ = -1;  ///< the manifest, open for appending
+  std::set<std::string> listed_;
+};
+
+}  // namespace capsim::orch
