@@ -349,8 +349,8 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
       throw;
     }
     if (scene.time.t_end < st.t - 1e-12 * std::max(1.0, st.t))
-      throw SceneError("--t-end " + std::to_string(scene.time.t_end) + " is below the run's current time t = " + std::to_string(st.t) +
-                       ": a run cannot be shortened; give --t-end >= " + std::to_string(st.t));
+      throw SceneError(fmt::format("--t-end {:.10g} is below the run's current time t = {:.10g}: a run cannot be shortened; "
+                                   "give --t-end >= {:.10g}", scene.time.t_end, st.t, st.t));
   } else {
     st.X = mesh.X;
     st.dt = scene.time.dt > 0 ? scene.time.dt : automatic_dt(scene, mesh);

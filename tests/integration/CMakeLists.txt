@@ -16,3 +16,5 @@ capsim_add_test(test_small_deformation SOURCES test_small_deformation.cpp LIBS c
 add_dependencies(test_small_deformation capsim capsim-fluid capsim-shell)
 capsim_add_test(test_default_scene_guard SOURCES test_default_scene_guard.cpp LIBS nlohmann_json::nlohmann_json LABELS integration TIMEOUT 300)
 add_dependencies(test_default_scene_guard capsim capsim-fluid capsim-shell)
+capsim_add_test(test_output_faults SOURCES test_output_faults.cpp LIBS capsim::orch LABELS integration TIMEOUT 300)
+add_dependencies(test_output_faults capsim)
