@@ -9,4 +9,5 @@ scripts/build.sh capsim capsim-fluid capsim-shell
 scene="${1:-scenes/default.toml}"
 [ $# -gt 0 ] && shift
 name="$(basename "$scene" .toml)"
-exec build/bin/capsim run "$scene" --out "runs/$name" "$@"
+# --force: a rerun replaces its own run folder (only the files capsim listed in runs/NAME/.capsim-run)
+exec build/bin/capsim run "$scene" --out "runs/$name" --force "$@"

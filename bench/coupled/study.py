@@ -16,7 +16,7 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 def run(args, name, sets, quiet=True):
     """One capsim run; returns (summary dict, run dir)."""
     out = os.path.join(args.out, name)
-    cmd = [os.path.join(args.bin, "capsim"), "run", os.path.join(ROOT, "scenes", "default.toml"), "--out", out, "--quiet"]
+    cmd = [os.path.join(args.bin, "capsim"), "run", os.path.join(ROOT, "scenes", "default.toml"), "--out", out, "--force", "--quiet"]
     for s in list(args.set or []) + ["solvers.threads=%d" % args.threads] + sets:
         cmd += ["--set", s]
     t0 = time.time()
@@ -25,7 +25,7 @@ def run(args, name, sets, quiet=True):
         with open(os.path.join(out, "summary.json")) as f:
             summary = json.load(f)
     except (OSError, ValueError):
-        summary = {"status": "error: no summary (%s)" % p.stderr.strip()[-200:], "steady": {}}
+        summary = {"status": "failed: no summary (%s)" % p.stderr.strip()[-200:], "steady": {}}
     summary["_seconds"] = time.time() - t0
     summary["_cmd"] = " ".join(cmd)
     return summary, out
@@ -74,7 +74,7 @@ def cmd_sweep(args):
                 # Drift of Dxy over the last 20 % of the run: ~0 at a steady state.
                 late = [r for r in ts if r["t"] >= 0.8 * t_end]
                 drift = (late[-1]["Dxy"] - late[0]["Dxy"]) / max(late[-1]["t"] - late[0]["t"], 1e-12) if len(late) > 1 else float("nan")
-                rows.append({"flow": args.flow, "law": law, "lambda": lam, "Ca_s": ca, "status": s["status"][:40],
+                rows.append({"flow": args.flow, "law": law, "lambda": lam, "Ca_s": ca, "status": (s["status"] + ": " + s.get("message", "") if s["status"] == "failed" else s["status"])[:40],
                              "Dxy": st.get("Dxy", float("nan")), "Dxy/Ca": st.get("Dxy", float("nan")) / ca,
                              "theta_deg": st.get("theta_deg", float("nan")), "tension_min/G_s": tmin_late * ca, "dDxy/dt_late": drift, "t_end": t_end,
                              "volume_error": st.get("volume_error", float("nan")), "steps": s.get("steps", 0),
@@ -137,7 +137,7 @@ def cmd_convergence(args):
                         "time.on_failure=stop"]  # a halved dt would change the dt being studied
                 s, out = run(args, name, sets)
                 ts = timeseries(out)
-                rows.append({"integrator": integ, "s": sub, "dt": dt, "status": s["status"][:30],
+                rows.append({"integrator": integ, "s": sub, "dt": dt, "status": (s["status"] + ": " + s.get("message", "") if s["status"] == "failed" else s["status"])[:30],
                              "Dxy_end": ts[-1]["Dxy"] if ts else float("nan"),
                              "Dxy_steady": s.get("steady", {}).get("Dxy", float("nan")),
                              "Dxy_t2": next((r["Dxy"] for r in ts if abs(r["t"] - 2.0) < 1e-9), float("nan")),

@@ -115,7 +115,7 @@ def estimate(kind, s, sets, ca, lam):
 
 def run_one(args, scene, name, sets):
     out = os.path.join(args.runs, scene, name)
-    cmd = [os.path.join(args.bin, "capsim"), "run", os.path.join(ROOT, "scenes", "default.toml"), "--out", out, "--quiet",
+    cmd = [os.path.join(args.bin, "capsim"), "run", os.path.join(ROOT, "scenes", "default.toml"), "--out", out, "--force", "--quiet",
            "--set", "time.t_end=%g" % T_END, "--set", "output.every=%g" % EVERY, "--set", "output.checkpoint_every=2",
            "--set", "solvers.threads=%d" % args.threads]
     for s in SCENES[scene] + sets:
@@ -130,8 +130,14 @@ def run_one(args, scene, name, sets):
         with open(os.path.join(out, "summary.json")) as f:
             summary = json.load(f)
     except (OSError, ValueError):
-        summary = {"status": "error: no summary (%s)" % p.stderr.strip()[-200:]}
+        summary = {"status": "failed: no summary (%s)" % p.stderr.strip()[-200:]}
     return summary, out, wall, cpu, " ".join(cmd)
+
+
+def status_text(summary):
+    """status, with the cause of a failed run (summary.json keeps it in "message")."""
+    status = summary.get("status", "?")
+    return status + ": " + summary["message"] if status == "failed" and summary.get("message") else status
 
 
 def csv_path(args, scene):
@@ -184,7 +190,7 @@ def cmd_run(args):
                 ts = timeseries(out) if os.path.exists(os.path.join(out, "timeseries.csv")) else []
                 st = summary.get("steady", {})
                 pk = summary.get("peak_memory_mb", {})
-                row.update({"status": summary.get("status", "?")[:80], "wall_s": "%.2f" % wall, "cpu_s": "%.2f" % cpu,
+                row.update({"status": status_text(summary)[:80], "wall_s": "%.2f" % wall, "cpu_s": "%.2f" % cpu,
                             "fluid_evaluations": summary.get("fluid_evaluations", ""),
                             "wall_evaluations": summary.get("wall_evaluations", ""), "steps": summary.get("steps", ""),
                             "rejected_steps": summary.get("rejected_steps", ""), "peak_mb_fluid": pk.get("fluid", ""),
