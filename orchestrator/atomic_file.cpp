@@ -36,8 +36,8 @@ void write_file_atomic(const std::string& path, const std::string& bytes) {
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) fail("cannot create " + tmp, errno);
   try {
-    write_all(fd, bytes, tmp);
-    sync_fd(fd, tmp);
+    write_all(fd, bytes, path);  // the message names the file the user knows
+    sync_fd(fd, path);
   } catch (const OutputError&) {
     ::close(fd);
     ::unlink(tmp.c_str());
