@@ -11,9 +11,7 @@
 
 namespace capsim::orch {
 namespace {
-[[noreturn]] void fail(const std::string& what, int err) {
-  throw OutputError(what + ": " + std::strerror(err));
-}
+[[noreturn]] void fail(const std::string& what, int err) { throw OutputError(what + ": " + std::strerror(err)); }
 }  // namespace
 
 void write_all(int fd, const std::string& bytes, const std::string& what) {

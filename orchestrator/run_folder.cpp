@@ -18,7 +18,8 @@ namespace capsim::orch {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr const char* kManifestHeader = "# capsim run folder: what capsim wrote here, one path a line (capsim run --force removes these)";
+constexpr const char* kManifestHeader =
+    "# capsim run folder: what capsim wrote here, one path a line (capsim run --force removes these)";
 
 enum class Kind { kAbsent, kEmpty, kRunFolder, kForeign, kNotAFolder };
 
@@ -44,14 +45,17 @@ void refuse_if_unusable(const std::string& dir, Kind kind, RunFolder::Mode mode)
   if (mode == Mode::kResume) {
     if (kind == Kind::kAbsent) throw RunFolderError("cannot resume " + dir + ": no such folder");
     if (kind == Kind::kForeign && !looks_like_old_run_folder(dir))
-      throw RunFolderError("cannot resume " + dir + ": not a capsim run folder (no " + kManifestName + ", no scene.toml and checkpoints/)");
+      throw RunFolderError("cannot resume " + dir + ": not a capsim run folder (no " + kManifestName +
+                           ", no scene.toml and checkpoints/)");
     return;
   }
   if (kind == Kind::kForeign)
-    throw RunFolderError(dir + " is not empty and is not a capsim run folder (it holds no " + std::string(kManifestName) +
-                         "): capsim writes only into an absent or empty folder or one of its own run folders; choose another --out");
+    throw RunFolderError(
+        dir + " is not empty and is not a capsim run folder (it holds no " + std::string(kManifestName) +
+        "): capsim writes only into an absent or empty folder or one of its own run folders; choose another --out");
   if (kind == Kind::kRunFolder && mode == Mode::kNew)
-    throw RunFolderError(dir + " holds a capsim run already: pass --force to replace it (removes only the files listed in " +
+    throw RunFolderError(dir +
+                         " holds a capsim run already: pass --force to replace it (removes only the files listed in " +
                          dir + "/" + kManifestName + "), or `capsim resume " + dir + "` to continue it");
 }
 
@@ -74,12 +78,14 @@ int lock_folder(const std::string& dir) {
     const std::string who = lock_holder(fd);
     ::close(fd);
     if (err == EWOULDBLOCK)
-      throw RunFolderError(dir + " is in use by another capsim (" + who + "): wait for it to end or stop it (SIGINT checkpoints it)");
+      throw RunFolderError(dir + " is in use by another capsim (" + who +
+                           "): wait for it to end or stop it (SIGINT checkpoints it)");
     throw OutputError("cannot lock " + path + ": " + std::strerror(err));
   }
   // The pid only informs the message above; a full disk may refuse it without harm.
   const std::string pid = std::to_string(::getpid()) + "\n";
-  if (::ftruncate(fd, 0) == 0 && ::pwrite(fd, pid.data(), pid.size(), 0) < 0) {}
+  if (::ftruncate(fd, 0) == 0 && ::pwrite(fd, pid.data(), pid.size(), 0) < 0) {
+  }
   return fd;
 }
 
@@ -97,7 +103,8 @@ std::vector<std::string> read_manifest(const std::string& dir) {
   while (std::getline(in, line) && !in.eof()) {  // a last line without newline is torn: ignored
     if (line.empty() || line[0] == '#') continue;
     if (!safe_entry(line))
-      throw RunFolderError(dir + "/" + kManifestName + " lists '" + line + "', outside the folder: refusing to remove anything");
+      throw RunFolderError(dir + "/" + kManifestName + " lists '" + line +
+                           "', outside the folder: refusing to remove anything");
     out.push_back(line);
   }
   return out;
@@ -116,7 +123,8 @@ bool no_link_on_the_way(const fs::path& dir, const fs::path& rel) {
 
 /// Remove the listed files, then the listed folders that are empty by then (deepest first).
 void remove_listed(const std::string& dir, std::vector<std::string> entries) {
-  std::sort(entries.begin(), entries.end(), [](const std::string& a, const std::string& b) { return a.size() > b.size(); });
+  std::sort(entries.begin(), entries.end(),
+            [](const std::string& a, const std::string& b) { return a.size() > b.size(); });
   std::error_code ec;
   for (const bool folders : {false, true})
     for (const auto& e : entries) {
@@ -140,8 +148,10 @@ RunFolder RunFolder::open(const std::string& dir, Mode mode) {
   refuse_if_unusable(dir, kind, mode);
   if (kind == Kind::kRunFolder) {
     const std::vector<std::string> listed = read_manifest(dir);
-    if (mode == Mode::kResume) f.listed_.insert(listed.begin(), listed.end());
-    else remove_listed(dir, listed);  // kReplace only: kNew was refused above
+    if (mode == Mode::kResume)
+      f.listed_.insert(listed.begin(), listed.end());
+    else
+      remove_listed(dir, listed);  // kReplace only: kNew was refused above
   }
   f.listed_.insert(kManifestName);
   f.listed_.insert(kLockName);

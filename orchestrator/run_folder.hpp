@@ -1,4 +1,4 @@
-// Run folders (DESIGN §7). A run folder holds capsim's manifest `.capsim-run`: one path a line,
+// Run folders (docs/outputs.md, "Run folders"). A run folder holds capsim's manifest `.capsim-run`: one path a line,
 // relative to the folder, of everything capsim wrote there (folders end in '/'); each entry is
 // appended before its file is first written, so the manifest never misses a file (it may list
 // files removed since, such as old checkpoints). `capsim run`

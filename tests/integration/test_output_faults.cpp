@@ -24,9 +24,10 @@ namespace {
 // In-process stubs (free flow, no load): 201 rows of ~375 bytes, a checkpoint every 10 rows.
 std::string write_scene(const std::string& dir, double t_end = 20.0) {
   const std::string path = dir + "/scene.in.toml";
-  std::ofstream(path) << "[mesh]\nsubdivisions = 2\n[flow]\nkind = \"shear\"\n"
-                      << "[time]\nintegrator = \"rk2\"\ndt = 0.05\nt_end = " << t_end << "\n"
-                      << "[output]\nevery = 0.1\ncheckpoint_every = 1.0\n[solvers]\nfluid = \"stub\"\nshell = \"stub\"\n";
+  std::ofstream(path)
+      << "[mesh]\nsubdivisions = 2\n[flow]\nkind = \"shear\"\n"
+      << "[time]\nintegrator = \"rk2\"\ndt = 0.05\nt_end = " << t_end << "\n"
+      << "[output]\nevery = 0.1\ncheckpoint_every = 1.0\n[solvers]\nfluid = \"stub\"\nshell = \"stub\"\n";
   return path;
 }
 
@@ -40,7 +41,8 @@ int run_capsim(const std::vector<std::string>& args, const std::string& log, con
 const orch::Table& reference_rows() {
   static const orch::Table t = [] {
     const std::string d = proc::temp_dir("faults-reference");
-    EXPECT_EQ(run_capsim({"run", write_scene(d), "--out", d + "/out", "--quiet"}, d + "/log"), 0) << proc::slurp(d + "/log");
+    EXPECT_EQ(run_capsim({"run", write_scene(d), "--out", d + "/out", "--quiet"}, d + "/log"), 0)
+        << proc::slurp(d + "/log");
     return orch::read_csv(d + "/out/timeseries.csv");
   }();
   return t;
@@ -52,7 +54,8 @@ size_t expect_reference_prefix(const std::string& dir) {
   const orch::Table t = orch::read_csv(dir + "/timeseries.csv");
   EXPECT_EQ(t.columns, ref.columns);
   EXPECT_LE(t.rows.size(), ref.rows.size());
-  for (size_t i = 0; i < std::min(t.rows.size(), ref.rows.size()); ++i) EXPECT_EQ(t.rows[i], ref.rows[i]) << "row " << i;
+  for (size_t i = 0; i < std::min(t.rows.size(), ref.rows.size()); ++i)
+    EXPECT_EQ(t.rows[i], ref.rows[i]) << "row " << i;
   return t.rows.size();
 }
 
@@ -73,7 +76,8 @@ void expect_failed_mid_run(int rc, const std::string& out, const std::string& lo
 void expect_resume_completes(const std::string& out, const std::string& log) {
   ASSERT_EQ(run_capsim({"resume", out, "--quiet"}, log), 0) << proc::slurp(log);
   EXPECT_EQ(expect_reference_prefix(out), reference_rows().rows.size());
-  EXPECT_EQ(proc::slurp(out + "/capsim.log").find("skipping checkpoint"), std::string::npos) << proc::slurp(out + "/capsim.log");
+  EXPECT_EQ(proc::slurp(out + "/capsim.log").find("skipping checkpoint"), std::string::npos)
+      << proc::slurp(out + "/capsim.log");
 }
 
 /// A tmpfs of `kib` KiB at `dir`, in a mount namespace of this test process (and the capsim it
@@ -81,12 +85,14 @@ void expect_resume_completes(const std::string& out, const std::string& log) {
 std::string mount_tmpfs(const std::string& dir, long kib) {
   if (::geteuid() != 0) return "not root";
   static bool own_namespace = false;  // one private mount namespace for all the mounts
-  if (!own_namespace && ::unshare(CLONE_NEWNS) != 0) return std::string("unshare(CLONE_NEWNS): ") + std::strerror(errno);
+  if (!own_namespace && ::unshare(CLONE_NEWNS) != 0)
+    return std::string("unshare(CLONE_NEWNS): ") + std::strerror(errno);
   if (!own_namespace && ::mount("none", "/", nullptr, MS_REC | MS_PRIVATE, nullptr) != 0)
     return std::string("mount --make-rprivate /: ") + std::strerror(errno);
   own_namespace = true;
   const std::string size = "size=" + std::to_string(kib) + "k";
-  if (::mount("tmpfs", dir.c_str(), "tmpfs", 0, size.c_str()) != 0) return "mount -t tmpfs: " + std::string(std::strerror(errno));
+  if (::mount("tmpfs", dir.c_str(), "tmpfs", 0, size.c_str()) != 0)
+    return "mount -t tmpfs: " + std::string(std::strerror(errno));
   return "";
 }
 
@@ -110,7 +116,9 @@ TEST(OutputFaults, FullDiskFailsTheRunAndResumeRecomputesTheLostRows) {
     const int rc = run_capsim({"run", write_scene(d), "--out", mnt + "/out", "--quiet"}, log);
     expect_failed_mid_run(rc, mnt + "/out", log, "No space left on device");
     const std::string s = proc::slurp(mnt + "/out/summary.json");
-    failed_on.insert(s.find("timeseries.csv: No space") != std::string::npos ? "row" : s.find("checkpoints/") != std::string::npos ? "checkpoint" : "other");
+    failed_on.insert(s.find("timeseries.csv: No space") != std::string::npos ? "row"
+                     : s.find("checkpoints/") != std::string::npos           ? "checkpoint"
+                                                                             : "other");
     ASSERT_EQ(::mount("tmpfs", mnt.c_str(), "tmpfs", MS_REMOUNT, "size=4m"), 0) << std::strerror(errno);
     expect_resume_completes(mnt + "/out", log);
   }
@@ -143,7 +151,8 @@ TEST(OutputFaults, LiveRunHoldsItsFolderAndADeadOnesLockIsTakenOver) {
   proc::wait_for(run.pid, std::chrono::seconds(10));
   const orch::Table rows = orch::read_csv(out + "/timeseries.csv");
   const std::string t_end = std::to_string(rows.rows.back()[rows.col("t")] + 1.0);  // past the newest checkpoint
-  EXPECT_EQ(run_capsim({"resume", out, "--quiet", "--t-end", t_end}, d + "/after.log"), 0) << proc::slurp(d + "/after.log");
+  EXPECT_EQ(run_capsim({"resume", out, "--quiet", "--t-end", t_end}, d + "/after.log"), 0)
+      << proc::slurp(d + "/after.log");
 }
 
 TEST(OutputFaults, RunFolderNeedsForceAndAForeignFolderIsRefused) {
@@ -160,7 +169,8 @@ TEST(OutputFaults, RunFolderNeedsForceAndAForeignFolderIsRefused) {
     std::vector<std::string> a = {"run", write_scene(d, 1.0), "--out", home, "--quiet"};
     if (force) a.push_back("--force");
     EXPECT_EQ(run_capsim(a, d + "/home.log"), 1);
-    EXPECT_NE(proc::slurp(d + "/home.log").find("not a capsim run folder"), std::string::npos) << proc::slurp(d + "/home.log");
+    EXPECT_NE(proc::slurp(d + "/home.log").find("not a capsim run folder"), std::string::npos)
+        << proc::slurp(d + "/home.log");
   }
   EXPECT_TRUE(fs::exists(home + "/vtk/holiday.png"));
   EXPECT_TRUE(fs::exists(home + "/checkpoints/thesis.tex"));

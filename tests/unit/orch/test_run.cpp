@@ -298,7 +298,7 @@ RunOutcome resume(const std::string& dir, double t_end = std::numeric_limits<dou
 }
 }  // namespace
 
-// Issue 11: a CSV shorter than the newest checkpoint (rows lost) resumes from the newest
+// A CSV shorter than the newest checkpoint (rows lost) resumes from the newest
 // checkpoint whose rows it holds, and the rows it lost are recomputed to the same values.
 TEST(Run, ResumeFallsBackToTheNewestCheckpointTheCsvHolds) {
   const std::string full = fresh_dir("fallback-full"), part = fresh_dir("fallback-part");
@@ -315,7 +315,7 @@ TEST(Run, ResumeFallsBackToTheNewestCheckpointTheCsvHolds) {
   EXPECT_NE(log.find("resuming " + part + " at t = 1,"), std::string::npos) << log;
 }
 
-// Issue 11: resume with every checkpoint corrupt is refused, and summary.json says so.
+// Resume with every checkpoint corrupt is refused, and summary.json says so.
 TEST(Run, ResumeWithEveryCheckpointCorruptMarksTheSummaryFailed) {
   const std::string d = fresh_dir("all-corrupt");
   run_scene(stub_scene("shear", "rk2", 0.05, 1.0), d);
@@ -327,7 +327,7 @@ TEST(Run, ResumeWithEveryCheckpointCorruptMarksTheSummaryFailed) {
   EXPECT_NE(s.find("\"steps\": 20"), std::string::npos) << s;  // the other fields are kept
 }
 
-// Issue 11: resume --t-end below the run's time is an error, and nothing is rewritten.
+// Resume --t-end below the run's time is an error, and nothing is rewritten.
 TEST(Run, ResumeToAnEarlierEndIsRefused) {
   const std::string d = fresh_dir("t-end-back");
   run_scene(stub_scene("shear", "rk2", 0.05, 2.0), d);
@@ -343,7 +343,7 @@ TEST(Run, ResumeToAnEarlierEndIsRefused) {
   EXPECT_EQ(resume(d, 2.0).exit_code, 0);  // the same end is no error
 }
 
-// Issue 11: a second run on a run folder is refused unless forced; forced, it starts afresh
+// A second run on a run folder is refused unless forced; forced, it starts afresh
 // (no checkpoint or snapshot of the first run survives into the second).
 TEST(Run, SecondRunOnARunFolderNeedsForce) {
   const std::string d = fresh_dir("rerun");

@@ -39,7 +39,8 @@ std::string refusal(const fs::path& d, Mode m) {
 fs::path finished_run(const std::string& name) {
   const fs::path d = fresh(name);
   RunFolder f = RunFolder::open(d.string(), Mode::kNew);
-  for (const char* e : {"timeseries.csv", "checkpoints/", "checkpoints/step_0000000010.ckpt", "vtk/", "vtk/step_00000000.vtp"}) {
+  for (const char* e :
+       {"timeseries.csv", "checkpoints/", "checkpoints/step_0000000010.ckpt", "vtk/", "vtk/step_00000000.vtp"}) {
     f.record(e);
     if (e[std::strlen(e) - 1] != '/') touch(d / e);
   }
@@ -62,7 +63,8 @@ TEST(RunFolder, ForeignFolderIsRefusedAndLeftUntouched) {
   const fs::path d = fresh("foreign");
   touch(d / "vtk" / "holiday.png");  // as `--out ~` with a ~/vtk of the user's own
   touch(d / "checkpoints" / "mine.ckpt");
-  for (const Mode m : {Mode::kNew, Mode::kReplace}) EXPECT_NE(refusal(d, m).find("not a capsim run folder"), std::string::npos);
+  for (const Mode m : {Mode::kNew, Mode::kReplace})
+    EXPECT_NE(refusal(d, m).find("not a capsim run folder"), std::string::npos);
   EXPECT_NE(refusal(d, Mode::kResume).find("not a capsim run folder"), std::string::npos);
   EXPECT_TRUE(fs::exists(d / "vtk" / "holiday.png"));
   EXPECT_TRUE(fs::exists(d / "checkpoints" / "mine.ckpt"));
