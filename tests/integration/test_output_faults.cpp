@@ -21,7 +21,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// In-process stubs (free flow, no load): 201 rows of ~375 bytes, a checkpoint every 10 rows.
+// In-process stubs (free flow, no load): 201 rows of ~480 bytes, a checkpoint every 10 rows.
 std::string write_scene(const std::string& dir, double t_end = 20.0) {
   const std::string path = dir + "/scene.in.toml";
   std::ofstream(path)
@@ -101,8 +101,8 @@ std::string mount_tmpfs(const std::string& dir, long kib) {
 TEST(OutputFaults, FullDiskFailsTheRunAndResumeRecomputesTheLostRows) {
   reference_rows();
   const std::string d = proc::temp_dir("full-disk"), log = d + "/log";
-  // 40–72 KiB: scene.toml, the summary, the log and three 8 KiB checkpoints leave room for 20–60
-  // of the 201 rows (75 KiB), so the disk fills mid-run, on a row or on a checkpoint by size.
+  // 40–72 KiB: scene.toml, the summary, the log and three 8 KiB checkpoints leave room for 20–50
+  // of the 201 rows (94 KiB), so the disk fills mid-run, on a row or on a checkpoint by size.
   std::set<std::string> failed_on;
   for (const long kib : {40, 48, 56, 64, 72}) {
     const std::string mnt = d + "/mnt" + std::to_string(kib);
@@ -129,7 +129,7 @@ TEST(OutputFaults, FullDiskFailsTheRunAndResumeRecomputesTheLostRows) {
 TEST(OutputFaults, FileSizeLimitFailsTheRunAndResumeRecomputesTheLostRows) {
   reference_rows();
   const std::string d = proc::temp_dir("ulimit"), log = d + "/log";
-  // ulimit -f 24 (KiB, bash): the CSV stops at ~64 rows; every other file stays below it. Without
+  // ulimit -f 24 (KiB, bash): the CSV stops at ~50 rows; every other file stays below it. Without
   // SIGXFSZ ignored, capsim would die of the signal instead of seeing EFBIG.
   const int rc = run_capsim({"run", write_scene(d), "--out", d + "/out", "--quiet"}, log, "ulimit -f 24 && ");
   expect_failed_mid_run(rc, d + "/out", log, "File too large");
