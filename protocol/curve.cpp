@@ -35,8 +35,8 @@ std::string encode_z85(const std::string& raw) {
 void write_new_file(const std::string& path, const std::string& text, mode_t mode) {
   const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, mode);
   if (fd < 0) throw std::runtime_error("cannot create " + path + ": " + std::strerror(errno));
-  const bool ok = ::fchmod(fd, mode) == 0 && ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size()) &&
-                  ::fsync(fd) == 0;
+  const bool ok = ::fchmod(fd, mode) == 0 &&
+                  ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size()) && ::fsync(fd) == 0;
   const int err = errno;
   if (::close(fd) != 0 || !ok) {
     ::unlink(path.c_str());
@@ -51,7 +51,8 @@ bool curve_available() { return zmq_has("curve") != 0; }
 KeyPair generate_keypair() {
   if (!curve_available()) throw std::runtime_error("this libzmq was built without CURVE (zmq_has(\"curve\") is false)");
   char pub[41], sec[41];
-  if (zmq_curve_keypair(pub, sec) != 0) throw std::runtime_error(std::string("zmq_curve_keypair: ") + zmq_strerror(zmq_errno()));
+  if (zmq_curve_keypair(pub, sec) != 0)
+    throw std::runtime_error(std::string("zmq_curve_keypair: ") + zmq_strerror(zmq_errno()));
   return {pub, sec};
 }
 
@@ -67,7 +68,7 @@ bool is_z85_key(const std::string& key) { return !decode_z85(key).empty(); }
 void write_keypair(const std::string& prefix, const KeyPair& keys) {
   const std::string pub = prefix + ".public", sec = prefix + ".secret";
   for (const auto& p : {pub, sec}) {
-    struct stat st{};
+    struct stat st {};
     if (::lstat(p.c_str(), &st) == 0) throw std::runtime_error(p + " exists: refusing to overwrite a key");
   }
   write_new_file(sec, keys.secret_key + "\n", 0600);
@@ -83,7 +84,7 @@ std::string read_key_file(const std::string& path, bool secret) {
   std::ifstream in(path);
   if (!in) throw std::invalid_argument("cannot read key file " + path + ": " + std::strerror(errno));
   if (secret) {
-    struct stat st{};
+    struct stat st {};
     if (::stat(path.c_str(), &st) == 0 && (st.st_mode & 077) != 0) {
       char mode[8];
       std::snprintf(mode, sizeof mode, "%04o", static_cast<unsigned>(st.st_mode & 07777));
@@ -95,7 +96,8 @@ std::string read_key_file(const std::string& path, bool secret) {
   while (std::getline(in, line))
     if (!trim(line).empty()) break;
   const std::string key = trim(line);
-  if (!is_z85_key(key)) throw std::invalid_argument("key file " + path + " does not hold a Z85 CURVE key (40 characters)");
+  if (!is_z85_key(key))
+    throw std::invalid_argument("key file " + path + " does not hold a Z85 CURVE key (40 characters)");
   return key;
 }
 
@@ -159,7 +161,8 @@ void ZapHandler::answer(std::vector<zmq::message_t>& req) {
       on_refused_("refused a " + (mechanism.empty() ? std::string("malformed") : mechanism) + " client from " +
                   (address.empty() ? "?" : address) + (who.empty() ? "" : " with unknown key " + who));
   }
-  const std::vector<std::string> reply = {"1.0", text(1), ok ? "200" : "400", ok ? "OK" : "key not allowed", ok ? who : "", ""};
+  const std::vector<std::string> reply = {"1.0",         text(1), ok ? "200" : "400", ok ? "OK" : "key not allowed",
+                                          ok ? who : "", ""};
   for (size_t i = 0; i < reply.size(); ++i)
     socket_.send(zmq::buffer(reply[i]), i + 1 < reply.size() ? zmq::send_flags::sndmore : zmq::send_flags::none);
 }

@@ -28,8 +28,10 @@ struct ScopedEnv {
     ::setenv(name, value.c_str(), 1);
   }
   ~ScopedEnv() {
-    if (had_) ::setenv(name_, saved_.c_str(), 1);
-    else ::unsetenv(name_);
+    if (had_)
+      ::setenv(name_, saved_.c_str(), 1);
+    else
+      ::unsetenv(name_);
   }
   const char* name_;
   std::string saved_;
@@ -80,7 +82,8 @@ TEST(RemoteLinks, SpawnedServerSocketIsPrivateAndSquattersGetNothing) {
   for (int n = 0; n < 4; ++n) {
     squatters.emplace_back(ctx, zmq::socket_type::router);
     squatters.back().set(zmq::sockopt::linger, 0);
-    squatters.back().bind("ipc://" + runtime + "/capsim-" + std::to_string(::getpid()) + "-capsim-fluid-" + std::to_string(n) + ".sock");
+    squatters.back().bind("ipc://" + runtime + "/capsim-" + std::to_string(::getpid()) + "-capsim-fluid-" +
+                          std::to_string(n) + ".sock");
   }
   const geo::Mesh m = geo::make_sphere(geo::BaseSolid::kIcosahedron, 1);
   {
@@ -90,7 +93,7 @@ TEST(RemoteLinks, SpawnedServerSocketIsPrivateAndSquattersGetNothing) {
     EXPECT_LT((out.velocity - geo::BackgroundFlow{}.velocity(m.X)).cwiseAbs().maxCoeff(), 1e-14);
     const auto dirs = capsim_dirs(runtime);
     ASSERT_EQ(dirs.size(), 1u);
-    struct stat st{};
+    struct stat st {};
     ASSERT_EQ(::stat(dirs[0].c_str(), &st), 0);
     EXPECT_EQ(st.st_mode & 0777, 0700u);
     EXPECT_NE(fluid.describe().find(dirs[0].string() + "/"), std::string::npos) << fluid.describe();
@@ -130,7 +133,7 @@ TEST(RemoteLinks, CoupledRunOverCurveGivesTheRowsOfTheSpawnedRun) {
   // capsim keygen: the two files, 0600 secret, no overwrite.
   for (const char* who : {"fluid", "shell", "client"}) ASSERT_EQ(run_capsim({"keygen", d + "/" + who}), 0);
   EXPECT_NE(run_capsim({"keygen", d + "/client"}), 0);
-  struct stat st{};
+  struct stat st {};
   ASSERT_EQ(::stat((d + "/client.secret").c_str(), &st), 0);
   EXPECT_EQ(st.st_mode & 0777, 0600u);
   const std::string client_public = protocol::read_key_file(d + "/client.public", false);
@@ -138,25 +141,28 @@ TEST(RemoteLinks, CoupledRunOverCurveGivesTheRowsOfTheSpawnedRun) {
   std::vector<proc::Child> servers;
   std::vector<std::string> endpoints;
   for (const char* who : {"fluid", "shell"}) {
-    servers.push_back(proc::spawn({proc::bin(std::string("capsim-") + who), "--bind", "tcp://127.0.0.1:*", "--threads", "1",
-                                   "--curve-secret", d + "/" + who + ".secret", "--curve-allow", d + "/allow"},
+    servers.push_back(proc::spawn({proc::bin(std::string("capsim-") + who), "--bind", "tcp://127.0.0.1:*", "--threads",
+                                   "1", "--curve-secret", d + "/" + who + ".secret", "--curve-allow", d + "/allow"},
                                   true, d + "/" + who + ".log"));
     const std::string line = proc::read_line(servers.back().out_fd);
     ASSERT_EQ(line.rfind("listening on ", 0), 0u) << line;
     endpoints.push_back(line.substr(13));
   }
   const std::string scene = std::string(std::getenv("CAPSIM_SOURCE_DIR")) + "/scenes/default.toml";
-  const std::vector<std::string> common = {"--quiet", "--set", "mesh.subdivisions=1", "--set", "time.t_end=0.3",
-                                           "--set", "output.every=0.05", "--set", "solvers.threads=1"};
+  const std::vector<std::string> common = {"--quiet",          "--set", "mesh.subdivisions=1", "--set",
+                                           "time.t_end=0.3",   "--set", "output.every=0.05",   "--set",
+                                           "solvers.threads=1"};
   auto run = [&](const std::string& out, std::vector<std::string> extra) {
     std::vector<std::string> a = {"run", scene, "--out", out};
     a.insert(a.end(), common.begin(), common.end());
     for (auto& e : extra) a.insert(a.end(), {"--set", e});
     return run_capsim(a);
   };
-  const std::vector<std::string> remote = {"solvers.fluid=" + endpoints[0], "solvers.shell=" + endpoints[1],
+  const std::vector<std::string> remote = {"solvers.fluid=" + endpoints[0],
+                                           "solvers.shell=" + endpoints[1],
                                            "solvers.fluid_public_key=" + d + "/fluid.public",
-                                           "solvers.shell_public_key=" + d + "/shell.public", "solvers.retries=1",
+                                           "solvers.shell_public_key=" + d + "/shell.public",
+                                           "solvers.retries=1",
                                            "solvers.timeout_s=20"};
   ASSERT_EQ(run(d + "/spawned", {}), 0);
   std::vector<std::string> with_key = remote;
@@ -177,7 +183,8 @@ TEST(RemoteLinks, CoupledRunOverCurveGivesTheRowsOfTheSpawnedRun) {
   EXPECT_NE(proc::slurp(d + "/stranger-run/summary.json").find("refused this client's CURVE key"), std::string::npos);
   // No keys at all against a CURVE server: no service (exit code 3, unreachable).
   EXPECT_EQ(run(d + "/anonymous-run", {"solvers.fluid=" + endpoints[0], "solvers.shell=" + endpoints[1],
-                                        "solvers.retries=1", "solvers.timeout_s=20"}), 3);
+                                       "solvers.retries=1", "solvers.timeout_s=20"}),
+            3);
   EXPECT_NE(proc::slurp(d + "/fluid.log").find("refused"), std::string::npos) << "the server does not log refusals";
   for (auto& s : servers) {
     ::kill(s.pid, SIGTERM);

@@ -2,10 +2,10 @@
 // server serves only the client keys its ZAP handler lists (anonymous clients, unknown keys and
 // a wrong server key get no service), and that a Shutdown from a non-loopback peer of a server
 // without CURVE gets Error{UNAUTHORIZED} while the server serves on.
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <ifaddrs.h>
 #include <netinet/in.h>
-#include <arpa/inet.h>
 #include <sys/stat.h>
 
 #include <filesystem>
@@ -101,7 +101,7 @@ TEST(Curve, KeygenWritesZ85FilesWithAPrivateSecretAndNeverOverwrites) {
   EXPECT_EQ(slurp(d / "node.secret"), k.secret_key + "\n");
   EXPECT_EQ(k.public_key.size(), 40u);
   EXPECT_EQ(public_key_of(k.secret_key), k.public_key);
-  struct stat st{};
+  struct stat st {};
   ASSERT_EQ(::stat((d / "node.secret").c_str(), &st), 0);
   EXPECT_EQ(st.st_mode & 0777, 0600u);
   EXPECT_EQ(read_key_file((d / "node.secret").string(), true), k.secret_key);
@@ -124,7 +124,8 @@ TEST(Curve, KeyFilesAreCheckedBeforeUse) {
   std::ofstream(d / "short.public") << k.public_key.substr(0, 39) << "\n";
   EXPECT_THROW(read_key_file((d / "short.public").string(), false), std::invalid_argument);
   EXPECT_THROW(read_key_file((d / "absent").string(), false), std::invalid_argument);
-  std::ofstream(d / "allow") << "# the orchestrator on host a\n" << k.public_key << "\n\n  " << generate_keypair().public_key << "  \n";
+  std::ofstream(d / "allow") << "# the orchestrator on host a\n"
+                             << k.public_key << "\n\n  " << generate_keypair().public_key << "  \n";
   EXPECT_EQ(read_allowed_keys((d / "allow").string()).size(), 2u);
   std::ofstream(d / "bad-allow") << k.public_key << "\nnot-a-key\n";
   try {

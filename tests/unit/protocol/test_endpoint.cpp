@@ -27,7 +27,7 @@ TEST(Endpoint, EveryAddressOfTheEndpointMustBeLoopback) {
   EXPECT_FALSE(is_local_endpoint("tcp://127.0.0.1:0;0.0.0.0:5605"));
   EXPECT_FALSE(is_local_endpoint("tcp://0.0.0.0:0;127.0.0.1:5605"));
   EXPECT_FALSE(is_local_endpoint("tcp://*:5555"));
-  EXPECT_FALSE(is_local_endpoint("tcp://eth0:5555"));                 // an interface name
+  EXPECT_FALSE(is_local_endpoint("tcp://eth0:5555"));                  // an interface name
   EXPECT_FALSE(is_local_endpoint("tcp://127.attacker.example:5555"));  // a host name, not 127/8
   EXPECT_FALSE(is_local_endpoint("tcp://[::]:5555"));
   EXPECT_TRUE(is_loopback_host("::ffff:127.0.0.1"));
@@ -94,7 +94,7 @@ TEST(Endpoint, PrivateSocketDirIsFreshOwnerOnlyAndRemoved) {
     PrivateSocketDir a, b;
     EXPECT_NE(a.path(), b.path());
     EXPECT_EQ(fs::path(a.path()).parent_path(), base);
-    struct stat st{};
+    struct stat st {};
     ASSERT_EQ(::stat(a.path().c_str(), &st), 0);
     EXPECT_TRUE(S_ISDIR(st.st_mode));
     EXPECT_EQ(st.st_mode & 0777, 0700u);

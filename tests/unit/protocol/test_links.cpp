@@ -32,12 +32,14 @@ struct SlowServer {
       const std::string ep = s.bound_endpoint() + "\n";
       if (::write(fds[1], ep.data(), ep.size()) != static_cast<ssize_t>(ep.size())) ::_exit(3);
       ::close(fds[1]);
-      s.serve([delay](const Envelope& r) {
-        if (r.has_fluid_evaluate()) std::this_thread::sleep_for(delay);
-        Envelope out = reply_to(r);
-        out.mutable_ack();
-        return out;
-      }, {});
+      s.serve(
+          [delay](const Envelope& r) {
+            if (r.has_fluid_evaluate()) std::this_thread::sleep_for(delay);
+            Envelope out = reply_to(r);
+            out.mutable_ack();
+            return out;
+          },
+          {});
       ::_exit(0);
     }
     ::close(fds[1]);
@@ -65,8 +67,10 @@ ClientOptions options(milliseconds timeout) {
 
 Envelope request(bool evaluate) {
   Envelope e = make_request("s", 0);
-  if (evaluate) e.mutable_fluid_evaluate();
-  else e.mutable_ping();
+  if (evaluate)
+    e.mutable_fluid_evaluate();
+  else
+    e.mutable_ping();
   return e;
 }
 
