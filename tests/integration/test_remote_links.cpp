@@ -173,22 +173,32 @@ TEST(RemoteLinks, CoupledRunOverCurveGivesTheRowsOfTheSpawnedRun) {
   ASSERT_GE(a.rows.size(), 7u);
   for (size_t i = 0; i < a.rows.size(); ++i)
     for (size_t c = 0; c < a.columns.size(); ++c)
-      if (a.columns[c].find("wall") == std::string::npos && a.columns[c].find("seconds") == std::string::npos)
+      if (a.columns[c].find("wall") == std::string::npos && a.columns[c].find("seconds") == std::string::npos) {
         EXPECT_EQ(a.rows[i][c], b.rows[i][c]) << a.columns[c] << " at row " << i;
-  // A key the servers do not list: refused at the handshake, the run stops with exit code 2.
+      }
+  // A key the servers do not list: refused at the handshake, the run stops at its setup (exit
+  // code 3) saying so, without waiting for timeouts.
   ASSERT_EQ(run_capsim({"keygen", d + "/stranger"}), 0);
   std::vector<std::string> stranger = remote;
   stranger.push_back("solvers.client_secret_key=" + d + "/stranger.secret");
-  EXPECT_EQ(run(d + "/stranger-run", stranger), 2);
-  EXPECT_NE(proc::slurp(d + "/stranger-run/summary.json").find("refused this client's CURVE key"), std::string::npos);
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(run(d + "/stranger-run", stranger), 3);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(15));
+  const std::string refused = proc::slurp(d + "/stranger-run/summary.json");
+  EXPECT_NE(refused.find("refused this client's CURVE key"), std::string::npos) << refused;
   // No keys at all against a CURVE server: no service (exit code 3, unreachable).
   EXPECT_EQ(run(d + "/anonymous-run", {"solvers.fluid=" + endpoints[0], "solvers.shell=" + endpoints[1],
                                        "solvers.retries=1", "solvers.timeout_s=20"}),
             3);
-  EXPECT_NE(proc::slurp(d + "/fluid.log").find("refused"), std::string::npos) << "the server does not log refusals";
   for (auto& s : servers) {
     ::kill(s.pid, SIGTERM);
     EXPECT_EQ(proc::wait_for(s.pid, std::chrono::seconds(10)), 0);
   }
+  std::string fluid_out;  // the server's log lines went to its stdout, our pipe
+  for (char buf[4096]; const ssize_t n = ::read(servers[0].out_fd, buf, sizeof buf);) {
+    if (n < 0) break;
+    fluid_out.append(buf, static_cast<size_t>(n));
+  }
+  EXPECT_NE(fluid_out.find("refused a CURVE client"), std::string::npos) << "the server does not log refusals";
   fs::remove_all(d);
 }
