@@ -106,8 +106,9 @@ struct ClientOptions {
   /// tracking off.
   std::chrono::milliseconds heartbeat{1000};
   /// A link with no traffic for this long after a PING (ZMQ_HEARTBEAT_TIMEOUT), or with no
-  /// completed handshake this long after a request was sent, counts as dead (kLinkLost).
-  std::chrono::milliseconds link_timeout{5000};
+  /// completed handshake this long after a request was sent, counts as dead (kLinkLost). 15 s:
+  /// a freshly spawned server on a loaded machine may need several seconds to complete it.
+  std::chrono::milliseconds link_timeout{15000};
 };
 
 /// kTimeout: the link was alive but no reply came within the timeout (a slow evaluation).
