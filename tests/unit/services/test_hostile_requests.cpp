@@ -202,7 +202,10 @@ TEST(HostileRequests, FoldedOrMirroredWallsAreNumericalFailuresNamingTheElement)
   geo::Points mirrored = mesh().X;
   mirrored.col(0) *= -1.0;
   const geo::Points folded = fold_element(mesh().X, mesh().T, 7);
-  for (const auto& [X, says] : {std::pair{mirrored, "inside out"}, std::pair{folded, "element 7 is folded"}}) {
+  for (const auto& wall_case : {std::pair{mirrored, "inside out"}, std::pair{folded, "element 7 is folded"}}) {
+    // Not a structured binding: clang 14 cannot capture one in the lambdas below.
+    const geo::Points& X = wall_case.first;
+    const char* says = wall_case.second;
     for (const auto& [code, msg] : {error_of([&] { fluid.handle(fluid_eval("f", X)); }),
                                     error_of([&] { wall.handle(wall_eval("w", X)); })}) {
       EXPECT_EQ(code, Error::NUMERICAL_FAILURE) << msg;
