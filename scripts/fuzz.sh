@@ -6,6 +6,7 @@
 # a non-zero exit. docs/testing.md.
 #   scripts/fuzz.sh [SECONDS] [TARGET...]     e.g. scripts/fuzz.sh 600 fuzz_shell
 #   scripts/fuzz.sh --corpus                  rewrite the committed server seeds (make_corpus)
+#   scripts/fuzz.sh --replay [TARGET...]      run every committed corpus input once, no mutation (CI)
 # Needs scripts/setup.sh --test (clang, libclang-rt-14-dev).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,6 +20,8 @@ if [ "${1:-}" = "--corpus" ]; then
   "$dir"/fuzz/make_corpus tests/fuzz/corpus
   exit 0
 fi
+replay=0
+if [ "${1:-}" = "--replay" ]; then replay=1; shift; fi
 seconds="${1:-60}"
 [ $# -gt 0 ] && shift
 targets=("$@")
@@ -31,6 +34,17 @@ symbolizer=/usr/lib/llvm-14/bin/llvm-symbolizer
 [ -x "$symbolizer" ] && export ASAN_SYMBOLIZER_PATH="$symbolizer"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 mkdir -p "$dir"/artifacts
+if [ $replay -eq 1 ]; then
+  # Deterministic: every committed corpus input (the seeds and each past finding's regression
+  # input) once through the instrumented target, no mutation; a crash, sanitizer report or
+  # broken reply fails.
+  for t in "${targets[@]}"; do
+    echo "fuzz: replaying tests/fuzz/corpus/$t ($(ls "tests/fuzz/corpus/$t" | wc -l) inputs) through $t"
+    "$dir"/fuzz/"$t" -runs=0 -rss_limit_mb=2048 -timeout=25 "tests/fuzz/corpus/$t" >"$dir/$t-replay.log" 2>&1 ||
+      { tail -n 60 "$dir/$t-replay.log"; echo "fuzz: $t FAILED on a corpus input" >&2; exit 1; }
+  done
+  exit 0
+fi
 for t in "${targets[@]}"; do
   mkdir -p "$dir/corpus/$t"
   log="$dir/$t.log"
