@@ -1,4 +1,4 @@
-// capsim: the orchestrator command line: run, resume, check, keys, keygen, analyze.
+// capsim: the orchestrator command line (DESIGN §5): run, resume, check, keys, analyze.
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdio>
@@ -9,7 +9,6 @@
 #include "orchestrator/run.hpp"
 #include "orchestrator/scene.hpp"
 #include "analysis/wrinkles.hpp"
-#include "protocol/curve.hpp"
 
 namespace {
 extern "C" void on_signal(int) { capsim::orch::request_interrupt(); }
@@ -44,10 +43,6 @@ int main(int argc, char** argv) {
 
   app.add_subcommand("keys", "list every scene key with its default");
 
-  std::string key_prefix;
-  auto* keygen = app.add_subcommand("keygen", "write a CURVE key pair PREFIX.public and PREFIX.secret (docs/remote.md)");
-  keygen->add_option("prefix", key_prefix, "path prefix of the two files (neither may exist)")->required();
-
   // analyze wrinkles DIR: seed §5.4.4 on a VTK snapshot of a run (analysis/wrinkles.hpp)
   auto* analyze = app.add_subcommand("analyze", "post-process a run's outputs");
   analyze->require_subcommand(1);
@@ -70,11 +65,6 @@ int main(int argc, char** argv) {
   try {
     if (app.got_subcommand("keys")) {
       for (const auto& [k, d] : SceneConfig::documented_keys()) std::printf("%-28s %s\n", k.c_str(), d.c_str());
-      return 0;
-    }
-    if (app.got_subcommand("keygen")) {
-      capsim::protocol::write_keypair(key_prefix, capsim::protocol::generate_keypair());
-      std::printf("wrote %s.public and %s.secret (mode 0600)\n", key_prefix.c_str(), key_prefix.c_str());
       return 0;
     }
     if (app.got_subcommand("analyze")) {
