@@ -336,4 +336,14 @@ std::string motion_json(const MotionAnalysis& a, bool with_series) {
   return o.str();
 }
 
+std::string motion_summary_fields(const MotionAnalysis& a) {
+  std::ostringstream o;
+  o << "\"regime\": " << quoted(a.regime) << ",\n  \"regime_reason\": " << quoted(a.reason)
+    << ",\n  \"period\": " << number(a.period) << ",\n  \"period_source\": " << quoted(a.period_source)
+    << ",\n  \"zeta_max_deg\": " << number(a.zeta_max_deg) << ",\n  \"zeta_mean_deg\": " << number(a.zeta_mean_deg)
+    << ",\n  \"xi_mean_deg\": " << number(a.xi_mean_deg) << ",\n  \"energy_mean\": " << number(a.energy_mean)
+    << ",\n  \"tau_zeta\": " << number(a.tau_zeta) << ",\n  \"tau_xi\": " << number(a.tau_xi);
+  return o.str();
+}
+
 }  // namespace capsim::analysis

@@ -109,5 +109,9 @@ MotionAnalysis analyze_motion(const MotionSeries& s, const MotionCriteria& c = {
 /// adds t and the moving averages). Non-finite numbers are written as null.
 std::string motion_text(const MotionAnalysis& a);
 std::string motion_json(const MotionAnalysis& a, bool with_series);
+/// The fields a run's summary.json carries, as `"key": value` pairs joined by ",\n  ": regime,
+/// regime_reason, period, period_source, zeta_max_deg, zeta_mean_deg, xi_mean_deg,
+/// energy_mean, tau_zeta, tau_xi.
+std::string motion_summary_fields(const MotionAnalysis& a);
 
 }  // namespace capsim::analysis

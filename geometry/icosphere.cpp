@@ -147,4 +147,9 @@ void map_to_spheroid(Points& X, double aspect_ratio, double orientation_deg) {
   X = X * F.transpose();
 }
 
+Eigen::Vector3d spheroid_axis(double orientation_deg) {
+  const double z = orientation_deg * std::numbers::pi / 180.0;
+  return {0.0, -std::sin(z), std::cos(z)};
+}
+
 }  // namespace capsim::geo

@@ -22,4 +22,7 @@ Mesh make_sphere(BaseSolid base, int subdivisions, int order = 1);
 /// `orientation_deg` about e_x (ζ0 of Fig. 6.1). Applied in place to `X` (#nodes×3).
 void map_to_spheroid(Points& X, double aspect_ratio, double orientation_deg);
 
+/// The revolution axis e'_z after map_to_spheroid's tilt: (0, −sin ζ0, cos ζ0).
+Eigen::Vector3d spheroid_axis(double orientation_deg);
+
 }  // namespace capsim::geo

@@ -11,7 +11,7 @@ add_library(capsim_orch
   run.cpp
 )
 target_include_directories(capsim_orch PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(capsim_orch PUBLIC capsim::geometry capsim::protocol tomlplusplus::tomlplusplus spdlog::spdlog)
+target_link_libraries(capsim_orch PUBLIC capsim::geometry capsim::analysis capsim::protocol tomlplusplus::tomlplusplus spdlog::spdlog)
 add_library(capsim::orch ALIAS capsim_orch)
 
 add_executable(capsim main.cpp)

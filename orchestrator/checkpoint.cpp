@@ -12,7 +12,7 @@ namespace capsim::orch {
 namespace {
 
 constexpr char kMagic[8] = {'C', 'A', 'P', 'S', 'I', 'M', 'C', 'K'};
-constexpr uint32_t kFormat = 4;  // 4: + RKC spectral radius and its step
+constexpr uint32_t kFormat = 5;  // 4: + RKC spectral radius and its step; 5: + tracked motion axis
 
 class Writer {
  public:
@@ -88,6 +88,7 @@ std::string encode_checkpoint(const RunState& s, uint64_t scene_hash) {
   w.put(s.last_row_t);
   w.put(s.spectral_radius);
   w.put<int64_t>(s.spectral_radius_step);
+  for (int k = 0; k < 3; ++k) w.put(s.motion_axis(k));
   const uint64_t sum = fnv1a64(w.bytes.data(), w.bytes.size());
   w.put(sum);
   return w.bytes;
@@ -103,6 +104,8 @@ RunState decode_checkpoint(const std::string& bytes, uint64_t scene_hash) {
   Reader r(bytes);
   for (int i = 0; i < 8; ++i) (void)r.get<char>();
   const auto format = r.get<uint32_t>();
+  if (format == 4)
+    throw std::runtime_error("format version 4, written before the tracked motion axis (format 5): its run cannot resume to the same rows; rerun it");
   if (format != kFormat) throw std::runtime_error("format version " + std::to_string(format) + " (expected " + std::to_string(kFormat) + ")");
   if (r.get<uint64_t>() != scene_hash) throw std::runtime_error("written for a different scene");
   RunState s;
@@ -120,6 +123,7 @@ RunState decode_checkpoint(const std::string& bytes, uint64_t scene_hash) {
   s.last_row_t = r.get<double>();
   s.spectral_radius = r.get<double>();
   s.spectral_radius_step = static_cast<long>(r.get<int64_t>());
+  for (int k = 0; k < 3; ++k) s.motion_axis(k) = r.get<double>();
   if (r.pos() + 8 != bytes.size()) throw std::runtime_error("unexpected trailing bytes");
   return s;
 }

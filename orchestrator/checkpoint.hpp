@@ -32,6 +32,9 @@ struct RunState {
   double last_row_t = -1.0;     ///< time of the last timeseries row (−1: none yet)
   double spectral_radius = 0.0; ///< RKC: last estimate of ρ(∂v/∂x) (0: none yet)
   long spectral_radius_step = -1;  ///< step at which it was estimated
+  /// The tracked inertia axis (observables.hpp track_motion_axis): followed step by step, so
+  /// it is run state, not recomputable from X alone.
+  Eigen::Vector3d motion_axis = Eigen::Vector3d::UnitZ();
 };
 
 uint64_t fnv1a64(const void* data, size_t size, uint64_t seed = 1469598103934665603ull);

@@ -8,7 +8,9 @@
 
 #include "orchestrator/run.hpp"
 #include "orchestrator/scene.hpp"
+#include "analysis/motion_analysis.hpp"
 #include "analysis/wrinkles.hpp"
+#include "orchestrator/outputs.hpp"
 
 namespace {
 extern "C" void on_signal(int) { capsim::orch::request_interrupt(); }
@@ -58,6 +60,14 @@ int main(int argc, char** argv) {
   wrinkles->add_flag("--json", wr_json, "JSON output");
   wrinkles->add_flag("--section", wr_section, "with --json: include the whole section s, residual");
 
+  // analyze motion DIR: seed 6.2.4 / 7.2.3 on a run's timeseries.csv (analysis/motion_analysis.hpp)
+  std::string mo_dir;
+  bool mo_json = false, mo_series = false;
+  auto* motion = analyze->add_subcommand("motion", "period, moving averages, equilibrium values, regime, tau (seed 6.2.4, 7.2.3, Eq. 7.8)");
+  motion->add_option("dir", mo_dir, "output folder of the run")->required()->check(CLI::ExistingDirectory);
+  motion->add_flag("--json", mo_json, "JSON output");
+  motion->add_flag("--series", mo_series, "with --json: include t and the moving averages");
+
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -65,6 +75,12 @@ int main(int argc, char** argv) {
   try {
     if (app.got_subcommand("keys")) {
       for (const auto& [k, d] : SceneConfig::documented_keys()) std::printf("%-28s %s\n", k.c_str(), d.c_str());
+      return 0;
+    }
+    if (analyze->got_subcommand("motion")) {
+      const Table t = read_csv((std::filesystem::path(mo_dir) / "timeseries.csv").string());
+      const MotionAnalysis a = analyze_motion(motion_series(t.columns, t.rows));
+      std::cout << (mo_json ? motion_json(a, mo_series) : motion_text(a));
       return 0;
     }
     if (app.got_subcommand("analyze")) {

@@ -3,9 +3,11 @@
 // them, the largest normal load, and a Lagrangian marker for the tank-treading motion.
 #pragma once
 
+#include <Eigen/Core>
 #include <string>
 #include <vector>
 
+#include "analysis/motion_tracking.hpp"
 #include "geometry/mesh.hpp"
 
 namespace capsim::orch {
@@ -23,15 +25,30 @@ struct ObservableContext {
   /// Shape measures (Dxy, θ, D12…, L1–L3) from the curved surface through the nodes
   /// (geo::curved_volume_moments) instead of the inscribed polyhedron (output.shape_measure).
   bool curved_shape = true;
+  /// Motion (analysis/motion_tracking.hpp): the revolution axis e'_z the tracked inertia axis
+  /// starts from, and the material point A that starts at the tip of that axis (on the
+  /// curved surface when curved_shape).
+  Eigen::Vector3d revolution_axis = Eigen::Vector3d::UnitZ();
+  analysis::SurfaceLocation pole;
 };
 
-ObservableContext make_observable_context(const geo::Mesh& reference, bool curved_shape = true);
+/// `revolution_axis`: e'_z of the reference shape (unit; the sphere's is arbitrary, e_z rotated
+/// like a spheroid's).
+ObservableContext make_observable_context(const geo::Mesh& reference, bool curved_shape = true,
+                                          const Eigen::Vector3d& revolution_axis = Eigen::Vector3d::UnitZ());
 
-/// One timeseries row (values in timeseries_columns() order). `velocity` (#nodes×3, the one the
-/// integrator moves the nodes with) gives the column power = ∫ q·v dS; empty: power = NaN.
+/// The tracked inertia axis at the start: the principal axis nearest e'_z.
+Eigen::Vector3d initial_motion_axis(const ObservableContext& ctx, const geo::Points& X0);
+/// The tracked axis after a step to positions X (#nodes×3): called at EVERY accepted step, so
+/// it follows one physical axis through crossings of L1, L2, L3 (motion_tracking.hpp).
+Eigen::Vector3d track_motion_axis(const ObservableContext& ctx, const geo::Points& X, const Eigen::Vector3d& previous);
+
+/// One timeseries row (values in timeseries_columns() order); `motion_axis` the tracked axis at
+/// this state. `velocity` (#nodes×3, the one the integrator moves the nodes with) gives the
+/// column power = ∫ q·v dS; empty: power = NaN.
 std::vector<double> observe(const ObservableContext& ctx, double t, long step, double dt,
                             const geo::Points& X, const WallOutput& wall, int fluid_iterations,
-                            double flux_removed, const geo::Points& velocity = {});
+                            double flux_removed, const Eigen::Vector3d& motion_axis, const geo::Points& velocity = {});
 
 /// Area-weighted outward node normals (#nodes×3, unit), from the flat vertex triangles; P2
 /// mid-edge nodes get the mean of their two elements' normals.

@@ -14,6 +14,7 @@
 #include <sstream>
 #include <zmq.hpp>
 
+#include "analysis/motion_analysis.hpp"
 #include "geometry/icosphere.hpp"
 #include "geometry/surface.hpp"
 #include "orchestrator/atomic_file.hpp"
@@ -161,6 +162,7 @@ std::string write_summary(const std::string& dir, const std::string& status, con
   o << "  \"fluid_evaluations\": " << st.fluid_evaluations << ",\n  \"wall_evaluations\": " << st.wall_evaluations << ",\n";
   o << "  \"rejected_steps\": " << st.rejected_steps << ",\n  \"server_restarts\": " << restarts << ",\n";
   o << "  \"steady_window\": " << std::max(1.0, 0.1 * t_end) << ",\n  \"steady\": {";
+  std::string motion;  // the motion analysis' summary fields (analysis/motion_analysis.hpp)
   try {
     const Table t = read_csv((fs::path(dir) / "timeseries.csv").string());
     const auto means = steady_means(t, std::max(1.0, 0.1 * t_end));
@@ -172,9 +174,10 @@ std::string write_summary(const std::string& dir, const std::string& status, con
       if (std::isfinite(v)) o << v; else o << "null";
       first = false;
     }
+    motion = analysis::motion_summary_fields(analysis::analyze_motion(analysis::motion_series(t.columns, t.rows)));
   } catch (const std::exception&) {
   }
-  o << "\n  }\n}\n";
+  o << "\n  }" << (motion.empty() ? "" : ",\n  " + motion) << "\n}\n";
   return write_file_best_effort((fs::path(dir) / "summary.json").string(), o.str());
 }
 
@@ -336,7 +339,8 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
   }
   const Integrator method = parse_integrator(scene.time.integrator);
   const MeshInfo mesh_info{mesh.num_nodes(), mesh.num_elements(), geo::mean_edge_length(mesh.X, mesh.T)};
-  const ObservableContext obs = make_observable_context(mesh, scene.output.shape_measure == "curved");
+  const ObservableContext obs = make_observable_context(mesh, scene.output.shape_measure == "curved",
+                                                        geo::spheroid_axis(scene.capsule.orientation_deg));
 
   RunState st;
   const std::string ckdir = (fs::path(dir) / "checkpoints").string();
@@ -353,6 +357,7 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
                                    "give --t-end >= {:.10g}", scene.time.t_end, st.t, st.t));
   } else {
     st.X = mesh.X;
+    st.motion_axis = initial_motion_axis(obs, st.X);
     st.dt = scene.time.dt > 0 ? scene.time.dt : automatic_dt(scene, mesh);
   }
   const double dt_nominal = scene.time.dt > 0 ? scene.time.dt : automatic_dt(scene, mesh);
@@ -453,7 +458,7 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
       if (!cached_first) cached_first = f(st.t, st.X, st.wall_state, st.last_velocity);
       const Stage& first = *cached_first;
       if (due(st.next_output, scene.output.every)) {
-        const auto row = observe(obs, st.t, st.step, st.dt, st.X, first.wall, first.fluid_iterations, first.flux_removed, first.velocity);
+        const auto row = observe(obs, st.t, st.step, st.dt, st.X, first.wall, first.fluid_iterations, first.flux_removed, st.motion_axis, first.velocity);
         ts->append(row);
         last_dxy = row[1];
         have_dxy = true;
@@ -462,7 +467,7 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
         st.rows_written = ts->rows();
       }
       if (!have_dxy) {  // a resumed run between output rows
-        last_dxy = observe(obs, st.t, st.step, st.dt, st.X, first.wall, first.fluid_iterations, first.flux_removed, first.velocity)[1];
+        last_dxy = observe(obs, st.t, st.step, st.dt, st.X, first.wall, first.fluid_iterations, first.flux_removed, st.motion_axis, first.velocity)[1];
         have_dxy = true;
       }
       if (due(st.next_vtk, scene.output.vtk_every)) {
@@ -477,7 +482,7 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
       const bool done = st.t >= t_end - eps;
       if (done) {
         if (st.last_row_t != st.t) {  // t_end off the output grid: still end with a row
-          ts->append(observe(obs, st.t, st.step, st.dt, st.X, first.wall, first.fluid_iterations, first.flux_removed, first.velocity));
+          ts->append(observe(obs, st.t, st.step, st.dt, st.X, first.wall, first.fluid_iterations, first.flux_removed, st.motion_axis, first.velocity));
           st.last_row_t = st.t;
           st.rows_written = ts->rows();
         }
@@ -557,6 +562,7 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
       st.X = std::move(r.X);
       st.wall_state = std::move(r.wall_state);
       st.last_velocity = std::move(r.last_velocity);
+      st.motion_axis = track_motion_axis(obs, st.X, st.motion_axis);  // every step: one physical axis
       st.t = hit ? t_event : st.t + h;
       ++st.step;
       cached_first.reset();

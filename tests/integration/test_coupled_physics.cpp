@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <numbers>
 
+#include "analysis/motion_analysis.hpp"
 #include "orchestrator/outputs.hpp"
 #include "process_helpers.hpp"
 
@@ -106,4 +108,24 @@ TEST(CoupledPhysics, ElasticEnergyChangesByThePowerOfTheLoad) {
   const double dE = t.rows.back()[E] - t.rows.front()[E];
   EXPECT_GT(dE, 1.0);  // the capsule has stored energy by γ̇t = 1 (1.41 measured)
   EXPECT_NEAR(work, dE, 2.5e-5 * dE);  // 2.7× the measured 9.4e-6
+}
+
+TEST(CoupledPhysics, StiffSpheroidFollowsJefferysOrbit) {
+  // Ca_s = 0.002: the a/b = 2 spheroid with its axis in the shear plane (ζ0 = 90°) turns as a
+  // rigid body, Jeffery (1922): period 2π(r + 1/r) = 5π for r = 2, measured here by the motion
+  // analysis (the marker's return to e_x). 42 nodes (s = 1): 15.94, 1.5 % above (s = 2: 15.737,
+  // 0.18 %; docs/outputs.md "Motion"); the band is 2.5 %. The axis stays in the shear plane.
+  const std::string d = proc::temp_dir("jeffery");
+  ASSERT_EQ(run_capsim({"run", scene(), "--out", d, "--quiet", "--set", "capsule.shape=spheroid", "--set",
+                        "capsule.aspect_ratio=2", "--set", "capsule.orientation_deg=90", "--set", "flow.capillary=0.002",
+                        "--set", "wall.law=skalak", "--set", "mesh.subdivisions=1", "--set", "time.t_end=20"}),
+            0);
+  const orch::Table t = orch::read_csv(d + "/timeseries.csv");
+  const analysis::MotionAnalysis m = analysis::analyze_motion(analysis::motion_series(t.columns, t.rows));
+  const double jeffery = 2 * std::numbers::pi * (2 + 0.5);
+  EXPECT_EQ(m.period_source, "marker");
+  EXPECT_NEAR(m.period, jeffery, 0.025 * jeffery);
+  EXPECT_GT(m.zeta_min_deg, 89.9);
+  const std::string s = proc::slurp(d + "/summary.json");
+  EXPECT_NE(s.find("\"period_source\": \"marker\""), std::string::npos) << s;
 }

@@ -2,6 +2,7 @@
 // are detected, and that the newest valid checkpoint is chosen when a later one is damaged.
 #include <gtest/gtest.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
@@ -25,6 +26,7 @@ RunState sample(long step) {
   s.next_output = 12;
   s.next_checkpoint = 3;
   s.fluid_evaluations = 99;
+  s.motion_axis = Eigen::Vector3d(0.6, -0.8, 1e-17);
   return s;
 }
 std::string tmpdir(const char* name) {
@@ -46,6 +48,23 @@ TEST(Checkpoint, RoundTripIsExact) {
   EXPECT_EQ(r.rows_written, 11);
   EXPECT_EQ(r.next_output, 12);
   EXPECT_EQ(r.fluid_evaluations, 99);
+  EXPECT_EQ(r.motion_axis, s.motion_axis);
+}
+
+TEST(Checkpoint, FormatFourWithoutTheMotionAxisIsAClearError) {
+  // A format-4 file is this one without the last three doubles (the tracked axis), version 4.
+  const std::string v5 = encode_checkpoint(sample(5), 77);
+  std::string v4 = v5.substr(0, v5.size() - 8 - 3 * sizeof(double));
+  const uint32_t four = 4;
+  std::memcpy(v4.data() + 8, &four, sizeof four);
+  const uint64_t sum = fnv1a64(v4.data(), v4.size());
+  v4.append(reinterpret_cast<const char*>(&sum), sizeof sum);
+  try {
+    decode_checkpoint(v4, 77);
+    FAIL() << "format 4 accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("format version 4, written before the tracked motion axis"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Checkpoint, DamageIsDetected) {

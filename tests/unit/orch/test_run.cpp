@@ -10,6 +10,7 @@
 #include <limits>
 #include <numbers>
 
+#include "analysis/motion_analysis.hpp"
 #include "orchestrator/outputs.hpp"
 #include "orchestrator/observables.hpp"
 #include "orchestrator/run.hpp"
@@ -358,4 +359,79 @@ TEST(Run, SecondRunOnARunFolderNeedsForce) {
   EXPECT_FALSE(fs::exists(d + "/vtk"));
   EXPECT_FALSE(fs::exists(d + "/checkpoints/step_0000000020.ckpt"));
   EXPECT_EQ(read_csv(d + "/timeseries.csv").rows.size(), 6u);
+}
+
+namespace {
+/// An a/b = 2 spheroid tilted by ζ0 = 30° (e'_z = (0, −sin 30°, cos 30°)) carried by the stub's
+/// linear flow u = ω × x, |ω| = 0.5: a rigid rotation about e_z or e_x (RK2, dt = 0.05).
+SceneConfig rotating_spheroid(const std::string& about, double t_end) {
+  SceneConfig c = stub_scene("linear", "rk2", 0.05, t_end);
+  c.set("capsule.shape=spheroid");
+  c.set("capsule.aspect_ratio=2");
+  c.set("capsule.orientation_deg=30");
+  c.set("output.shape_measure=curved");
+  c.set(about == "z" ? "flow.gradient=[0, 0.5, 0, -0.5, 0, 0, 0, 0, 0]" : "flow.gradient=[0, 0, 0, 0, 0, 0.5, 0, -0.5, 0]");
+  return c;
+}
+/// RK2's rotation per step of a rotation at rate 0.5 with dt = 0.05 (I + hA + h²A²/2 turns the
+/// rotation plane by atan2(hω, 1 − (hω)²/2) and scales it by √(1 + (hω)⁴/4)): its angular rate.
+double rk2_rate() {
+  const double hw = 0.05 * 0.5;
+  return std::atan2(hw, 1 - hw * hw / 2) / 0.05;
+}
+}  // namespace
+
+TEST(Run, RigidPrecessionAboutTheVorticityAxisGivesZetaXiAndPeriod) {
+  // ω = −0.5 e_z turns the tilted spheroid about e_z: ζ = ξ = 30° at all times, the tip M and the
+  // material pole A coincide at the distance a = 2^(2/3) from the centroid, and the marker (the
+  // node on e'_x = e_x) returns to the e_x axis every 2π/0.5 = 4π. RK2 grows the rotation plane's
+  // components by 1 + (ω dt)⁴/8 per step (4.9e-8), which tilts the axis by about 4e-5° per unit
+  // time (measured 4.04e-5), and shifts the phase by O((ω dt)²).
+  const std::string d = fresh_dir("precession");
+  const Table t = run_scene(rotating_spheroid("z", 30), d);
+  const double a = std::cbrt(4.0);
+  for (const auto& r : t.rows) {
+    EXPECT_NEAR(r[t.col("zeta_deg")], 30.0, 6e-5 * r[0] + 1e-9) << r[0];
+    EXPECT_NEAR(r[t.col("xi_deg")], 30.0, 6e-5 * r[0] + 1e-9) << r[0];
+    const Eigen::Vector3d tip(r[t.col("tip_x")], r[t.col("tip_y")], r[t.col("tip_z")]);
+    const Eigen::Vector3d pole(r[t.col("pole_x")], r[t.col("pole_y")], r[t.col("pole_z")]);
+    EXPECT_NEAR(tip.norm(), a, 6e-7 * r[0] + 1e-9) << r[0];
+    EXPECT_LT((tip - pole).norm(), 6e-7 * r[0] + 1e-9) << r[0];  // the same distortion: 4.5e-7 per unit time
+  }
+  const std::string s = slurp(d + "/summary.json");
+  const analysis::MotionAnalysis m = analysis::analyze_motion(analysis::motion_series(t.columns, t.rows));
+  EXPECT_EQ(m.period_source, "marker");
+  EXPECT_NEAR(m.period, 2 * std::numbers::pi / rk2_rate(), 1e-7);  // 4π·(1 − 1.0e-4): RK2's phase
+  EXPECT_EQ(m.regime, "wobbling") << m.reason;  // off the plane, turning as a whole about e_z
+  EXPECT_NE(s.find("\"regime\": \"wobbling\""), std::string::npos) << s;
+  EXPECT_NE(s.find("\"period\": " + std::to_string(m.period).substr(0, 6)), std::string::npos) << s;
+}
+
+TEST(Run, TrackedAxisFollowsARotationThroughZeroAndNinetyDegrees) {
+  // ω = −0.5 e_x: the revolution axis is R(30° − 0.5 t) e_z (rotation about e_x), so
+  // ζ = acos|cos(30° − 0.5 t)| passes 0° and 90° repeatedly; the axis column keeps that one
+  // direction (no sign flip, no jump to another principal axis).
+  const std::string d = fresh_dir("tumble-x");
+  const Table t = run_scene(rotating_spheroid("x", 12), d);
+  for (const auto& r : t.rows) {
+    const double th = 30 * std::numbers::pi / 180 - rk2_rate() * r[0];  // the yz-plane turns rigidly
+    const Eigen::Vector3d expected(0, -std::sin(th), std::cos(th));
+    const Eigen::Vector3d axis(r[t.col("axis_x")], r[t.col("axis_y")], r[t.col("axis_z")]);
+    EXPECT_GT(axis.dot(expected), 1 - 1e-9) << "t = " << r[0];
+    EXPECT_NEAR(r[t.col("zeta_deg")], std::acos(std::abs(std::cos(th))) * 180 / std::numbers::pi, 1e-7) << "t = " << r[0];
+  }
+}
+
+TEST(Run, ResumeKeepsTheTrackedAxis) {
+  // Resumed at t = 4, when the axis has turned 115° from e'_z: a resume that restarted the
+  // tracking from e'_z would pick the opposite sign of the axis; the checkpoint carries it.
+  const std::string full = fresh_dir("axis-full"), part = fresh_dir("axis-part");
+  const Table a = run_scene(rotating_spheroid("x", 8), full);
+  run_scene(rotating_spheroid("x", 4), part);
+  auto f = default_side_factory();
+  ASSERT_EQ(execute(SceneConfig::from_file(part + "/scene.toml"), {.out_dir = part, .resume = true, .t_end_override = 8.0, .quiet = true}, *f).exit_code, 0);
+  const Table b = read_csv(part + "/timeseries.csv");
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  for (size_t i = 0; i < a.rows.size(); ++i) EXPECT_EQ(a.rows[i], b.rows[i]) << "row " << i;
+  EXPECT_LT(a.rows.back()[a.col("axis_z")], -0.5);  // the axis has turned past 90°
 }
