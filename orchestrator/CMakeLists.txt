@@ -9,10 +9,13 @@ add_library(capsim_orch
   integrator.cpp
   run_folder.cpp
   run.cpp
+  post_scripts.cpp
 )
 target_include_directories(capsim_orch PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(capsim_orch PUBLIC capsim::geometry capsim::analysis capsim::protocol tomlplusplus::tomlplusplus spdlog::spdlog)
 add_library(capsim::orch ALIAS capsim_orch)
+# capsim sweep / plot run the Python scripts of post/ from the source tree when not installed
+set_source_files_properties(post_scripts.cpp PROPERTIES COMPILE_DEFINITIONS "CAPSIM_SOURCE_POST_DIR=\"${PROJECT_SOURCE_DIR}/post\"")
 
 add_executable(capsim main.cpp)
 target_link_libraries(capsim PRIVATE capsim::orch capsim::analysis CLI11::CLI11)

@@ -1,4 +1,5 @@
-// capsim: the orchestrator command line (DESIGN §5): run, resume, check, keys, analyze.
+// capsim: the orchestrator command line (DESIGN §5): run, resume, check, keys, analyze; sweep and
+// plot hand over to the Python scripts of post/ (orchestrator/post_scripts.hpp, docs/sweeps.md).
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdio>
@@ -6,6 +7,7 @@
 #include <iostream>
 #include <limits>
 
+#include "orchestrator/post_scripts.hpp"
 #include "orchestrator/run.hpp"
 #include "orchestrator/scene.hpp"
 #include "analysis/motion_analysis.hpp"
@@ -68,6 +70,19 @@ int main(int argc, char** argv) {
   motion->add_flag("--json", mo_json, "JSON output");
   motion->add_flag("--series", mo_series, "with --json: include t and the moving averages");
 
+  // sweep SPEC --out DIR / plot DIR: post/sweep.py, post/plot.py (docs/sweeps.md)
+  std::string sweep_spec, sweep_out, sweep_engine = "local", plot_dir;
+  int sweep_jobs = 1;
+  bool sweep_dry = false;
+  auto* sweep = app.add_subcommand("sweep", "run a grid of scenes through Snakemake (docs/sweeps.md)");
+  sweep->add_option("spec", sweep_spec, "sweep specification (TOML)")->required()->check(CLI::ExistingFile);
+  sweep->add_option("--out", sweep_out, "sweep folder (runs/, summary.csv, ...)")->required();
+  sweep->add_option("--jobs", sweep_jobs, "points run at the same time")->capture_default_str()->check(CLI::PositiveNumber);
+  sweep->add_option("--engine", sweep_engine, "where the points run")->capture_default_str()->check(CLI::IsMember({"local", "slurm"}));
+  sweep->add_flag("--dry-run", sweep_dry, "print what would run, run nothing");
+  auto* plot = app.add_subcommand("plot", "PNG figures and their data (CSV) of a run or a sweep, into DIR/plots/");
+  plot->add_option("dir", plot_dir, "run or sweep folder")->required()->check(CLI::ExistingDirectory);
+
   CLI11_PARSE(app, argc, argv);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
@@ -83,6 +98,13 @@ int main(int argc, char** argv) {
       std::cout << (mo_json ? motion_json(a, mo_series) : motion_text(a));
       return 0;
     }
+
+    if (app.got_subcommand("sweep")) {
+      std::vector<std::string> a{sweep_spec, "--out", sweep_out, "--jobs", std::to_string(sweep_jobs), "--engine", sweep_engine, "--capsim", self_executable()};
+      if (sweep_dry) a.push_back("--dry-run");
+      exec_post_script("sweep.py", a);
+    }
+    if (app.got_subcommand("plot")) exec_post_script("plot.py", {plot_dir});
     if (app.got_subcommand("analyze")) {
       const SurfaceSnapshot snap = snapshot_at(wr_dir, wr_time);
       WrinkleResult r = analyze_wrinkles(snap.X, snap.T, wr_opt);

@@ -2,9 +2,13 @@
 # Install the Debian packages capsim needs, if any are missing. Idempotent and quick when
 # everything is already there (one dpkg query, no network).
 #   scripts/setup.sh           what ./run.sh needs (build and run)
+#   scripts/setup.sh --sweep   also Snakemake, the engine of `capsim sweep` (docs/sweeps.md; a
+#                              large install: minutes on a fresh machine, hence not by default)
 #   scripts/setup.sh --test    also the tools only the tests need (./test.sh, .ci/run): clang
 #                              and its sanitizer/libFuzzer runtime (libclang-rt-14-dev, a
-#                              Recommends that --no-install-recommends skips), llvm-symbolizer
+#                              Recommends that --no-install-recommends skips), llvm-symbolizer,
+#                              Snakemake, and Slurm + munge for the one-node cluster of the
+#                              Slurm sweep test (tests/python/test_sweep_slurm.py)
 set -euo pipefail
 
 PACKAGES=(
@@ -15,14 +19,17 @@ PACKAGES=(
   libprotobuf-dev protobuf-compiler
   libtomlplusplus-dev libcli11-dev libspdlog-dev nlohmann-json3-dev
   googletest libgtest-dev libbenchmark-dev libomp-dev
-  python3 python3-zmq python3-protobuf
+  python3 python3-zmq python3-protobuf python3-matplotlib
   iproute2
 )
-TEST_PACKAGES=(clang libclang-rt-14-dev llvm-14)
+SWEEP_PACKAGES=(snakemake)
+TEST_PACKAGES=(clang libclang-rt-14-dev llvm-14 "${SWEEP_PACKAGES[@]}" slurm-wlm munge)
 if [ "${1:-}" = "--test" ]; then
   PACKAGES+=("${TEST_PACKAGES[@]}")
+elif [ "${1:-}" = "--sweep" ]; then
+  PACKAGES+=("${SWEEP_PACKAGES[@]}")
 elif [ $# -gt 0 ]; then
-  echo "usage: scripts/setup.sh [--test]" >&2; exit 2
+  echo "usage: scripts/setup.sh [--test | --sweep]" >&2; exit 2
 fi
 
 missing=()

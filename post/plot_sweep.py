@@ -1,0 +1,116 @@
+"""Figures of a sweep folder (summary.csv, points.json): each a PNG in DIR/plots/ with a CSV of
+the summary.csv cells it draws (completed points only).
+
+- steady_Dxy (and energy_mean, E∞, when the motion analysis wrote it) against the first grid key,
+  one line per combination of the other keys;
+- regime_map: the points over the first two keys, coloured by regime, labelled with ζ_max when
+  the motion analysis wrote them (seed Fig. 6.10a, 7.8).
+"""
+import csv
+import itertools
+import os
+
+REGIME_COLOURS = {"tank-treading": "tab:blue", "tumbling": "tab:red", "swinging": "tab:green",
+                  "rolling": "tab:orange", "wobbling": "tab:purple",
+                  "oscillating-swinging": "tab:olive", "unsettled": "tab:gray"}
+Y_LABELS = {"steady_Dxy": "steady Taylor parameter Dxy (–)",
+            "energy_mean": "E∞: mean elastic energy (μγ̇ℓ³)"}
+
+
+def read_summary_csv(sweep_dir):
+    with open(os.path.join(sweep_dir, "summary.csv"), newline="") as f:
+        table = list(csv.reader(f))
+    return table[0], table[1:]
+
+
+def _number(text):
+    try:
+        return float(text)
+    except ValueError:
+        return None
+
+
+def _key_label(key):
+    return f"{key} (dimensionless)" if key.startswith("flow.") or key.startswith("wall.") else key
+
+
+def sweep_figures(sweep_dir, keys):
+    """[(name, header, rows, draw)] as in plot_run.run_figures."""
+    header, rows = read_summary_csv(sweep_dir)
+    col = {n: i for i, n in enumerate(header)}
+    done = [r for r in rows if r[col["status"]] == "completed"]
+    figures = []
+    for y in ("steady_Dxy", "energy_mean"):
+        if y in col and keys and any(_number(r[col[y]]) is not None for r in done):
+            cols = keys + [y]
+            picked = [[r[col[c]] for c in cols] for r in done]
+            figures.append((y, cols, picked, _curve_drawer(keys, y, picked)))
+    if len(keys) >= 2 and "regime" in col:
+        extra = [c for c in ("zeta_max_deg",) if c in col]
+        cols = keys + ["regime"] + extra
+        picked = [[r[col[c]] for c in cols] for r in done if r[col["regime"]]]
+        if picked:
+            figures.append(("regime_map", cols, picked, _map_drawer(keys, bool(extra), picked)))
+    return figures
+
+
+def _axis_positions(values):
+    """Numbers where every value is one, else categories 0, 1, ... in order of appearance."""
+    nums = [_number(v) for v in values]
+    if all(n is not None for n in nums):
+        return nums, None
+    cats = list(dict.fromkeys(values))
+    return [cats.index(v) for v in values], cats
+
+
+def _curve_drawer(keys, y, rows):
+    def draw(fig, title):
+        ax = fig.subplots()
+        others = keys[1:]
+        groups = {}
+        for r in rows:
+            groups.setdefault(tuple(r[1:len(keys)]), []).append(r)
+        for combo, grp in groups.items():
+            xs, cats = _axis_positions([r[0] for r in grp])
+            pts = sorted(zip(xs, [float(r[-1]) for r in grp]))
+            label = ", ".join(f"{k}={v}" for k, v in zip(others, combo)) or None
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], "o-", label=label)
+            if cats:
+                ax.set_xticks(range(len(cats)), cats)
+        ax.set_xlabel(_key_label(keys[0]))
+        ax.set_ylabel(Y_LABELS[y])
+        ax.grid(True, alpha=0.3)
+        if others:
+            ax.legend(fontsize="small")
+        fig.suptitle(title)
+
+    return draw
+
+
+def _map_drawer(keys, labelled, rows):
+    def draw(fig, title):
+        ax = fig.subplots()
+        xs, xcats = _axis_positions([r[0] for r in rows])
+        ys, ycats = _axis_positions([r[1] for r in rows])
+        regime_at = len(keys)
+        for regime in dict.fromkeys(r[regime_at] for r in rows):
+            idx = [i for i, r in enumerate(rows) if r[regime_at] == regime]
+            ax.scatter([xs[i] for i in idx], [ys[i] for i in idx], s=120, label=regime,
+                       color=REGIME_COLOURS.get(regime, "black"))
+        if labelled:
+            for x, y, r in zip(xs, ys, rows):
+                if _number(r[-1]) is not None:
+                    ax.annotate(f"{float(r[-1]):.0f}°", (x, y), textcoords="offset points", xytext=(0, 9),
+                                ha="center", fontsize="small")
+        if xcats:
+            ax.set_xticks(range(len(xcats)), xcats)
+        if ycats:
+            ax.set_yticks(range(len(ycats)), ycats)
+        ax.set_xlabel(_key_label(keys[0]))
+        ax.set_ylabel(_key_label(keys[1]))
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize="small", title="regime" + (" (labels: ζ_max)" if labelled else ""))
+        more = f" (other keys: {', '.join(keys[2:])} overlaid)" if len(keys) > 2 else ""
+        fig.suptitle(title + "\nmotion regimes" + more)
+
+    return draw

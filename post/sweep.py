@@ -1,0 +1,172 @@
+"""capsim sweep SPEC.toml --out DIR [--jobs N] [--engine local|slurm] [--dry-run]
+
+Run by `capsim sweep` (orchestrator/main.cpp) with Debian's /usr/bin/python3. Expands SPEC into
+points (post/sweep_spec.py), writes DIR/scenes/<id>.toml (each point's scene resolved by
+`capsim check`), DIR/points.json and DIR/Snakefile, has Snakemake bring every point's
+done-marker up to date, and writes DIR/summary.csv. A second sweep on DIR runs only what is
+missing, failed or interrupted (post/run_point.py decides run, resume or restart per point).
+Exit status: 0 every point completed, 1 bad spec or folder, 3 some point not completed,
+130 stopped by a signal. docs/sweeps.md.
+"""
+import argparse
+import fcntl
+import json
+import os
+import signal
+import subprocess
+import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from run_point import plan  # noqa: E402
+from sweep_spec import Spec, SpecError  # noqa: E402
+from sweep_summary import write_summary_csv  # noqa: E402
+import sweep_workflow  # noqa: E402
+
+PYTHON = "/usr/bin/python3"
+
+
+def write_if_changed(path, text):
+    """Keep the file (and its mtime, which Snakemake reads) when the text is the same."""
+    try:
+        with open(path) as f:
+            if f.read() == text:
+                return False
+    except OSError:
+        pass
+    with open(path + ".tmp", "w") as f:
+        f.write(text)
+    os.replace(path + ".tmp", path)
+    return True
+
+
+def resolve_scene(capsim, spec, point):
+    """The point's scene, resolved by `capsim check` (a bad key or value names itself)."""
+    cmd = [capsim, "check", spec.scene] + [a for s in point.set_arguments() for a in ("--set", s)]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        raise SpecError(f"point {point.id}: {r.stderr.strip()}")
+    return r.stdout
+
+
+def prepare(spec, sweep_dir, capsim):
+    for sub in ("scenes", "runs", "done"):
+        os.makedirs(os.path.join(sweep_dir, sub), exist_ok=True)
+    points = []
+    for p in spec.points:
+        if "solvers.threads" not in p.overrides:
+            p.overrides["solvers.threads"] = 1
+        threads = max(1, int(p.overrides["solvers.threads"]))
+        write_if_changed(os.path.join(sweep_dir, "scenes", p.id + ".toml"), resolve_scene(capsim, spec, p))
+        points.append({"id": p.id, "values": p.values, "threads": threads})
+    meta = {"spec": spec.path, "title": spec.title, "scene": spec.scene, "keys": spec.keys, "points": points}
+    write_if_changed(os.path.join(sweep_dir, "points.json"), json.dumps(meta, indent=1) + "\n")
+    write_if_changed(os.path.join(sweep_dir, "Snakefile"), sweep_workflow.snakefile_text(spec.path, PYTHON, capsim))
+
+
+def pending(spec, sweep_dir):
+    """[(id, action, reason)] of the points not done. Done: a done-marker no older than the
+    point's scene file and a completed run of that scene; a stale marker is removed so that
+    Snakemake and this plan agree."""
+    out = []
+    for p in spec.points:
+        marker = os.path.join(sweep_dir, "done", p.id)
+        scene = os.path.join(sweep_dir, "scenes", p.id + ".toml")
+        action, reason = plan(scene, os.path.join(sweep_dir, "runs", p.id))
+        if os.path.exists(marker):
+            if action == "none" and os.path.getmtime(marker) >= os.path.getmtime(scene):
+                continue
+            os.remove(marker)
+        out.append((p.id, "marker" if action == "none" else action, reason))
+    return out
+
+
+def lock_folder(sweep_dir):
+    """Hold DIR/.capsim-sweep.lock for this process's life; refuse a second live sweep."""
+    f = open(os.path.join(sweep_dir, ".capsim-sweep.lock"), "a+")
+    try:
+        fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        f.seek(0)
+        raise SpecError(f"{sweep_dir}: another capsim sweep is running on it (pid {f.read().strip() or '?'})")
+    f.truncate(0)
+    f.write(f"{os.getpid()}\n")
+    f.flush()
+    return f
+
+
+def run_snakemake(cmd):
+    """Run snakemake; SIGINT/SIGTERM go on to it (it stops its jobs); returns its exit status."""
+    child = subprocess.Popen(cmd)
+    stopped = []
+
+    def forward(signum, _frame):
+        stopped.append(signum)
+        child.send_signal(signum)
+
+    signal.signal(signal.SIGINT, forward)
+    signal.signal(signal.SIGTERM, forward)
+    rc = child.wait()
+    return 130 if stopped else rc
+
+
+def parse_args():
+    ap = argparse.ArgumentParser(prog="capsim sweep", description="run a grid of scenes (docs/sweeps.md)")
+    ap.add_argument("spec")
+    ap.add_argument("--out", required=True)
+    ap.add_argument("--jobs", type=int, default=1)
+    ap.add_argument("--engine", choices=["local", "slurm"], default="local")
+    ap.add_argument("--dry-run", action="store_true")
+    ap.add_argument("--capsim", required=True, help="the capsim executable the points run with")
+    a = ap.parse_args()
+    if a.jobs < 1:
+        ap.error(f"--jobs {a.jobs}: must be at least 1")
+    return a
+
+
+def require_snakemake():
+    import importlib.util
+    if importlib.util.find_spec("snakemake") is None:
+        raise SpecError(f"Snakemake is not installed for {sys.executable} (Debian package snakemake: "
+                        "scripts/setup.sh --sweep installs it)")
+
+
+def main():
+    a = parse_args()
+    require_snakemake()
+    sweep_dir = os.path.abspath(a.out)
+    spec = Spec(a.spec)
+    os.makedirs(sweep_dir, exist_ok=True)
+    lock = lock_folder(sweep_dir)  # noqa: F841 (held until exit)
+    prepare(spec, sweep_dir, os.path.abspath(a.capsim))
+    todo = pending(spec, sweep_dir)
+    print(f"capsim sweep: {len(spec.points)} points, {len(spec.points) - len(todo)} done, {len(todo)} to run")
+    for pid, action, reason in todo:
+        print(f"  {action:7s} {pid}  ({reason})")
+    if a.dry_run:
+        return 0
+    base = sweep_workflow.base_command(PYTHON, sweep_dir)
+    rc = 0
+    if todo:
+        # a killed sweep's Snakemake lock: safe to lift, this process holds the sweep's own lock
+        locks = os.path.join(sweep_dir, ".snakemake", "locks")
+        if os.path.isdir(locks) and os.listdir(locks):
+            subprocess.run(base + ["--unlock", "--quiet"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        cmd = sweep_workflow.run_command(PYTHON, sweep_dir, a.engine, a.jobs, spec.sbatch_args)
+        rc = run_snakemake(cmd)
+    path, rows = write_summary_csv(spec, sweep_dir)
+    status_col = 1 + len(spec.keys)
+    bad = [r[0] + ": " + r[status_col] for r in rows if r[status_col] != "completed"]
+    print(f"capsim sweep: {len(rows) - len(bad)}/{len(rows)} completed; {path}")
+    for line in bad:
+        print(f"  not completed: {line}")
+    if rc == 130:
+        return 130
+    return 3 if bad else 0
+
+
+if __name__ == "__main__":
+    try:
+        sys.exit(main())
+    except SpecError as e:
+        print(f"capsim sweep: {e}", file=sys.stderr)
+        sys.exit(1)

@@ -1,0 +1,170 @@
+"""Sweep specifications: read SPEC.toml, expand it into points, name each point.
+
+SPEC (docs/sweeps.md):
+    scene = "PATH"                      base scene, relative to the spec's folder (else the cwd)
+    [grid]  "section.key" = [v1, v2]    cartesian product, in the order written
+    [[points]] "section.key" = v        irregular points, appended after the grid
+    [set]   "section.key" = v           fixed overrides of every point
+Keys may be written quoted ("flow.capillary") or dotted (flow.capillary); both mean the same.
+A point's id is its varied keys' last components and values, e.g. "capillary=0.3_aspect_ratio=2",
+so an extended grid keeps the ids (and the finished runs) of the points it already had.
+"""
+import itertools
+import os
+import re
+import tomllib
+
+
+class SpecError(Exception):
+    """A bad sweep specification: the message names the key and what is allowed."""
+
+
+def _flatten(table, prefix=""):
+    """Nested TOML tables → {"section.key": value}."""
+    out = {}
+    for k, v in table.items():
+        name = f"{prefix}{k}"
+        if isinstance(v, dict):
+            out.update(_flatten(v, name + "."))
+        else:
+            out[name] = v
+    return out
+
+
+def _check_key(key, where):
+    if key.count(".") != 1 or not all(key.split(".")):
+        raise SpecError(f"{where}: key {key!r} must be 'section.key' (a scene key, see capsim keys)")
+
+
+def _check_value(key, value, where):
+    if isinstance(value, (dict, list)):
+        raise SpecError(f"{where}: {key} = {value!r}: a value must be a number, string or boolean")
+
+
+def format_value(value):
+    """A value as `capsim --set` and the point ids spell it (TOML literal)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return value
+    return repr(value)
+
+
+def set_argument(key, value):
+    """The --set argument for one key: strings quoted, as TOML wants them."""
+    if isinstance(value, str):
+        return f'{key}="{value}"'
+    return f"{key}={format_value(value)}"
+
+
+def _id_part(key, value, short):
+    text = format_value(value)
+    text = re.sub(r"[^A-Za-z0-9.+-]", "-", text)
+    return f"{short[key]}={text}"
+
+
+def _short_names(keys):
+    """Last component of each key, the full key where two keys share that component."""
+    last = [k.split(".")[1] for k in keys]
+    return {k: (l if last.count(l) == 1 else k) for k, l in zip(keys, last)}
+
+
+class Spec:
+    """One sweep: base scene, fixed overrides, the list of points (each an ordered dict)."""
+
+    def __init__(self, path):
+        self.path = os.path.abspath(path)
+        try:
+            with open(path, "rb") as f:
+                raw = tomllib.load(f)
+        except (OSError, tomllib.TOMLDecodeError) as e:
+            raise SpecError(f"{path}: {e}") from e
+        unknown = set(raw) - {"scene", "grid", "points", "set", "title", "slurm"}
+        if unknown:
+            raise SpecError(f"{path}: unknown entries {sorted(unknown)} (allowed: scene, title, grid, points, set, slurm)")
+        self.scene = self._scene_path(raw.get("scene"))
+        self.title = raw.get("title", os.path.splitext(os.path.basename(path))[0])
+        self.fixed = self._table(raw.get("set", {}), "[set]")
+        self.sbatch_args = self._sbatch(raw.get("slurm", {}))
+        self.grid = self._grid(raw.get("grid", {}))
+        listed = raw.get("points", [])
+        if not isinstance(listed, list):
+            raise SpecError(f"{path}: points must be a [[points]] list of tables")
+        self.listed = [self._table(p, f"[[points]] #{i + 1}") for i, p in enumerate(listed)]
+        if not self.grid and not self.listed:
+            raise SpecError(f"{path}: no points: give a [grid] table or [[points]] entries")
+        self.keys = list(self.grid)
+        for p in self.listed:
+            self.keys += [k for k in p if k not in self.keys]
+        self.short = _short_names(self.keys)
+        self.points = self._expand()
+
+    def _scene_path(self, scene):
+        if not isinstance(scene, str) or not scene:
+            raise SpecError(f"{self.path}: scene = \"PATH\" (the base scene file) is required")
+        beside = os.path.join(os.path.dirname(self.path), scene)
+        for candidate in (beside, scene):
+            if os.path.isfile(candidate):
+                return os.path.abspath(candidate)
+        raise SpecError(f"{self.path}: scene {scene!r} not found (beside the spec: {beside}; nor from the current folder)")
+
+    def _sbatch(self, table):
+        """[slurm] sbatch = "--partition=... --time=..." (extra sbatch options, --engine slurm)."""
+        if not isinstance(table, dict) or set(table) - {"sbatch"} or not isinstance(table.get("sbatch", ""), str):
+            raise SpecError(f"{self.path}: [slurm] allows only sbatch = \"OPTIONS\" (extra sbatch options)")
+        return table.get("sbatch", "")
+
+    def _table(self, table, where):
+        if not isinstance(table, dict):
+            raise SpecError(f"{self.path}: {where} must be a table of \"section.key\" = value")
+        flat = _flatten(table)
+        for k, v in flat.items():
+            _check_key(k, f"{self.path}: {where}")
+            _check_value(k, v, f"{self.path}: {where}")
+        return flat
+
+    def _grid(self, table):
+        if not isinstance(table, dict):
+            raise SpecError(f"{self.path}: [grid] must be a table of \"section.key\" = [values]")
+        grid = _flatten(table)
+        for k, values in grid.items():
+            _check_key(k, f"{self.path}: [grid]")
+            if not isinstance(values, list) or not values:
+                raise SpecError(f"{self.path}: [grid] {k} = {values!r}: a non-empty list of values is required")
+            for v in values:
+                _check_value(k, v, f"{self.path}: [grid] {k}")
+            if len(set(map(format_value, values))) != len(values):
+                raise SpecError(f"{self.path}: [grid] {k} = {values!r} repeats a value")
+            if k in self.fixed:
+                raise SpecError(f"{self.path}: {k} is both in [grid] and in [set]")
+        return grid
+
+    def _expand(self):
+        points = []
+        keys = list(self.grid)
+        for combo in itertools.product(*(self.grid[k] for k in keys)) if keys else []:
+            points.append(dict(zip(keys, combo)))
+        points += [dict(p) for p in self.listed]
+        seen = {}
+        out = []
+        for values in points:
+            pid = "_".join(_id_part(k, values[k], self.short) for k in self.keys if k in values)
+            if not pid:
+                raise SpecError(f"{self.path}: a [[points]] entry sets no key")
+            if pid in seen:
+                raise SpecError(f"{self.path}: point {pid} is listed twice")
+            seen[pid] = True
+            out.append(Point(pid, values, {**self.fixed, **values}))
+        return out
+
+
+class Point:
+    """One run of the sweep: id (folder name), its varied values, every override it runs with."""
+
+    def __init__(self, pid, values, overrides):
+        self.id = pid
+        self.values = values
+        self.overrides = overrides
+
+    def set_arguments(self):
+        return [set_argument(k, v) for k, v in self.overrides.items()]

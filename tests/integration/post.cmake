@@ -1,0 +1,10 @@
+# Sweeps and plots (post/, docs/sweeps.md): `capsim sweep` on Snakemake, locally and on a
+# one-node Slurm cluster the test starts, and `capsim plot`. Included from
+# tests/integration/CMakeLists.txt; uses CAPSIM_TEST_PYTHON and _capsim_py_env of python.cmake.
+# A test that lacks Snakemake or cannot start Slurm skips (77) outside CI and fails under CI=true.
+
+# 4-point local sweep killed mid-way and rerun; a failed point restarted; bad specs (~55 s).
+add_test(NAME sweep_local
+  COMMAND ${CAPSIM_TEST_PYTHON} ${_capsim_py_dir}/test_sweep_local.py)
+set_tests_properties(sweep_local PROPERTIES
+  LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77 ENVIRONMENT "${_capsim_py_env}")

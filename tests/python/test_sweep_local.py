@@ -1,0 +1,175 @@
+#!/usr/bin/python3
+"""Verify that `capsim sweep --engine local` runs a 4-point grid through Snakemake, and that a
+sweep killed mid-way (SIGKILL to the whole process group) and run again runs only its unfinished
+points — resumed from their checkpoints, completed ones untouched — to a summary.csv equal to an
+uninterrupted sweep's except for wall times; that a failed point restarts from scratch on the next
+sweep; and that a bad spec is refused naming the key.
+
+Environment: CAPSIM_BIN_DIR (required), CAPSIM_SOURCE_DIR. Run with /usr/bin/python3.
+"""
+
+import glob
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import sweeputil as su  # noqa: E402
+import testutil  # noqa: E402
+
+GRID = """\
+[grid]
+"flow.capillary" = [0.1, 0.3]
+"flow.viscosity_ratio" = [1.0, 2.0]
+[set]
+""" + su.COARSE
+
+IDS = ["capillary=0.1_viscosity_ratio=1.0", "capillary=0.1_viscosity_ratio=2.0",
+       "capillary=0.3_viscosity_ratio=1.0", "capillary=0.3_viscosity_ratio=2.0"]
+
+
+def status_of(out, pid):
+    try:
+        with open(os.path.join(out, "runs", pid, "summary.json")) as f:
+            return json.load(f)["status"]
+    except (OSError, ValueError):
+        return None
+
+
+def expected_action(out, pid):
+    """What the rerun must do with a point, from what the kill left (post/run_point.py)."""
+    run = os.path.join(out, "runs", pid)
+    if os.path.exists(os.path.join(out, "done", pid)):
+        return None
+    if not os.path.exists(run):
+        return "run"
+    status = status_of(out, pid)
+    if status == "completed":
+        return "marker"
+    if status in ("running", "interrupted") and glob.glob(os.path.join(run, "checkpoints", "*.ckpt")):
+        return "resume"
+    return "force"
+
+
+def read(path, mode="r"):
+    with open(path, mode) as f:
+        return f.read()
+
+
+def without_wall_time(table):
+    i = table[0].index("wall_time_s")
+    return [r[:i] + r[i + 1:] for r in table]
+
+
+class LocalSweep(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix="capsim-sweep-")
+
+    def tearDown(self):
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def kill_mid_way(self, spec, out):
+        """Start a sweep, SIGKILL its process group once one point is done and another has a
+        checkpoint; return what each point's rerun must do."""
+        proc = su.start_sweep(spec, out, "--jobs", "2")
+        deadline = time.monotonic() + 240
+        while time.monotonic() < deadline and proc.poll() is None:
+            done = set(os.listdir(os.path.join(out, "done"))) if os.path.isdir(os.path.join(out, "done")) else set()
+            running = [p for p in IDS if p not in done and expected_action(out, p) == "resume"]
+            if done and running:
+                break
+            time.sleep(0.05)
+        self.assertIsNone(proc.poll(), "the sweep ended before it could be killed mid-way:\n" + read(out + ".log"))
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        time.sleep(0.5)  # the kernel releases the killed runs' locks
+        return {p: expected_action(out, p) for p in IDS}
+
+    def test_killed_sweep_reruns_only_unfinished_points_to_the_same_summary(self):
+        spec = su.write_spec(self.tmp, GRID)
+        whole = os.path.join(self.tmp, "whole")
+        rc, log = su.sweep(spec, whole, "--jobs", "2")
+        self.assertEqual(rc, 0, log)
+        reference = su.read_csv(os.path.join(whole, "summary.csv"))
+        self.assertEqual([r[0] for r in reference[1:]], IDS)
+        self.assertEqual({r[reference[0].index("status")] for r in reference[1:]}, {"completed"})
+
+        out = os.path.join(self.tmp, "killed")
+        expected = self.kill_mid_way(spec, out)
+        todo = {p: a for p, a in expected.items() if a}
+        self.assertIn("resume", todo.values(), expected)
+        finished = {p: read(os.path.join(out, "runs", p, "summary.json"), "rb")
+                    for p in IDS if status_of(out, p) == "completed"}
+
+        rc, log = su.sweep(spec, out, "--jobs", "2", "--dry-run")
+        self.assertEqual((rc, su.plan_lines(log)), (0, todo), log)
+        rc, log = su.sweep(spec, out, "--jobs", "2")
+        self.assertEqual((rc, su.plan_lines(log)), (0, todo), log)
+        for p, before in finished.items():
+            self.assertEqual(read(os.path.join(out, "runs", p, "summary.json"), "rb"), before,
+                             f"{p} was completed before the kill and must not run again")
+        resumed = [p for p, a in todo.items() if a == "resume"]
+        for p in resumed:
+            self.assertIn("resum", read(os.path.join(out, "runs", p, "capsim.log")).lower(), p)
+        table = su.read_csv(os.path.join(out, "summary.csv"))
+        self.assertEqual(without_wall_time(table), without_wall_time(reference))
+
+        rc, log = su.sweep(spec, out, "--jobs", "2")
+        self.assertEqual(rc, 0, log)
+        self.assertIn("4 done, 0 to run", log)
+
+    def test_failed_point_restarts_from_scratch_on_the_next_sweep(self):
+        port = testutil.free_port()
+        endpoint = f"tcp://127.0.0.1:{port}"
+        spec = su.write_spec(self.tmp, f"""\
+[[points]]
+"flow.capillary" = 0.2
+[[points]]
+"flow.capillary" = 0.3
+"solvers.fluid" = "{endpoint}"
+[set]
+"solvers.timeout_s" = 1.0
+"solvers.retries" = 1
+""" + su.COARSE.replace("6.0", "1.0"))
+        out = os.path.join(self.tmp, "failing")
+        rc, log = su.sweep(spec, out)
+        self.assertEqual(rc, 3, log)
+        table = su.read_csv(os.path.join(out, "summary.csv"))
+        col = {n: i for i, n in enumerate(table[0])}
+        failed_id = table[2][0]
+        self.assertEqual([r[col["status"]] for r in table[1:]], ["completed", "failed"])
+        self.assertIn(endpoint, table[2][col["message"]])
+        self.assertIn(f"not completed: {failed_id}: failed", log)
+
+        server = testutil.Server([os.path.join(os.environ["CAPSIM_BIN_DIR"], "capsim-fluid"), "--bind", endpoint,
+                                  "--threads", "1"], os.path.join(self.tmp, "fluid.log"))
+        try:
+            server.wait_ready(endpoint)
+            rc, log = su.sweep(spec, out)
+        finally:
+            server.kill()
+        self.assertEqual((rc, su.plan_lines(log)), (0, {failed_id: "force"}), log)
+        table = su.read_csv(os.path.join(out, "summary.csv"))
+        self.assertEqual([r[col["status"]] for r in table[1:]], ["completed", "completed"])
+
+    def test_bad_spec_is_refused_naming_the_key(self):
+        spec = su.write_spec(self.tmp, '[grid]\n"flow.capilary" = [0.1]\n')
+        rc, log = su.sweep(spec, os.path.join(self.tmp, "bad"))
+        self.assertEqual(rc, 1, log)
+        self.assertIn("flow.capilary", log)
+        spec = su.write_spec(self.tmp, '[grid]\n"flow.capillary" = 0.1\n')
+        rc, log = su.sweep(spec, os.path.join(self.tmp, "bad2"))
+        self.assertEqual(rc, 1, log)
+        self.assertIn("non-empty list", log)
+
+
+if __name__ == "__main__":
+    su.require_snakemake()
+    unittest.main()
