@@ -24,15 +24,17 @@ sys.path.insert(0, HERE)
 import sweeputil as su  # noqa: E402
 import testutil  # noqa: E402
 
+# λ = 1 throughout: there a resumed run repeats the uninterrupted one bit for bit (with λ ≠ 1 the
+# iterative solve's restart differs in the 11th digit, docs/sweeps.md).
 GRID = """\
 [grid]
 "flow.capillary" = [0.1, 0.3]
-"flow.viscosity_ratio" = [1.0, 2.0]
+"wall.law" = ["neo-hookean", "skalak"]
 [set]
 """ + su.COARSE
 
-IDS = ["capillary=0.1_viscosity_ratio=1.0", "capillary=0.1_viscosity_ratio=2.0",
-       "capillary=0.3_viscosity_ratio=1.0", "capillary=0.3_viscosity_ratio=2.0"]
+IDS = ["capillary=0.1_law=neo-hookean", "capillary=0.1_law=skalak",
+       "capillary=0.3_law=neo-hookean", "capillary=0.3_law=skalak"]
 
 
 def status_of(out, pid):
