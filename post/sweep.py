@@ -49,7 +49,7 @@ def resolve_scene(capsim, spec, point):
 
 
 def prepare(spec, sweep_dir, capsim):
-    for sub in ("scenes", "runs", "done"):
+    for sub in ("scenes", "runs", "done", "slurm"):
         os.makedirs(os.path.join(sweep_dir, sub), exist_ok=True)
     points = []
     for p in spec.points:
@@ -165,6 +165,7 @@ def main():
 
 
 if __name__ == "__main__":
+    signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # `capsim sweep … --dry-run | head` ends quietly
     try:
         sys.exit(main())
     except SpecError as e:

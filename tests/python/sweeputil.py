@@ -37,6 +37,13 @@ COARSE = """\
 """
 
 
+def free_port():
+    import socket
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
 def write_spec(folder, body, name="spec.toml"):
     path = os.path.join(folder, name)
     with open(path, "w") as f:
