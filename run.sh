@@ -10,4 +10,10 @@ scene="${1:-scenes/default.toml}"
 [ $# -gt 0 ] && shift
 name="$(basename "$scene" .toml)"
 # --force: a rerun replaces its own run folder (only the files capsim listed in runs/NAME/.capsim-run)
-exec build/bin/capsim run "$scene" --out "runs/$name" --force "$@"
+rc=0
+build/bin/capsim run "$scene" --out "runs/$name" --force "$@" || rc=$?
+# the figures of the run (capsim plot: PNG + the CSV each draws, docs/sweeps.md)
+if [ -f "runs/$name/timeseries.csv" ] && build/bin/capsim plot "runs/$name" >/dev/null; then
+  echo "plots: runs/$name/plots/ ($(cd "runs/$name/plots" && ls -- *.png | tr '\n' ' ' | sed 's/ $//'))"
+fi
+exit "$rc"

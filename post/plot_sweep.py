@@ -30,8 +30,15 @@ def _number(text):
         return None
 
 
+KEY_LABELS = {"flow.capillary": "Ca_s = μγ̇ℓ/G_s", "flow.viscosity_ratio": "viscosity ratio λ",
+              "capsule.orientation_deg": "initial tilt ζ0 (degrees)", "capsule.aspect_ratio": "aspect ratio a/b",
+              "wall.thickness": "wall thickness α = h/ℓ", "wall.skalak_c": "Skalak C", "wall.poisson": "Poisson ratio",
+              "capsule.prestress": "prestress α_p"}
+
+
 def _key_label(key):
-    return f"{key} (dimensionless)" if key.startswith("flow.") or key.startswith("wall.") else key
+    """Axis label of a grid key: the quantity and its unit, then the scene key."""
+    return f"{KEY_LABELS[key]}   [{key}]" if key in KEY_LABELS else key
 
 
 def sweep_figures(sweep_dir, keys):

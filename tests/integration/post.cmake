@@ -8,3 +8,17 @@ add_test(NAME sweep_local
   COMMAND ${CAPSIM_TEST_PYTHON} ${_capsim_py_dir}/test_sweep_local.py)
 set_tests_properties(sweep_local PROPERTIES
   LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77 ENVIRONMENT "${_capsim_py_env}")
+
+# 2-point sweep on a one-node Slurm cluster the test starts (root; slurm-wlm, munge), one point
+# failing (~30 s).
+add_test(NAME sweep_slurm
+  COMMAND ${CAPSIM_TEST_PYTHON} ${_capsim_py_dir}/test_sweep_slurm.py)
+set_tests_properties(sweep_slurm PROPERTIES
+  LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77 ENVIRONMENT "${_capsim_py_env}")
+
+# capsim plot on a coarse run, motion columns and a sweep folder: PNGs read back, sidecars
+# checked against the CSVs (~15 s).
+add_test(NAME plot_figures
+  COMMAND ${CAPSIM_TEST_PYTHON} ${_capsim_py_dir}/test_plot.py)
+set_tests_properties(plot_figures PROPERTIES
+  LABELS integration TIMEOUT 180 ENVIRONMENT "${_capsim_py_env}")
