@@ -50,7 +50,7 @@ def scene_title(scene, fallback):
         cap, wall, flow = scene["capsule"], scene["wall"], scene["flow"]
         shape = cap["shape"]
         if shape == "spheroid":
-            shape += f" a/b={cap.get('aspect_ratio')}"
+            shape += f" a/b={cap.get('aspect_ratio')} ζ0={cap.get('orientation_deg')}°"
         return f"{shape}, {wall['law']} {wall['model']}, {flow['kind']} Ca_s={flow['capillary']}"
     except (KeyError, TypeError):
         return fallback

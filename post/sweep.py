@@ -15,6 +15,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from run_point import plan  # noqa: E402
@@ -95,18 +96,39 @@ def lock_folder(sweep_dir):
 
 
 def run_snakemake(cmd):
-    """Run snakemake; SIGINT/SIGTERM go on to it (it stops its jobs); returns its exit status."""
-    child = subprocess.Popen(cmd)
+    """Run snakemake in a process group of its own and return its exit status. SIGINT or SIGTERM
+    to capsim sweep become SIGINT to that whole group, as Ctrl-C on a terminal would: Snakemake
+    stops scheduling (and scancels its Slurm jobs), and each local point's capsim stops after its
+    step with status "interrupted", resumable. (SIGTERM to Snakemake alone would wait for the
+    running points to finish.)"""
+    child = subprocess.Popen(cmd, start_new_session=True)
     stopped = []
 
     def forward(signum, _frame):
         stopped.append(signum)
-        child.send_signal(signum)
+        try:
+            os.killpg(child.pid, signal.SIGINT)
+        except ProcessLookupError:
+            pass
 
     signal.signal(signal.SIGINT, forward)
     signal.signal(signal.SIGTERM, forward)
     rc = child.wait()
+    if stopped:
+        _wait_for_group(child.pid, 120)
     return 130 if stopped else rc
+
+
+def _wait_for_group(pgid, timeout_s):
+    """Until every process of the group (the points' capsim runs and servers) has ended, so that
+    when capsim sweep exits its run folders are unlocked and their summary.json final."""
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(pgid, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.1)
 
 
 def parse_args():

@@ -10,7 +10,7 @@ import os
 
 from run_folder import read_summary
 
-MOTION_KEYS = ["regime", "period", "zeta_max_deg", "zeta_mean_deg", "xi_mean_deg",
+MOTION_KEYS = ["regime", "regime_reason", "period", "zeta_max_deg", "zeta_mean_deg", "xi_mean_deg",
                "energy_mean", "tau_zeta", "tau_xi"]
 RUN_KEYS = ["status", "message", "t", "steps", "wall_time_s"]
 

@@ -127,6 +127,27 @@ class LocalSweep(unittest.TestCase):
         self.assertEqual(rc, 0, log)
         self.assertIn("4 done, 0 to run", log)
 
+    def test_sigterm_interrupts_the_running_points_resumably(self):
+        spec = su.write_spec(self.tmp, GRID.replace('["neo-hookean", "skalak"]', '["neo-hookean"]'))
+        out = os.path.join(self.tmp, "stopped")
+        proc = su.start_sweep(spec, out, "--jobs", "2")
+        ids = IDS[0::2]
+        deadline = time.monotonic() + 240
+        while time.monotonic() < deadline and proc.poll() is None:
+            if any(expected_action(out, p) == "resume" for p in ids):
+                break
+            time.sleep(0.05)
+        self.assertIsNone(proc.poll(), "the sweep ended before the signal:\n" + read(out + ".log"))
+        os.kill(proc.pid, signal.SIGTERM)  # to capsim sweep alone, as a batch system or kill(1) would
+        self.assertEqual(proc.wait(timeout=60), 130, read(out + ".log"))
+        states = {p: status_of(out, p) for p in ids}
+        self.assertIn("interrupted", states.values(), states)
+        self.assertNotIn("running", states.values(), f"a point still running after the sweep stopped: {states}")
+        rc, log = su.sweep(spec, out, "--jobs", "2")
+        self.assertEqual(rc, 0, log)
+        self.assertEqual({p for p, a in su.plan_lines(log).items() if a == "resume"},
+                         {p for p, st in states.items() if st == "interrupted"}, log)
+
     def test_failed_point_restarts_from_scratch_on_the_next_sweep(self):
         port = testutil.free_port()
         endpoint = f"tcp://127.0.0.1:{port}"
