@@ -8,6 +8,7 @@ so it cannot itself be the workflow's target):
   no run folder                                   capsim run SCENE --out RUN_DIR
   completed, same scene                           nothing (the marker only)
   interrupted or killed ("running"), checkpoint   capsim resume RUN_DIR
+  not failed, a checkpoint, only t_end longer     capsim resume RUN_DIR --t-end T  ("extend")
   failed, no checkpoint, or another scene         capsim run SCENE --out RUN_DIR --force
 Exit status 0 only with the marker written. Under Slurm it also leaves the job's outcome in
 DIR/slurm/<job id>.status for the status command (post/slurm_status.py).
@@ -18,6 +19,7 @@ import os
 import signal
 import subprocess
 import sys
+import tomllib
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from run_folder import has_checkpoint, read_summary  # noqa: E402
@@ -31,16 +33,38 @@ def _same_scene(scene, run_dir):
         return False
 
 
+def _t_end(table):
+    return table.get("time", {}).get("t_end")
+
+
+def longer_t_end(scene, run_dir):
+    """The new t_end when the point's scene differs from the run's only by a larger time.t_end
+    (what `capsim resume --t-end` may change), else None."""
+    try:
+        with open(scene, "rb") as a, open(os.path.join(run_dir, "scene.toml"), "rb") as b:
+            new, old = tomllib.load(a), tomllib.load(b)
+    except (OSError, tomllib.TOMLDecodeError):
+        return None
+    t_new, t_old = _t_end(new), _t_end(old)
+    if not isinstance(t_new, (int, float)) or not isinstance(t_old, (int, float)) or t_new <= t_old:
+        return None
+    new["time"]["t_end"] = old["time"]["t_end"]
+    return t_new if new == old else None
+
+
 def plan(scene, run_dir):
-    """(action, reason): action is "none", "run", "resume" or "force"."""
+    """(action, reason): action is "none", "run", "resume", "extend" or "force"."""
     if not os.path.exists(run_dir):
         return "run", "new point"
     summary = read_summary(run_dir)
     if summary is None:
         return "force", "no summary.json"
-    if not _same_scene(scene, run_dir):
-        return "force", "the spec changed this point's scene"
     status = summary.get("status")
+    if not _same_scene(scene, run_dir):
+        t_end = longer_t_end(scene, run_dir)
+        if t_end is not None and status != "failed" and has_checkpoint(run_dir):
+            return "extend", f"{status}, t_end now {t_end}: resuming from its checkpoint"
+        return "force", "the spec changed this point's scene"
     if status == "completed":
         return "none", "completed"
     if status in ("interrupted", "running") and has_checkpoint(run_dir):
@@ -51,6 +75,10 @@ def plan(scene, run_dir):
 def command(capsim, action, scene, run_dir):
     if action == "resume":
         return [capsim, "resume", run_dir, "--quiet"]
+    if action == "extend":
+        with open(scene, "rb") as f:
+            t_end = _t_end(tomllib.load(f))
+        return [capsim, "resume", run_dir, "--t-end", repr(float(t_end)), "--quiet"]
     cmd = [capsim, "run", scene, "--out", run_dir, "--quiet"]
     return cmd + ["--force"] if action == "force" else cmd
 

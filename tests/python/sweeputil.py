@@ -70,7 +70,7 @@ def plan_lines(output):
     plan = {}
     for line in output.splitlines():
         parts = line.split()
-        if line.startswith("  ") and len(parts) >= 2 and parts[0] in ("run", "resume", "force", "marker"):
+        if line.startswith("  ") and len(parts) >= 2 and parts[0] in ("run", "resume", "extend", "force", "marker"):
             plan[parts[1]] = parts[0]
     return plan
 

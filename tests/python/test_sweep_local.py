@@ -2,8 +2,10 @@
 """Verify that `capsim sweep --engine local` runs a 4-point grid through Snakemake, and that a
 sweep killed mid-way (SIGKILL to the whole process group) and run again runs only its unfinished
 points — resumed from their checkpoints, completed ones untouched — to a summary.csv equal to an
-uninterrupted sweep's except for wall times; that a failed point restarts from scratch on the next
-sweep; and that a bad spec is refused naming the key.
+uninterrupted sweep's except for wall times; that SIGTERM leaves the running points interrupted
+and resumable; that a failed point restarts from scratch on the next sweep; that a longer t_end
+extends completed points from their checkpoints to the rows of a direct run; and that a bad spec
+is refused naming the key.
 
 Environment: CAPSIM_BIN_DIR (required), CAPSIM_SOURCE_DIR. Run with /usr/bin/python3.
 """
@@ -181,6 +183,22 @@ class LocalSweep(unittest.TestCase):
         self.assertEqual((rc, su.plan_lines(log)), (0, {failed_id: "force"}), log)
         table = su.read_csv(os.path.join(out, "summary.csv"))
         self.assertEqual([r[col["status"]] for r in table[1:]], ["completed", "completed"])
+
+    def test_a_longer_t_end_extends_completed_points_from_their_checkpoints(self):
+        body = '[grid]\n"flow.capillary" = [0.3]\n[set]\n' + su.COARSE
+        out = os.path.join(self.tmp, "extended")
+        rc, log = su.sweep(su.write_spec(self.tmp, body.replace("6.0", "1.0")), out)
+        self.assertEqual(rc, 0, log)
+        rc, log = su.sweep(su.write_spec(self.tmp, body.replace("6.0", "2.0")), out)
+        self.assertEqual((rc, su.plan_lines(log)), (0, {"capillary=0.3": "extend"}), log)
+        direct = os.path.join(self.tmp, "direct")
+        rc, log = su.sweep(su.write_spec(self.tmp, body.replace("6.0", "2.0"), "direct.toml"), direct)
+        self.assertEqual(rc, 0, log)
+        run, ref = (os.path.join(d, "runs", "capillary=0.3") for d in (out, direct))
+        self.assertIn("resuming", read(os.path.join(run, "capsim.log")))
+        self.assertEqual(read(os.path.join(run, "timeseries.csv")), read(os.path.join(ref, "timeseries.csv")))
+        self.assertEqual(without_wall_time(su.read_csv(os.path.join(out, "summary.csv"))),
+                         without_wall_time(su.read_csv(os.path.join(direct, "summary.csv"))))
 
     def test_bad_spec_is_refused_naming_the_key(self):
         spec = su.write_spec(self.tmp, '[grid]\n"flow.capilary" = [0.1]\n')
