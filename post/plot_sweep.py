@@ -1,8 +1,8 @@
 """Figures of a sweep folder (summary.csv, points.json): each a PNG in DIR/plots/ with a CSV of
 the summary.csv cells it draws (completed points only).
 
-- steady_Dxy (and energy_mean, E∞, when the motion analysis wrote it) against the first grid key,
-  one line per combination of the other keys;
+- steady_Dxy, and E∞ (energy_mean) and ζ_max (zeta_max_deg) when the motion analysis wrote them,
+  against the first grid key, one line per combination of the other keys (seed Fig. 6.10a, b);
 - regime_map: the points over the first two keys, coloured by regime, labelled with ζ_max when
   the motion analysis wrote them (seed Fig. 6.10a, 7.8).
 """
@@ -14,7 +14,8 @@ REGIME_COLOURS = {"tank-treading": "tab:blue", "tumbling": "tab:red", "swinging"
                   "rolling": "tab:orange", "wobbling": "tab:purple",
                   "oscillating-swinging": "tab:olive", "unsettled": "tab:gray"}
 Y_LABELS = {"steady_Dxy": "steady Taylor parameter Dxy (–)",
-            "energy_mean": "E∞: mean elastic energy (μγ̇ℓ³)"}
+            "energy_mean": "E∞: mean elastic energy (μγ̇ℓ³)",
+            "zeta_max_deg": "ζ_max: largest long axis–e_z angle (degrees)"}
 
 
 def read_summary_csv(sweep_dir):
@@ -47,7 +48,7 @@ def sweep_figures(sweep_dir, keys):
     col = {n: i for i, n in enumerate(header)}
     done = [r for r in rows if r[col["status"]] == "completed"]
     figures = []
-    for y in ("steady_Dxy", "energy_mean"):
+    for y in Y_LABELS:
         if y in col and keys and any(_number(r[col[y]]) is not None for r in done):
             cols = keys + [y]
             picked = [[r[col[c]] for c in cols] for r in done]

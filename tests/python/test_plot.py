@@ -135,9 +135,9 @@ class Plots(unittest.TestCase):
             csv.writer(f, lineterminator="\n").writerows(rows)
         rc, log = plot(folder)
         self.assertEqual(rc, 0, log)
-        self.assertEqual(figures_in(folder), {"steady_Dxy", "regime_map"})
+        self.assertEqual(figures_in(folder), {"steady_Dxy", "zeta_max_deg", "regime_map"})
         completed = lambda r: r["status"] == "completed"  # noqa: E731
-        for name in ("steady_Dxy", "regime_map"):
+        for name in ("steady_Dxy", "zeta_max_deg", "regime_map"):
             self.check_png(os.path.join(folder, "plots", name + ".png"))
             side = self.check_sidecar(os.path.join(folder, "plots"), name, os.path.join(folder, "summary.csv"),
                                       completed)
