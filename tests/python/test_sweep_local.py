@@ -200,6 +200,13 @@ class LocalSweep(unittest.TestCase):
         self.assertEqual(without_wall_time(su.read_csv(os.path.join(out, "summary.csv"))),
                          without_wall_time(su.read_csv(os.path.join(direct, "summary.csv"))))
 
+    def test_the_example_specs_expand(self):
+        for name, n in (("sweep_c2sk_zeta_max.toml", 30), ("sweep_c2sk_zeta_max_rehearsal.toml", 8)):
+            rc, log = su.sweep(os.path.join(su.SOURCE, "scenes", name), os.path.join(self.tmp, name), "--dry-run")
+            self.assertEqual(rc, 0, log)
+            self.assertIn(f"{n} points, 0 done, {n} to run", log)
+            self.assertEqual(len(su.plan_lines(log)), n)
+
     def test_bad_spec_is_refused_naming_the_key(self):
         spec = su.write_spec(self.tmp, '[grid]\n"flow.capilary" = [0.1]\n')
         rc, log = su.sweep(spec, os.path.join(self.tmp, "bad"))
