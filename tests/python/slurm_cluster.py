@@ -40,7 +40,7 @@ def _node_line():
 
 CONF = """\
 ClusterName=capsimtest
-SlurmctldHost={host}
+SlurmctldHost={host}(127.0.0.1)
 SlurmctldPort={ctld_port}
 SlurmdPort={slurmd_port}
 AuthType=auth/munge
@@ -63,7 +63,7 @@ SelectType=select/cons_tres
 SelectTypeParameters=CR_Core
 ReturnToService=2
 MpiDefault=none
-{node} State=UNKNOWN
+{node} NodeAddr=127.0.0.1 State=UNKNOWN
 PartitionName=capsim Nodes=ALL Default=YES MaxTime=INFINITE State=UP
 """
 
