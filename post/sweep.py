@@ -95,13 +95,21 @@ def lock_folder(sweep_dir):
     return f
 
 
-def run_snakemake(cmd):
+def _interrupt_with_parent():
+    """In the Snakemake child, before exec: SIGINT when capsim sweep dies (PR_SET_PDEATHSIG)."""
+    import ctypes
+    ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGINT)
+
+
+def run_snakemake(cmd, lock):
     """Run snakemake in a process group of its own and return its exit status. SIGINT or SIGTERM
     to capsim sweep become SIGINT to that whole group, as Ctrl-C on a terminal would: Snakemake
     stops scheduling (and scancels its Slurm jobs), and each local point's capsim stops after its
     step with status "interrupted", resumable. (SIGTERM to Snakemake alone would wait for the
-    running points to finish.)"""
-    child = subprocess.Popen(cmd, start_new_session=True)
+    running points to finish.) Snakemake inherits the sweep's lock: should capsim sweep itself be
+    killed (SIGKILL), Snakemake gets SIGINT, starts no further point, and the folder stays locked
+    until it and its running points have ended."""
+    child = subprocess.Popen(cmd, start_new_session=True, pass_fds=(lock.fileno(),), preexec_fn=_interrupt_with_parent)
     stopped = []
 
     def forward(signum, _frame):
@@ -158,7 +166,7 @@ def main():
     sweep_dir = os.path.abspath(a.out)
     spec = Spec(a.spec)
     os.makedirs(sweep_dir, exist_ok=True)
-    lock = lock_folder(sweep_dir)  # noqa: F841 (held until exit)
+    lock = lock_folder(sweep_dir)  # held until exit (and by Snakemake while it runs)
     prepare(spec, sweep_dir, os.path.abspath(a.capsim))
     todo = pending(spec, sweep_dir)
     print(f"capsim sweep: {len(spec.points)} points, {len(spec.points) - len(todo)} done, {len(todo)} to run")
@@ -174,7 +182,7 @@ def main():
         if os.path.isdir(locks) and os.listdir(locks):
             subprocess.run(base + ["--unlock", "--quiet"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         cmd = sweep_workflow.run_command(PYTHON, sweep_dir, a.engine, a.jobs, spec.sbatch_args)
-        rc = run_snakemake(cmd)
+        rc = run_snakemake(cmd, lock)
     path, rows = write_summary_csv(spec, sweep_dir)
     status_col = 1 + len(spec.keys)
     bad = [r[0] + ": " + r[status_col] for r in rows if r[status_col] != "completed"]

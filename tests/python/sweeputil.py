@@ -79,3 +79,46 @@ def read_csv(path):
     import csv
     with open(path, newline="") as f:
         return list(csv.reader(f))
+
+
+def _children():
+    """{ppid: [pid, ...]} of every process now."""
+    kids = {}
+    for name in os.listdir("/proc"):
+        if name.isdigit():
+            try:
+                with open(f"/proc/{name}/stat") as f:
+                    ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+            except (OSError, ValueError, IndexError):
+                continue
+            kids.setdefault(ppid, []).append(int(name))
+    return kids
+
+
+def kill_tree(pid):
+    """SIGKILL pid and every descendant at once, as a crash or an OOM kill of the whole sweep
+    would: the tree is frozen (SIGSTOP) until no new process appears, then killed."""
+    import signal
+    frozen = set()
+    while True:
+        kids = _children()
+        tree, todo = set(), [pid]
+        while todo:
+            p = todo.pop()
+            if p not in tree:
+                tree.add(p)
+                todo += kids.get(p, [])
+        new = tree - frozen
+        if not new:
+            break
+        for p in new:
+            try:
+                os.kill(p, signal.SIGSTOP)
+            except ProcessLookupError:
+                pass
+        frozen |= new
+    for p in frozen:
+        try:
+            os.kill(p, signal.SIGKILL)
+        except ProcessLookupError:
+            pass

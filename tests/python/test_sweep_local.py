@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """Verify that `capsim sweep --engine local` runs a 4-point grid through Snakemake, and that a
-sweep killed mid-way (SIGKILL to the whole process group) and run again runs only its unfinished
+sweep killed mid-way (SIGKILL to its whole process tree) and run again runs only its unfinished
 points — resumed from their checkpoints, completed ones untouched — to a summary.csv equal to an
 uninterrupted sweep's except for wall times; that SIGTERM leaves the running points interrupted
 and resumable; that a failed point restarts from scratch on the next sweep; that a longer t_end
@@ -80,7 +80,7 @@ class LocalSweep(unittest.TestCase):
         shutil.rmtree(self.tmp, ignore_errors=True)
 
     def kill_mid_way(self, spec, out):
-        """Start a sweep, SIGKILL its process group once one point is done and another has a
+        """Start a sweep, SIGKILL its whole process tree once one point is done and another has a
         checkpoint; return what each point's rerun must do."""
         proc = su.start_sweep(spec, out, "--jobs", "2")
         deadline = time.monotonic() + 240
@@ -91,7 +91,7 @@ class LocalSweep(unittest.TestCase):
                 break
             time.sleep(0.05)
         self.assertIsNone(proc.poll(), "the sweep ended before it could be killed mid-way:\n" + read(out + ".log"))
-        os.killpg(proc.pid, signal.SIGKILL)
+        su.kill_tree(proc.pid)
         proc.wait()
         time.sleep(0.5)  # the kernel releases the killed runs' locks
         return {p: expected_action(out, p) for p in IDS}
