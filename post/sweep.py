@@ -81,6 +81,19 @@ def pending(spec, sweep_dir):
     return out
 
 
+def check_folder(sweep_dir):
+    """DIR must be absent, empty or a sweep folder (points.json or .capsim-sweep.lock in it), as
+    `capsim run --out` refuses a foreign folder: a sweep writes scenes/, runs/, done/ into it."""
+    if not os.path.isdir(sweep_dir):
+        if os.path.exists(sweep_dir):
+            raise SpecError(f"--out {sweep_dir}: exists and is not a folder")
+        return
+    names = set(os.listdir(sweep_dir))
+    if names and not names & {"points.json", ".capsim-sweep.lock"}:
+        raise SpecError(f"--out {sweep_dir}: a folder that is not a sweep folder (no points.json); "
+                        "give an absent or empty folder")
+
+
 def lock_folder(sweep_dir):
     """Hold DIR/.capsim-sweep.lock for this process's life; refuse a second live sweep."""
     f = open(os.path.join(sweep_dir, ".capsim-sweep.lock"), "a+")
@@ -165,6 +178,7 @@ def main():
     require_snakemake()
     sweep_dir = os.path.abspath(a.out)
     spec = Spec(a.spec)
+    check_folder(sweep_dir)
     os.makedirs(sweep_dir, exist_ok=True)
     lock = lock_folder(sweep_dir)  # held until exit (and by Snakemake while it runs)
     prepare(spec, sweep_dir, os.path.abspath(a.capsim))

@@ -81,7 +81,8 @@ class Spec:
             raise SpecError(f"{path}: {e}") from e
         unknown = set(raw) - {"scene", "grid", "points", "set", "title", "slurm"}
         if unknown:
-            raise SpecError(f"{path}: unknown entries {sorted(unknown)} (allowed: scene, title, grid, points, set, slurm)")
+            hint = "; this looks like a scene: a sweep spec names one with scene = \"PATH\"" if "scene" not in raw else ""
+            raise SpecError(f"{path}: unknown entries {sorted(unknown)} (allowed: scene, title, grid, points, set, slurm){hint}")
         self.scene = self._scene_path(raw.get("scene"))
         self.title = raw.get("title", os.path.splitext(os.path.basename(path))[0])
         self.fixed = self._table(raw.get("set", {}), "[set]")

@@ -216,6 +216,15 @@ class LocalSweep(unittest.TestCase):
         rc, log = su.sweep(spec, os.path.join(self.tmp, "bad2"))
         self.assertEqual(rc, 1, log)
         self.assertIn("non-empty list", log)
+        foreign = os.path.join(self.tmp, "foreign")
+        os.makedirs(foreign)
+        with open(os.path.join(foreign, "notes.txt"), "w") as f:
+            f.write("mine\n")
+        spec = su.write_spec(self.tmp, '[grid]\n"flow.capillary" = [0.1]\n')
+        rc, log = su.sweep(spec, foreign)
+        self.assertEqual(rc, 1, log)
+        self.assertIn("not a sweep folder", log)
+        self.assertEqual(os.listdir(foreign), ["notes.txt"])
 
 
 if __name__ == "__main__":
