@@ -10,8 +10,8 @@ add_test(NAME sweep_local
 set_tests_properties(sweep_local PROPERTIES
   LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77 ENVIRONMENT "${_capsim_py_env}")
 
-# 2-point sweep on a one-node Slurm cluster the test starts (root; slurm-wlm, munge), one point
-# failing (45-55 s at load 12).
+# 2-point sweeps on a one-node Slurm cluster the test starts (root; slurm-wlm, munge): one point
+# failing; SIGTERM cancelling the jobs, then resumed (60 s at load 12).
 add_test(NAME sweep_slurm
   COMMAND ${CAPSIM_TEST_PYTHON} ${_capsim_py_dir}/test_sweep_slurm.py)
 set_tests_properties(sweep_slurm PROPERTIES
