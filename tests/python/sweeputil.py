@@ -37,6 +37,21 @@ COARSE = """\
 """
 
 
+def failing_pair(endpoint):
+    """Spec body of two short points, the second failing: its fluid server, `endpoint`, does not
+    answer (nothing listens there) within 1 s."""
+    return f"""\
+[[points]]
+"flow.capillary" = 0.2
+[[points]]
+"flow.capillary" = 0.3
+"solvers.fluid" = "{endpoint}"
+[set]
+"solvers.timeout_s" = 1.0
+"solvers.retries" = 1
+""" + COARSE.replace("6.0", "1.0")
+
+
 def free_port():
     import socket
     with socket.socket() as s:

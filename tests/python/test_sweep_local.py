@@ -153,16 +153,7 @@ class LocalSweep(unittest.TestCase):
     def test_failed_point_restarts_from_scratch_on_the_next_sweep(self):
         port = testutil.free_port()
         endpoint = f"tcp://127.0.0.1:{port}"
-        spec = su.write_spec(self.tmp, f"""\
-[[points]]
-"flow.capillary" = 0.2
-[[points]]
-"flow.capillary" = 0.3
-"solvers.fluid" = "{endpoint}"
-[set]
-"solvers.timeout_s" = 1.0
-"solvers.retries" = 1
-""" + su.COARSE.replace("6.0", "1.0"))
+        spec = su.write_spec(self.tmp, su.failing_pair(endpoint))
         out = os.path.join(self.tmp, "failing")
         rc, log = su.sweep(spec, out)
         self.assertEqual(rc, 3, log)

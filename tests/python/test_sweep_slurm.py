@@ -56,16 +56,7 @@ class SlurmSweep(unittest.TestCase):
 
     def test_a_failing_point_is_reported_failed(self):
         port = su.free_port()
-        spec = su.write_spec(self.tmp, f"""\
-[[points]]
-"flow.capillary" = 0.2
-[[points]]
-"flow.capillary" = 0.3
-"solvers.fluid" = "tcp://127.0.0.1:{port}"
-[set]
-"solvers.timeout_s" = 1.0
-"solvers.retries" = 1
-""" + su.COARSE.replace("6.0", "1.0"))
+        spec = su.write_spec(self.tmp, su.failing_pair(f"tcp://127.0.0.1:{port}"))
         out = os.path.join(self.tmp, "sweep")
         r = subprocess.run([su.capsim(), "sweep", spec, "--out", out, "--engine", "slurm", "--jobs", "2"],
                            capture_output=True, text=True, timeout=240, env=CLUSTER.env)
