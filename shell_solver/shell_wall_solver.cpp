@@ -1,7 +1,7 @@
 // Shell wall: membrane-law forces from the MembraneSolver elements (its lumped mode, used only
 // for ∂W_m/∂x and the tensions), bending + transverse shear from mitc3_bending_shear, Newton
-// on the 2 rotations per node with the CHOLMOD analysis of the (constant) rotation pattern done
-// once, then M q = R_s with the consistent mass (analysis once, as in MembraneSolver).
+// on the 2 rotations per node (rotation_tangent.hpp: pattern once per mesh, CG increments,
+// Cholesky fallback), then M q = R_s with the consistent mass (analysis once, as in MembraneSolver).
 #include "shell_solver/shell_wall_solver.hpp"
 
 #include <Eigen/CholmodSupport>
@@ -17,6 +17,7 @@
 #include "geometry/curved_geometry.hpp"
 #include "shell_solver/elements/mitc3.hpp"
 #include "shell_solver/mass_matrix.hpp"
+#include "shell_solver/rotation_tangent.hpp"
 #include "shell_solver/sparse/cholmod_solver.hpp"
 
 namespace capsim::wall {
@@ -55,7 +56,7 @@ struct ShellWallSolver::Impl {
   MassPattern pattern;
   mutable std::mutex mutex;
   mutable CholmodSolver mass_solver;
-  mutable CholmodSolver rotation_solver;
+  mutable std::optional<RotationTangent> rotations;
 };
 
 ShellWallSolver::ShellWallSolver(const geo::Mesh& reference, const ShellWallOptions& options)
@@ -96,6 +97,7 @@ ShellWallSolver::ShellWallSolver(const geo::Mesh& reference, const ShellWallOpti
     }
     m.ref[e] = mitc3_bending_reference(g, options.thickness);
   }
+  m.rotations.emplace(m.T, m.n);
   if (!options.lumped_mass) {
     m.pattern = make_mass_pattern(m.T, m.n);
     const SparseStatus s = m.mass_solver.analyse(m.n, m.pattern.col_ptr.data(), m.pattern.row_ind.data());
@@ -141,7 +143,7 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
   const int ne = static_cast<int>(m.T.rows());
   std::vector<Mitc3NonlinearResponse> el(ne);
   std::vector<char> thrown(ne, 0);
-  auto assemble = [&]() -> std::string {
+  auto assemble = [&](Mitc3Tangent tangent) -> std::string {
 #pragma omp parallel for schedule(static) if (ne >= kParallelMin)
     for (int e = 0; e < ne; ++e) {
       Mitc3Geometry g;
@@ -150,7 +152,7 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
         g.frame[a] = frames[m.T(e, a)];
       }
       try {  // no exception may leave an OpenMP region
-        el[e] = mitc3_bending_shear(m.ref[e], g, m.material, Mitc3Tangent::kRotations);
+        el[e] = mitc3_bending_shear(m.ref[e], g, m.material, tangent);
       } catch (const std::exception&) {
         thrown[e] = 1;
       }
@@ -166,8 +168,7 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
   // indefinite tangent is shifted until positive definite (a descent direction), and a step
   // that raises W_bs is halved. Near equilibrium the tangent is positive definite and full
   // steps are taken: plain Newton, quadratic convergence.
-  const int nr = 2 * m.n;
-  Eigen::VectorXd R(nr);
+  Eigen::VectorXd R(2 * m.n);
   std::lock_guard<std::mutex> lock(m.mutex);
   double last_increment = INFINITY, energy_prev = INFINITY, step = 1.0;
   std::vector<DirectorFrame> frames_prev;
@@ -180,7 +181,11 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
       r.status = WallStatus::kDeadlineExceeded;
       return r;
     }
-    if (const std::string err = assemble(); !err.empty()) return fail(err);
+    // After a full step below the tolerance the loop ends here: that last assembly needs the
+    // energy and gradient only (bitwise those of a tangent assembly).
+    const bool converged = last_increment <= m.options.tolerance;
+    if (const std::string err = assemble(converged ? Mitc3Tangent::kNone : Mitc3Tangent::kRotations); !err.empty())
+      return fail(err);
     double energy = 0.0;
     for (int e = 0; e < ne; ++e) energy += el[e].energy;
     // The energy test guards large steps only: near the solution (‖Δθ‖∞ ≤ 1e-3, the quadratic
@@ -195,53 +200,23 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
                                                          dth(2 * i + 1, 0) * frames_prev[i].v2));
       continue;
     }
-    R.setZero();
-    std::vector<Eigen::Triplet<double>> trip;
-    trip.reserve(static_cast<size_t>(ne) * 36);
-    for (int e = 0; e < ne; ++e)  // fixed order: thread-count independent sums
-      for (int a = 0; a < 3; ++a) {
-        const int na = m.T(e, a);
-        R.segment<2>(2 * na) += el[e].gradient.segment<2>(5 * a + 3);
-        for (int b = 0; b < 3; ++b) {
-          const int nb = m.T(e, b);
-          for (int i = 0; i < 2; ++i)
-            for (int j = 0; j < 2; ++j)
-              if (2 * na + i <= 2 * nb + j)  // upper triangle (CHOLMOD stype = 1)
-                trip.emplace_back(2 * na + i, 2 * nb + j, el[e].hessian(5 * a + 3 + i, 5 * b + 3 + j));
-        }
-      }
+    RotationTangent& tangent = *m.rotations;
+    tangent.assemble(el, R, !converged);
     r.rotation_residual = R.lpNorm<Eigen::Infinity>();
     r.newton_iterations = static_cast<int>(r.newton_increments.size());
     // Converged: the last full Newton step was below the tolerance (Eq. 3.22), or the residual
     // is at round-off (an increment of 1e-13 rad would cancel it; e.g. a wall at rest).
-    double kdiag = 0.0;
-    for (const auto& t : trip)
-      if (t.row() == t.col()) kdiag = std::max(kdiag, std::abs(t.value()));
-    if (last_increment <= m.options.tolerance || r.rotation_residual <= 1e-13 * kdiag) break;
+    if (converged || r.rotation_residual <= 1e-13 * tangent.max_diagonal()) break;
     if (r.newton_iterations >= m.options.max_iterations) {
       std::ostringstream os;
       os << "rotation Newton did not converge in " << r.newton_iterations << " iterations (last |dtheta| = "
          << last_increment << ", |R_theta| = " << r.rotation_residual << ")";
       return fail(os.str());
     }
-    Eigen::SparseMatrix<double> K(nr, nr);
-    K.setFromTriplets(trip.begin(), trip.end());
-    K.makeCompressed();
-    if (!m.rotation_solver.analysed()) {
-      const SparseStatus s = m.rotation_solver.analyse(K);
-      if (!s.ok()) return fail("rotation tangent analysis failed: " + s.message);
-    }
-    SparseStatus s = m.rotation_solver.factorize(K);
     double shift = 0.0;
-    const double diag = K.diagonal().cwiseAbs().maxCoeff();
-    while (s.code == SparseStatus::Code::kNotPositiveDefinite && shift < 1e6 * diag) {
-      shift = shift == 0.0 ? 1e-4 * diag : 10.0 * shift;
-      Eigen::SparseMatrix<double> Ks = K;
-      for (int k = 0; k < nr; ++k) Ks.coeffRef(k, k) += shift;  // diagonal is in the pattern
-      s = m.rotation_solver.factorize(Ks);
-    }
-    if (s.ok()) s = m.rotation_solver.solve(-R, dth);
-    if (!s.ok()) return fail("rotation tangent solve failed: " + s.message);
+    if (const std::string err = tangent.solve(R, m.options.direct_rotation_solve, dth, shift); !err.empty())
+      return fail(err);
+    r.cg_iterations += tangent.cg_iterations();
     if (!dth.allFinite()) return fail("non-finite rotation increment");
     const double size = dth.lpNorm<Eigen::Infinity>();
     r.newton_increments.push_back(size);

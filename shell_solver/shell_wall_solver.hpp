@@ -4,7 +4,8 @@
 // independent of the rotations) and W_bs the bending + transverse-shear energy of the
 // geometrically nonlinear plain MITC3 element with Hooke C0, D0 (mitc3_bending_shear).
 // Given the mid-surface positions x, the rotations solve R_θ = ∂W_bs/∂θ = 0 by Newton
-// (Eq. 3.19–3.22, warm-started from the directors passed in), then the load solves
+// (Eq. 3.19–3.22, warm-started from the directors passed in; increments by block-Jacobi CG,
+// rotation_tangent.hpp), then the load solves
 // M q = R_s = ∂W/∂x (Eq. 3.18a) with the consistent mass of the current surface. At R_θ = 0,
 // R_s is the total derivative dW(x, θ(x))/dx, so the load is conservative.
 // Units (DESIGN §2): G_s = 1/Ca_s, thickness h = α (ℓ = 1), bulk G = G_s/α, E = 2G(1+ν); the
@@ -40,6 +41,9 @@ struct ShellWallOptions {
   /// the quadratic convergence the rotations left are then O(tolerance²) off.
   double tolerance = 1e-8;
   int max_iterations = 25;
+  /// Solve every Newton increment with the (shifted) Cholesky factor instead of block-Jacobi CG
+  /// first (rotation_tangent.hpp); the two agree to the CG tolerance. For tests and benchmarks.
+  bool direct_rotation_solve = false;
   /// Throws std::invalid_argument naming the bad field and value.
   void validate() const;
 };
@@ -59,6 +63,7 @@ struct ShellWallResult {
   int newton_iterations = 0;      ///< Newton iterations on the rotations
   std::vector<double> newton_increments;  ///< ‖Δθ‖∞ of each iteration (convergence diagnostics)
   double rotation_residual = 0.0; ///< final ‖R_θ‖∞
+  int cg_iterations = 0;          ///< CG iterations over all increments (those by the Cholesky factor count 0)
 };
 
 class ShellWallSolver {

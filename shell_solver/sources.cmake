@@ -5,8 +5,10 @@ set(CAPSIM_WALL_SOURCES
   elements/p2_membrane.cpp
   mass_matrix.cpp
   sparse/cholmod_solver.cpp
+  sparse/block_jacobi_cg.cpp
   membrane_solver.cpp
   elements/mitc3.cpp
+  rotation_tangent.cpp
   shell_wall_solver.cpp
 )
 # Verification of the shell element, apart from the production library (as MFEM keeps its

@@ -405,15 +405,18 @@ Linear gl_first(const Point& cp, double ref_gij, int i, int j) {
 void add_gl_hessian(Mitc3Matrix& H, double lam, const Point& cp, const Mitc3Geometry& cur, double h, double r,
                     double s, double t, int i, int j, bool rotations_only) {
   if (lam == 0.0) return;
-  const Eigen::Matrix<double, 3, 15> di = cp.du[i].leftCols<15>(), dj = cp.du[j].leftCols<15>();
   if (!rotations_only) {
+    const auto di = cp.du[i].leftCols<15>(), dj = cp.du[j].leftCols<15>();
     H.noalias() += (0.5 * lam) * (di.transpose() * dj + dj.transpose() * di);
-  } else {
+  } else {  // the 6 rotation columns gathered: one 6×6 product instead of nine 2×2 ones
+    Eigen::Matrix<double, 3, 6> ri, rj;
+    for (int a = 0; a < 3; ++a) {
+      ri.middleCols<2>(2 * a) = cp.du[i].middleCols<2>(5 * a + 3);
+      rj.middleCols<2>(2 * a) = cp.du[j].middleCols<2>(5 * a + 3);
+    }
+    const Eigen::Matrix<double, 6, 6> k = (0.5 * lam) * (ri.transpose() * rj + rj.transpose() * ri);
     for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b)
-        H.block<2, 2>(5 * a + 3, 5 * b + 3).noalias() +=
-            (0.5 * lam) * (di.block<3, 2>(0, 5 * a + 3).transpose() * dj.block<3, 2>(0, 5 * b + 3) +
-                           dj.block<3, 2>(0, 5 * a + 3).transpose() * di.block<3, 2>(0, 5 * b + 3));
+      for (int b = 0; b < 3; ++b) H.block<2, 2>(5 * a + 3, 5 * b + 3) += k.block<2, 2>(2 * a, 2 * b);
   }
   const double sh[3] = {1.0 - r - s, r, s};
   auto coef = [&](int k, int a) {
@@ -551,6 +554,9 @@ Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3BendingReference& ref, con
     const double w = gp.weight;
     out.energy += 0.5 * w * ev.dot(S);
     out.gradient.noalias() += w * (B.transpose() * S);
+    const Eigen::Vector4d lt = w * (gp.Cs.transpose() * S);
+    for (int k = 0; k < 4; ++k) lam_tying[k] += lt(k);
+    if (tangent == Mitc3Tangent::kNone) continue;
     if (rot_only) {
       Eigen::Matrix<double, 5, 6> Br;
       for (int a = 0; a < 3; ++a) Br.middleCols<2>(2 * a) = B.middleCols<2>(5 * a + 3);
@@ -566,9 +572,8 @@ Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3BendingReference& ref, con
       add_gl_hessian(out.hessian, lam_chi(k), fcur[0], cur, h, r, s, 1.0, kComp[k][0], kComp[k][1], rot_only);
       add_gl_hessian(out.hessian, -lam_chi(k), fcur[1], cur, h, r, s, -1.0, kComp[k][0], kComp[k][1], rot_only);
     }
-    const Eigen::Vector4d lt = w * (gp.Cs.transpose() * S);
-    for (int k = 0; k < 4; ++k) lam_tying[k] += lt(k);
   }
+  if (tangent == Mitc3Tangent::kNone) return out;
   for (int k = 0; k < 4; ++k)
     add_gl_hessian(out.hessian, lam_tying[k], tcur[k], cur, h, kTying[k].r, kTying[k].s, 0.0, kTying[k].i, 2, rot_only);
   out.hessian = 0.5 * (out.hessian + out.hessian.transpose());

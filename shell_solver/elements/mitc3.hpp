@@ -100,9 +100,10 @@ Mitc3NonlinearResponse mitc3_nonlinear(const Mitc3Geometry& reference, const Mit
 /// the membrane energy comes from a membrane law instead (Eq. 2.53). Plain MITC3 only (its
 /// transverse shear locks mildly for h/t ≫ 10, see docs/validation.md). Derivatives as in
 /// mitc3_nonlinear (increments of positions and of the rotations about the current frames).
-/// Which tangent mitc3_bending_shear computes: all of it, or only the rotation–rotation blocks
-/// (the rest zero), all the Newton on the rotations needs (about 3× cheaper).
-enum class Mitc3Tangent { kFull, kRotations };
+/// Which tangent mitc3_bending_shear computes: all of it, only the rotation–rotation blocks
+/// (the rest zero), all the Newton on the rotations needs (about 3× cheaper), or none (hessian
+/// left zero: the energy and gradient of a converged state, bitwise those of the other modes).
+enum class Mitc3Tangent { kFull, kRotations, kNone };
 Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3Geometry& reference, const Mitc3Geometry& current,
                                            const Mitc3Material& m, Mitc3Tangent tangent = Mitc3Tangent::kFull);
 

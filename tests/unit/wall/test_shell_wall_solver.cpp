@@ -111,6 +111,35 @@ TEST(ShellWallSolver, RotationNewtonConvergesQuadratically) {
   EXPECT_LT(max_norm(w.load - r.load), 1e-9 * max_norm(r.load));
 }
 
+// The Newton increments by block-Jacobi CG (the default) and by the Cholesky factor give the
+// same converged state: the CG residual 1e-10 leaves the loads equal to ~1e-10 (measured
+// ≤ 3e-11 relative). From the reference directors (~0.4 rad off) the first tangents are
+// indefinite, so this also runs CG's fallback to the shifted factor; α = 0.1 makes bending a
+// large part of the tangent (CG's hard case).
+TEST(ShellWallSolver, IterativeAndDirectIncrementsAgree) {
+  const geo::Mesh mesh = testing::icosphere(3);
+  for (double alpha : {0.01, 0.1}) {
+    ShellWallOptions cg = options(alpha), direct = options(alpha);
+    cg.tolerance = direct.tolerance = 1e-8;  // the production tolerance
+    direct.direct_rotation_solve = true;
+    const ShellWallSolver a(mesh, cg), b(mesh, direct);
+    for (const geo::Points& start : {geo::Points(), a.reference_directors()}) {
+      const ShellWallResult ra = a.evaluate(testing::deform(mesh.X), start);
+      const ShellWallResult rb = b.evaluate(testing::deform(mesh.X), start);
+      ASSERT_EQ(ra.status, WallStatus::kOk) << ra.message;
+      ASSERT_EQ(rb.status, WallStatus::kOk) << rb.message;
+      std::printf("alpha %.2f start %s: newton %d / %d, cg iterations %d, |dq|/|q| = %.2e\n", alpha,
+                  start.size() ? "reference" : "normals", ra.newton_iterations, rb.newton_iterations,
+                  ra.cg_iterations, max_norm(ra.load - rb.load) / max_norm(rb.load));
+      EXPECT_GT(ra.cg_iterations, 0);
+      EXPECT_EQ(rb.cg_iterations, 0);
+      EXPECT_LE(std::abs(ra.newton_iterations - rb.newton_iterations), 1);
+      EXPECT_LT(max_norm(ra.load - rb.load), 1e-9 * max_norm(rb.load));
+      EXPECT_LT(max_norm(ra.directors - rb.directors), 1e-9);
+    }
+  }
+}
+
 // α → 0: the bending moments vanish like α², but plain MITC3's tied transverse shear cannot
 // vanish on every edge (3 edge constraints per node pair against 2 rotations per node: the
 // shear locking of the Kirchhoff limit), so at a fixed mesh the loads keep an O(Δx²)
