@@ -1,6 +1,7 @@
 #include "shell_solver/elements/mitc3.hpp"
 
 #include <Eigen/Dense>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -401,39 +402,78 @@ Linear gl_first(const Point& cp, double ref_gij, int i, int j) {
   return e;
 }
 
-// H += lam ∂²e_ij (as green_lagrange's e.h); rotations_only: the rotation–rotation blocks only.
-void add_gl_hessian(Mitc3Matrix& H, double lam, const Point& cp, const Mitc3Geometry& cur, double h, double r,
-                    double s, double t, int i, int j, bool rotations_only) {
-  if (lam == 0.0) return;
-  if (!rotations_only) {
-    const auto di = cp.du[i].leftCols<15>(), dj = cp.du[j].leftCols<15>();
-    H.noalias() += (0.5 * lam) * (di.transpose() * dj + dj.transpose() * di);
-  } else {  // the 6 rotation columns gathered: one 6×6 product instead of nine 2×2 ones
-    Eigen::Matrix<double, 3, 6> ri, rj;
-    for (int a = 0; a < 3; ++a) {
-      ri.middleCols<2>(2 * a) = cp.du[i].middleCols<2>(5 * a + 3);
-      rj.middleCols<2>(2 * a) = cp.du[j].middleCols<2>(5 * a + 3);
-    }
-    const Eigen::Matrix<double, 6, 6> k = (0.5 * lam) * (ri.transpose() * rj + rj.transpose() * ri);
-    for (int a = 0; a < 3; ++a)
-      for (int b = 0; b < 3; ++b) H.block<2, 2>(5 * a + 3, 5 * b + 3) += k.block<2, 2>(2 * a, 2 * b);
-  }
+constexpr int kComp[3][2] = {{0, 0}, {1, 1}, {0, 1}};  // in-plane components rr, ss, rs
+
+// The part of lam ∂²e_ij that comes from the second variation of the directors (δ²V = −|θ|² V
+// about the current frame): lam/2 (c_i,a V_a·g_j + c_j,a V_a·g_i) on the two rotations of
+// node a, returned per node, to be subtracted from the diagonal.
+std::array<double, 3> director_curvature(double lam, const Point& cp, const Mitc3Geometry& cur, double h, double r,
+                                         double s, double t, int i, int j) {
   const double sh[3] = {1.0 - r - s, r, s};
   auto coef = [&](int k, int a) {
     return k == 0 ? 0.5 * t * h * kDr[a] : k == 1 ? 0.5 * t * h * kDs[a] : 0.5 * h * sh[a];
   };
+  std::array<double, 3> w;
   for (int a = 0; a < 3; ++a) {
     const V3& V = cur.frame[a].vn;
-    const double w = lam * 0.5 * (coef(i, a) * V.dot(cp.g[j]) + coef(j, a) * V.dot(cp.g[i]));
-    H(5 * a + 3, 5 * a + 3) -= w;
-    H(5 * a + 4, 5 * a + 4) -= w;
+    w[a] = lam * 0.5 * (coef(i, a) * V.dot(cp.g[j]) + coef(j, a) * V.dot(cp.g[i]));
+  }
+  return w;
+}
+
+// H += lam ∂²e_ij (as green_lagrange's e.h), all 15 DOFs.
+void add_gl_hessian(Mitc3Matrix& H, double lam, const Point& cp, const Mitc3Geometry& cur, double h, double r,
+                    double s, double t, int i, int j) {
+  if (lam == 0.0) return;
+  const auto di = cp.du[i].leftCols<15>(), dj = cp.du[j].leftCols<15>();
+  H.noalias() += (0.5 * lam) * (di.transpose() * dj + dj.transpose() * di);
+  const std::array<double, 3> w = director_curvature(lam, cp, cur, h, r, s, t, i, j);
+  for (int a = 0; a < 3; ++a) {
+    H(5 * a + 3, 5 * a + 3) -= w[a];
+    H(5 * a + 4, 5 * a + 4) -= w[a];
   }
 }
 
-}  // namespace
+// The rotation–rotation part only, on the 6 rotations (2 a node) of the element.
+using Matrix6 = Eigen::Matrix<double, 6, 6>;
+using Rotations = Eigen::Matrix<double, 3, 6>;
 
-namespace {
-constexpr int kComp[3][2] = {{0, 0}, {1, 1}, {0, 1}};  // in-plane components rr, ss, rs
+Rotations rotation_columns(const Du& du) {
+  Rotations c;
+  for (int a = 0; a < 3; ++a) c.middleCols<2>(2 * a) = du.middleCols<2>(5 * a + 3);
+  return c;
+}
+
+void subtract_director_curvature(Matrix6& H, const std::array<double, 3>& w) {
+  for (int a = 0; a < 3; ++a) {
+    H(2 * a, 2 * a) -= w[a];
+    H(2 * a + 1, 2 * a + 1) -= w[a];
+  }
+}
+
+// H += lam ∂²e_ij, rotations only.
+void add_rotation_hessian(Matrix6& H, double lam, const Point& cp, const Mitc3Geometry& cur, double h, double r,
+                          double s, double t, int i, int j) {
+  if (lam == 0.0) return;
+  const Rotations ri = rotation_columns(cp.du[i]), rj = rotation_columns(cp.du[j]);
+  H.noalias() += (0.5 * lam) * (ri.transpose() * rj + rj.transpose() * ri);
+  subtract_director_curvature(H, director_curvature(lam, cp, cur, h, r, s, t, i, j));
+}
+
+// H += Σ_k lam_k ∂²e_k for the three in-plane components rr, ss, rs at one point, rotations
+// only: lam_rr r_rᵀ r_r + lam_ss r_sᵀ r_s + lam_rs/2 (r_rᵀ r_s + r_sᵀ r_r) as one product
+// [r_r; r_s]ᵀ (Λ ⊗ I) [r_r; r_s].
+void add_in_plane_rotation_hessian(Matrix6& H, const Eigen::Vector3d& lam, const Point& cp, const Mitc3Geometry& cur,
+                                   double h, double r, double s, double t) {
+  const Rotations rr = rotation_columns(cp.du[0]), rs = rotation_columns(cp.du[1]);
+  Eigen::Matrix<double, 6, 6> M, WM;
+  M << rr, rs;
+  WM << lam(0) * rr + (0.5 * lam(2)) * rs, (0.5 * lam(2)) * rr + lam(1) * rs;
+  H.noalias() += M.transpose() * WM;
+  for (int k = 0; k < 3; ++k)
+    subtract_director_curvature(H, director_curvature(lam(k), cp, cur, h, r, s, t, kComp[k][0], kComp[k][1]));
+}
+
 }  // namespace
 
 Mitc3BendingReference mitc3_bending_reference(const Mitc3Geometry& ref, double h) {
@@ -527,6 +567,7 @@ Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3BendingReference& ref, con
 
   const geo::TriangleRule& tri = geo::dunavant(2);
   Mitc3NonlinearResponse out;
+  Matrix6 H6 = Matrix6::Zero();  // rot_only: the rotation–rotation tangent, scattered at the end
   for (int q = 0; q < 3; ++q) {
     const double r = tri.xi[q], s = tri.eta[q];
     const Mitc3BendingReference::Gauss& gp = ref.gauss[q];
@@ -557,25 +598,35 @@ Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3BendingReference& ref, con
     const Eigen::Vector4d lt = w * (gp.Cs.transpose() * S);
     for (int k = 0; k < 4; ++k) lam_tying[k] += lt(k);
     if (tangent == Mitc3Tangent::kNone) continue;
+    // Geometric part Σ_a S_a ∂²eps_a = Σ_base λ_base ∂²e_base, λ = w Cᵀ S.
+    const Eigen::Vector3d lam_chi = w * (gp.Cb.transpose() * S) / h;
     if (rot_only) {
       Eigen::Matrix<double, 5, 6> Br;
       for (int a = 0; a < 3; ++a) Br.middleCols<2>(2 * a) = B.middleCols<2>(5 * a + 3);
-      const Eigen::Matrix<double, 6, 6> Kr = w * (Br.transpose() * D * Br);
-      for (int a = 0; a < 3; ++a)
-        for (int b = 0; b < 3; ++b) out.hessian.block<2, 2>(5 * a + 3, 5 * b + 3) += Kr.block<2, 2>(2 * a, 2 * b);
+      H6.noalias() += w * (Br.transpose() * D * Br);
+      add_in_plane_rotation_hessian(H6, lam_chi, fcur[0], cur, h, r, s, 1.0);
+      add_in_plane_rotation_hessian(H6, -lam_chi, fcur[1], cur, h, r, s, -1.0);
     } else {
       out.hessian.noalias() += w * (B.transpose() * D * B);
-    }
-    // Geometric part Σ_a S_a ∂²eps_a = Σ_base λ_base ∂²e_base, λ = w Cᵀ S.
-    const Eigen::Vector3d lam_chi = w * (gp.Cb.transpose() * S) / h;
-    for (int k = 0; k < 3; ++k) {
-      add_gl_hessian(out.hessian, lam_chi(k), fcur[0], cur, h, r, s, 1.0, kComp[k][0], kComp[k][1], rot_only);
-      add_gl_hessian(out.hessian, -lam_chi(k), fcur[1], cur, h, r, s, -1.0, kComp[k][0], kComp[k][1], rot_only);
+      for (int k = 0; k < 3; ++k) {
+        add_gl_hessian(out.hessian, lam_chi(k), fcur[0], cur, h, r, s, 1.0, kComp[k][0], kComp[k][1]);
+        add_gl_hessian(out.hessian, -lam_chi(k), fcur[1], cur, h, r, s, -1.0, kComp[k][0], kComp[k][1]);
+      }
     }
   }
   if (tangent == Mitc3Tangent::kNone) return out;
-  for (int k = 0; k < 4; ++k)
-    add_gl_hessian(out.hessian, lam_tying[k], tcur[k], cur, h, kTying[k].r, kTying[k].s, 0.0, kTying[k].i, 2, rot_only);
+  for (int k = 0; k < 4; ++k) {
+    if (rot_only)
+      add_rotation_hessian(H6, lam_tying[k], tcur[k], cur, h, kTying[k].r, kTying[k].s, 0.0, kTying[k].i, 2);
+    else
+      add_gl_hessian(out.hessian, lam_tying[k], tcur[k], cur, h, kTying[k].r, kTying[k].s, 0.0, kTying[k].i, 2);
+  }
+  if (rot_only) {
+    H6 = 0.5 * (H6 + H6.transpose());
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) out.hessian.block<2, 2>(5 * a + 3, 5 * b + 3) = H6.block<2, 2>(2 * a, 2 * b);
+    return out;
+  }
   out.hessian = 0.5 * (out.hessian + out.hessian.transpose());
   return out;
 }
