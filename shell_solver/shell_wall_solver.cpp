@@ -57,6 +57,7 @@ struct ShellWallSolver::Impl {
   mutable std::mutex mutex;
   mutable CholmodSolver mass_solver;
   mutable std::optional<RotationTangent> rotations;
+  mutable std::vector<Mitc3NonlinearResponse> responses;  // per element, reused by every call
 };
 
 ShellWallSolver::ShellWallSolver(const geo::Mesh& reference, const ShellWallOptions& options)
@@ -98,6 +99,7 @@ ShellWallSolver::ShellWallSolver(const geo::Mesh& reference, const ShellWallOpti
     m.ref[e] = mitc3_bending_reference(g, options.thickness);
   }
   m.rotations.emplace(m.T, m.n);
+  m.responses.resize(ne);
   if (!options.lumped_mass) {
     m.pattern = make_mass_pattern(m.T, m.n);
     const SparseStatus s = m.mass_solver.analyse(m.n, m.pattern.col_ptr.data(), m.pattern.row_ind.data());
@@ -141,7 +143,7 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
   }
 
   const int ne = static_cast<int>(m.T.rows());
-  std::vector<Mitc3NonlinearResponse> el(ne);
+  std::vector<Mitc3NonlinearResponse>& el = m.responses;  // used under the lock below only
   std::vector<char> thrown(ne, 0);
   auto assemble = [&](Mitc3Tangent tangent) -> std::string {
 #pragma omp parallel for schedule(static) if (ne >= kParallelMin)
@@ -152,13 +154,14 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
         g.frame[a] = frames[m.T(e, a)];
       }
       try {  // no exception may leave an OpenMP region
-        el[e] = mitc3_bending_shear(m.ref[e], g, m.material, tangent);
+        mitc3_bending_shear(m.ref[e], g, m.material, tangent, el[e]);
       } catch (const std::exception&) {
         thrown[e] = 1;
       }
     }
     for (int e = 0; e < ne; ++e)
-      if (thrown[e] || !std::isfinite(el[e].energy) || !el[e].gradient.allFinite() || !el[e].hessian.allFinite())
+      if (thrown[e] || !std::isfinite(el[e].energy) || !el[e].gradient.allFinite() ||
+          (tangent != Mitc3Tangent::kNone && !el[e].hessian.allFinite()))
         return "degenerate or non-finite shell element " + std::to_string(e);
     return {};
   };

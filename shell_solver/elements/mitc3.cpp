@@ -539,6 +539,13 @@ Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3Geometry& ref, const Mitc3
 
 Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3BendingReference& ref, const Mitc3Geometry& cur,
                                            const Mitc3Material& m, Mitc3Tangent tangent) {
+  Mitc3NonlinearResponse out;
+  mitc3_bending_shear(ref, cur, m, tangent, out);
+  return out;
+}
+
+void mitc3_bending_shear(const Mitc3BendingReference& ref, const Mitc3Geometry& cur, const Mitc3Material& m,
+                         Mitc3Tangent tangent, Mitc3NonlinearResponse& out) {
   if (m.variant != Mitc3Variant::kMitc3)
     throw std::invalid_argument("mitc3_bending_shear: only the plain MITC3 variant is geometrically nonlinear");
   const double h = m.thickness;
@@ -566,7 +573,9 @@ Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3BendingReference& ref, con
   double lam_tying[4] = {0.0, 0.0, 0.0, 0.0};
 
   const geo::TriangleRule& tri = geo::dunavant(2);
-  Mitc3NonlinearResponse out;
+  out.energy = 0.0;
+  out.gradient.setZero();
+  if (tangent != Mitc3Tangent::kNone) out.hessian.setZero();
   Matrix6 H6 = Matrix6::Zero();  // rot_only: the rotation–rotation tangent, scattered at the end
   for (int q = 0; q < 3; ++q) {
     const double r = tri.xi[q], s = tri.eta[q];
@@ -614,7 +623,7 @@ Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3BendingReference& ref, con
       }
     }
   }
-  if (tangent == Mitc3Tangent::kNone) return out;
+  if (tangent == Mitc3Tangent::kNone) return;
   for (int k = 0; k < 4; ++k) {
     if (rot_only)
       add_rotation_hessian(H6, lam_tying[k], tcur[k], cur, h, kTying[k].r, kTying[k].s, 0.0, kTying[k].i, 2);
@@ -625,10 +634,9 @@ Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3BendingReference& ref, con
     H6 = 0.5 * (H6 + H6.transpose());
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) out.hessian.block<2, 2>(5 * a + 3, 5 * b + 3) = H6.block<2, 2>(2 * a, 2 * b);
-    return out;
+    return;
   }
   out.hessian = 0.5 * (out.hessian + out.hessian.transpose());
-  return out;
 }
 
 }  // namespace capsim::wall

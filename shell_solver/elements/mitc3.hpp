@@ -126,5 +126,9 @@ Mitc3BendingReference mitc3_bending_reference(const Mitc3Geometry& reference, do
 /// Same as above with the reference precomputed (m.thickness must equal the reference's).
 Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3BendingReference& reference, const Mitc3Geometry& current,
                                            const Mitc3Material& m, Mitc3Tangent tangent = Mitc3Tangent::kFull);
+/// Same, written into `out` (no 2 KB temporary per element in an assembly loop); with kNone
+/// out.hessian is not written at all.
+void mitc3_bending_shear(const Mitc3BendingReference& reference, const Mitc3Geometry& current, const Mitc3Material& m,
+                         Mitc3Tangent tangent, Mitc3NonlinearResponse& out);
 
 }  // namespace capsim::wall
