@@ -1,5 +1,5 @@
-// capsim: the orchestrator command line (DESIGN §5): run, resume, check, keys, analyze; sweep and
-// plot hand over to the Python scripts of post/ (orchestrator/post_scripts.hpp, docs/sweeps.md).
+// capsim: the orchestrator command line (DESIGN §5): run, resume, check, keys, keygen, analyze;
+// sweep and plot hand over to the Python scripts of post/ (orchestrator/post_scripts.hpp, docs/sweeps.md).
 #include <CLI/CLI.hpp>
 #include <csignal>
 #include <cstdio>
@@ -13,6 +13,7 @@
 #include "analysis/motion_analysis.hpp"
 #include "analysis/wrinkles.hpp"
 #include "orchestrator/outputs.hpp"
+#include "protocol/curve.hpp"
 
 namespace {
 extern "C" void on_signal(int) { capsim::orch::request_interrupt(); }
@@ -46,6 +47,10 @@ int main(int argc, char** argv) {
   check->add_option("--set", sets, "override a scene key (repeatable)");
 
   app.add_subcommand("keys", "list every scene key with its default");
+
+  std::string key_prefix;
+  auto* keygen = app.add_subcommand("keygen", "write a CURVE key pair PREFIX.public and PREFIX.secret (docs/remote.md)");
+  keygen->add_option("prefix", key_prefix, "path prefix of the two files (neither may exist)")->required();
 
   // analyze wrinkles DIR: seed §5.4.4 on a VTK snapshot of a run (analysis/wrinkles.hpp)
   auto* analyze = app.add_subcommand("analyze", "post-process a run's outputs");
@@ -90,6 +95,11 @@ int main(int argc, char** argv) {
   try {
     if (app.got_subcommand("keys")) {
       for (const auto& [k, d] : SceneConfig::documented_keys()) std::printf("%-28s %s\n", k.c_str(), d.c_str());
+      return 0;
+    }
+    if (app.got_subcommand("keygen")) {
+      capsim::protocol::write_keypair(key_prefix, capsim::protocol::generate_keypair());
+      std::printf("wrote %s.public and %s.secret (mode 0600)\n", key_prefix.c_str(), key_prefix.c_str());
       return 0;
     }
     if (analyze->got_subcommand("motion")) {

@@ -1,6 +1,7 @@
 // Child server processes for solvers = "spawn": fork/exec with the child bound to die with
 // the orchestrator (PR_SET_PDEATHSIG, so a kill -9 of the orchestrator leaves no orphan),
-// stdout/stderr appended to a log file, liveness by waitpid, SIGTERM-then-SIGKILL on stop.
+// stdout/stderr appended to a log file, a pipe on descriptor kReadyFd for the child's one
+// "listening on ENDPOINT" line, liveness by waitpid, SIGTERM-then-SIGKILL on stop.
 #pragma once
 
 #include <sys/types.h>
@@ -13,6 +14,9 @@ namespace capsim::orch {
 
 class ServerProcess {
  public:
+  /// The child's descriptor of the write end of the ready pipe (pass "--ready-fd 3").
+  static constexpr int kReadyFd = 3;
+
   ServerProcess(std::string executable, std::vector<std::string> args, std::string log_path);
   ~ServerProcess();
   ServerProcess(const ServerProcess&) = delete;
@@ -20,6 +24,9 @@ class ServerProcess {
 
   /// Start (or restart) the child. Throws std::runtime_error if it cannot be started.
   void start();
+  /// The first line the child writes on kReadyFd, without the newline. Throws
+  /// std::runtime_error when the child closes the pipe or exits first, or after `timeout`.
+  std::string read_ready_line(std::chrono::milliseconds timeout);
   /// True while the child runs (reaps it when it has exited).
   bool alive();
   /// SIGTERM, wait up to `grace`, then SIGKILL. No-op when not running.
@@ -33,7 +40,9 @@ class ServerProcess {
   std::string executable_;
   std::vector<std::string> args_;
   std::string log_path_;
+  void close_ready_pipe();
   pid_t pid_ = -1;
+  int ready_fd_ = -1;  ///< read end of the current child's ready pipe
   std::string last_exit_;
 };
 

@@ -15,47 +15,41 @@ using E = capsim::v1::Error;
 
 Connection::Connection(zmq::context_t& context, ConnectionOptions options)
     : context_(context), options_(std::move(options)) {
-  if (options_.target == "spawn") {
-    endpoint_ = protocol::private_ipc_endpoint(std::filesystem::path(options_.server_executable).filename().string());
-    std::vector<std::string> args = {"--bind", endpoint_};
-    args.insert(args.end(), options_.server_args.begin(), options_.server_args.end());
-    process_ = std::make_unique<ServerProcess>(options_.server_executable, args, options_.log_path);
-  } else {
+  client_options_.timeout = std::chrono::milliseconds(static_cast<long>(options_.timeout_s * 1000));
+  client_options_.curve_server_key = options_.curve_server_key;
+  client_options_.curve_secret_key = options_.curve_secret_key;
+  if (options_.target != "spawn") {
     endpoint_ = options_.target;
+    client_options_.retries = options_.retries;
+    client_ = std::make_unique<protocol::Client>(context_, endpoint_, client_options_);
+    return;
   }
-  protocol::ClientOptions co;
-  co.timeout = std::chrono::milliseconds(static_cast<long>(options_.timeout_s * 1000));
+  // Spawned: a socket nobody else can create or reach, connected to once the server says so.
+  socket_dir_ = std::make_unique<protocol::PrivateSocketDir>();
+  endpoint_ = socket_dir_->endpoint(std::filesystem::path(options_.server_executable).filename().string());
+  std::vector<std::string> args = {"--bind", endpoint_, "--ready-fd", std::to_string(ServerProcess::kReadyFd)};
+  args.insert(args.end(), options_.server_args.begin(), options_.server_args.end());
+  process_ = std::make_unique<ServerProcess>(options_.server_executable, args, options_.log_path);
   // A spawned server is restarted by us, not retried by the client: one try per request.
-  co.retries = process_ ? 1 : options_.retries;
-  if (process_) co.peer_alive = [this] { return process_->alive(); };
-  client_ = std::make_unique<protocol::Client>(context_, endpoint_, co);
-  if (process_) {
-    try {
-      start_server();
-    } catch (...) {  // no destructor runs for a constructor that throws
-      process_->stop();
-      remove_socket_file();
-      throw;
-    }
-  }
+  client_options_.retries = 1;
+  client_options_.peer_alive = [this] { return process_->alive(); };
+  start_server();  // on a throw, the members' destructors stop the child and remove the folder
 }
 
 Connection::~Connection() {
-  if (process_ && process_->alive()) {
+  if (process_ && process_->alive() && client_) {
     // Polite shutdown first; the destructor of ServerProcess escalates if needed.
     Envelope bye = protocol::make_request(options_.session_id, 0);
     bye.mutable_shutdown();
     (void)client_->request_once(bye, std::chrono::milliseconds(500));
-    process_->stop(std::chrono::milliseconds(1000));
   }
-  remove_socket_file();
+  if (process_) process_->stop(std::chrono::milliseconds(1000));
+  client_.reset();
 }
 
 void Connection::remove_socket_file() const {
-  // The ipc socket file of a spawned server is ours (private_ipc_endpoint named it). libzmq
-  // does not unlink a named ipc endpoint when the bound socket closes, and a killed server
-  // cannot: without this every run would leave its files in $XDG_RUNTIME_DIR or /tmp.
-  if (process_ && endpoint_.rfind("ipc://", 0) == 0) {
+  // A killed server leaves its socket file behind; the folder itself goes with socket_dir_.
+  if (socket_dir_) {
     std::error_code ec;
     std::filesystem::remove(endpoint_.substr(6), ec);
   }
@@ -66,25 +60,28 @@ std::string Connection::describe() const {
 }
 
 void Connection::start_server() {
+  client_.reset();  // never a socket connected before the server has bound
+  remove_socket_file();
   process_->start();
-  // Wait until it answers Ping (binding an ipc socket takes milliseconds; allow 20 s).
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (std::chrono::steady_clock::now() < deadline) {
-    if (!process_->alive())
-      throw SideError(FailureKind::kUnreachable, "server " + options_.server_executable + " " +
-                                                     process_->last_exit() + " at start-up; see " + options_.log_path);
-    Envelope ping = protocol::make_request(options_.session_id, 0);
-    ping.mutable_ping();
-    const auto r = client_->request_once(ping, std::chrono::milliseconds(250));
-    if (r.status == protocol::ClientStatus::kOk && r.envelope.has_pong()) return;
+  std::string line;
+  try {
+    line = process_->read_ready_line(std::chrono::seconds(20));
+  } catch (const std::runtime_error& e) {
+    process_->stop();
+    throw SideError(FailureKind::kUnreachable, std::string(e.what()) + "; see " + options_.log_path);
   }
-  process_->stop();
-  throw SideError(FailureKind::kUnreachable, "server " + options_.server_executable + " did not answer Ping within 20 s on " + endpoint_);
+  if (line != "listening on " + endpoint_) {
+    process_->stop();
+    throw SideError(FailureKind::kUnreachable, "server " + options_.server_executable + " reported '" + line +
+                                                   "', expected 'listening on " + endpoint_ + "'");
+  }
+  client_ = std::make_unique<protocol::Client>(context_, endpoint_, client_options_);
 }
 
 uint64_t Connection::peak_memory_bytes() {
   Envelope ping = protocol::make_request(options_.session_id, 0);
   ping.mutable_ping();
+  if (!client_) return 0;
   const auto r = client_->request_once(ping, std::chrono::milliseconds(2000));
   return r.status == protocol::ClientStatus::kOk && r.envelope.has_pong() ? r.envelope.pong().peak_rss_bytes() : 0;
 }
@@ -119,13 +116,14 @@ Envelope Connection::exchange(Envelope request, bool allow_replay) {
       }
     }
     if (r.status == protocol::ClientStatus::kBadReply) throw SideError(FailureKind::kInternal, describe() + ": " + r.message);
-    // Timeout or dead peer.
+    if (r.status == protocol::ClientStatus::kUnauthorized) throw SideError(FailureKind::kBadArgument, r.message);
+    // Timeout, lost link or dead peer.
     if (!process_) throw SideError(FailureKind::kUnreachable, r.message);
     if (restarts_ >= options_.max_restarts)
       throw SideError(FailureKind::kUnreachable, r.message + "; gave up after " + std::to_string(restarts_) + " restarts");
     ++restarts_;
-    const std::string why = process_->alive() ? "did not answer (hung)" : process_->last_exit();
-    spdlog::warn("{}: server {} — restarting it ({} of at most {}) and retrying", describe(), why, restarts_, options_.max_restarts);
+    const std::string why = process_->alive() ? r.message : process_->last_exit();
+    spdlog::warn("{}: {} — restarting it ({} of at most {}) and retrying", describe(), why, restarts_, options_.max_restarts);
     process_->stop(std::chrono::milliseconds(500));
     start_server();
     if (setup_) (void)exchange(*setup_, false);

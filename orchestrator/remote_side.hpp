@@ -1,6 +1,7 @@
 // Remote implementations of FluidSide / WallSide over the capsim.v1 protocol. A Connection
-// either spawns its server (private ipc endpoint, restarted when it dies or hangs) or connects
-// to an endpoint. It caches the setup request and replays it after a restart or a NO_SESSION
+// either spawns its server (ipc socket in a fresh 0700 folder, connected to only after the
+// server reported that it has bound it; restarted when it dies or hangs) or connects to an
+// endpoint, with CURVE when keys are given. It caches the setup request and replays it after a restart or a NO_SESSION
 // reply, so servers stay stateless and a retried step gives the same numbers.
 // Failure table (docs/errors.md): Error codes map to FailureKind; timeouts and dead servers are
 // retried by restart (spawned) or by the client's lazy-pirate retries (endpoint).
@@ -13,6 +14,7 @@
 
 #include "orchestrator/process.hpp"
 #include "orchestrator/sides.hpp"
+#include "protocol/endpoint.hpp"
 #include "protocol/transport.hpp"
 
 namespace capsim::orch {
@@ -26,6 +28,8 @@ struct ConnectionOptions {
   int retries = 3;
   int max_restarts = 5;
   std::string session_id;
+  std::string curve_server_key;  ///< endpoints: Z85 public key of the server (empty = no CURVE)
+  std::string curve_secret_key;  ///< endpoints: Z85 secret key of this client
 };
 
 class Connection {
@@ -50,6 +54,8 @@ class Connection {
   protocol::Envelope exchange(protocol::Envelope request, bool allow_replay);
   zmq::context_t& context_;
   ConnectionOptions options_;
+  protocol::ClientOptions client_options_;
+  std::unique_ptr<protocol::PrivateSocketDir> socket_dir_;  ///< spawn: outlives the process
   std::string endpoint_;
   std::unique_ptr<ServerProcess> process_;
   std::unique_ptr<protocol::Client> client_;

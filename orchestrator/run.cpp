@@ -65,21 +65,35 @@ geo::BackgroundFlow flow_of(const Scene& s) {
   return f;
 }
 
+/// A CURVE key file named by a scene key; a bad file is a bad scene (names the key).
+std::string read_scene_key(const std::string& path, bool secret, const std::string& key) {
+  try {
+    return protocol::read_key_file(path, secret);
+  } catch (const std::invalid_argument& e) {
+    throw SceneError("scene key '" + key + "' = \"" + path + "\": " + e.what());
+  }
+}
+
 class StandardFactory : public SideFactory {
  public:
   std::unique_ptr<FluidSide> make_fluid(const Scene& s, const std::string& dir, const std::string& sid) override {
     if (s.solvers.fluid == "stub") return std::make_unique<FreeFlowFluid>();
-    return std::make_unique<RemoteFluid>(ctx_, options(s, s.solvers.fluid, "capsim-fluid", dir, "fluid", sid));
+    return std::make_unique<RemoteFluid>(ctx_, options(s, s.solvers.fluid, s.solvers.fluid_public_key, "capsim-fluid", dir, "fluid", sid));
   }
   std::unique_ptr<WallSide> make_wall(const Scene& s, const std::string& dir, const std::string& sid) override {
     if (s.solvers.shell == "stub") return std::make_unique<ZeroLoadWall>();
-    return std::make_unique<RemoteWall>(ctx_, options(s, s.solvers.shell, "capsim-shell", dir, "shell", sid));
+    return std::make_unique<RemoteWall>(ctx_, options(s, s.solvers.shell, s.solvers.shell_public_key, "capsim-shell", dir, "shell", sid));
   }
 
  private:
-  static ConnectionOptions options(const Scene& s, const std::string& target, const std::string& exe,
-                                   const std::string& dir, const std::string& tag, const std::string& sid) {
+  static ConnectionOptions options(const Scene& s, const std::string& target, const std::string& server_key_file,
+                                   const std::string& exe, const std::string& dir, const std::string& tag,
+                                   const std::string& sid) {
     ConnectionOptions o;
+    if (!server_key_file.empty()) {
+      o.curve_server_key = read_scene_key(server_key_file, false, "solvers." + tag + "_public_key");
+      o.curve_secret_key = read_scene_key(s.solvers.client_secret_key, true, "solvers.client_secret_key");
+    }
     o.target = target;
     o.server_executable = (fs::path(executable_dir()) / exe).string();
     o.server_args = {"--threads", std::to_string(s.solvers.threads), "--log-level", "info"};

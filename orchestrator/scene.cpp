@@ -66,6 +66,9 @@ const std::vector<KeySpec>& schema() {
       {"solvers.threads", Type::kInteger, 0.0, {}, 0, 1024, false, "threads per spawned server (0 = all cores)"},
       {"solvers.timeout_s", Type::kNumber, 120.0, {}, 0.0, INFINITY, true, "seconds to wait for one reply"},
       {"solvers.retries", Type::kInteger, 3.0, {}, 1, 100, false, "tries per request before a remote server counts as lost"},
+      {"solvers.fluid_public_key", Type::kString, std::string(""), {}, -INFINITY, INFINITY, false, "file with the fluid server's CURVE public key (capsim keygen): connect to the solvers.fluid endpoint with CURVE (docs/remote.md)"},
+      {"solvers.shell_public_key", Type::kString, std::string(""), {}, -INFINITY, INFINITY, false, "file with the shell server's CURVE public key: connect to the solvers.shell endpoint with CURVE"},
+      {"solvers.client_secret_key", Type::kString, std::string(""), {}, -INFINITY, INFINITY, false, "file with this orchestrator's CURVE secret key (mode 0600); needed with either public key"},
       {"solvers.max_restarts", Type::kInteger, 5.0, {}, 0, 1000, false, "restarts of a spawned server before the run stops"},
   };
   return s;
@@ -280,6 +283,19 @@ void SceneConfig::validate() const {
     if (s != "spawn" && s != "stub" && s.rfind("tcp://", 0) != 0 && s.rfind("ipc://", 0) != 0)
       fail("scene key '" + std::string(side) + "' = \"" + s + "\": allowed values are \"spawn\", \"stub\", \"tcp://HOST:PORT\" or \"ipc://PATH\"");
   }
+  const bool client_key = !get<std::string>(m, "solvers.client_secret_key").empty();
+  bool any_server_key = false;
+  for (const auto& [side, key] : {std::pair{"solvers.fluid", "solvers.fluid_public_key"}, std::pair{"solvers.shell", "solvers.shell_public_key"}}) {
+    if (get<std::string>(m, key).empty()) continue;
+    any_server_key = true;
+    const auto& target = get<std::string>(m, side);
+    if (target == "spawn" || target == "stub")
+      fail("scene key '" + std::string(key) + "': CURVE is for a remote endpoint, but " + side + " = \"" + target +
+           "\" (spawned servers use a private ipc socket)");
+    if (!client_key) fail("scene key '" + std::string(key) + "' needs solvers.client_secret_key (the client's own secret key file)");
+  }
+  if (client_key && !any_server_key)
+    fail("scene key 'solvers.client_secret_key' needs solvers.fluid_public_key or solvers.shell_public_key");
   if (get<std::string>(m, "mesh.element") == "p2" && get<std::string>(m, "wall.model") != "membrane")
     fail("scene key 'mesh.element' = \"p2\": curved P2 elements are for wall.model = \"membrane\"; the shell uses \"p1\" (MITC3)");
   if (get<std::string>(m, "mesh.element") == "p2" && get<std::string>(m, "wall.mass_matrix") != "consistent" &&
@@ -336,6 +352,9 @@ Scene SceneConfig::scene() const {
   s.solvers.timeout_s = get<double>(m, "solvers.timeout_s");
   s.solvers.retries = static_cast<int>(get<double>(m, "solvers.retries"));
   s.solvers.max_restarts = static_cast<int>(get<double>(m, "solvers.max_restarts"));
+  s.solvers.fluid_public_key = get<std::string>(m, "solvers.fluid_public_key");
+  s.solvers.shell_public_key = get<std::string>(m, "solvers.shell_public_key");
+  s.solvers.client_secret_key = get<std::string>(m, "solvers.client_secret_key");
   return s;
 }
 

@@ -77,6 +77,9 @@ struct Scene {
     double timeout_s = 120.0;
     int retries = 3;
     int max_restarts = 5;
+    std::string fluid_public_key;   ///< CURVE: file with the fluid server's public key
+    std::string shell_public_key;   ///< CURVE: file with the shell server's public key
+    std::string client_secret_key;  ///< CURVE: file with this client's secret key
   } solvers;
 };
 

@@ -1,5 +1,5 @@
 # Wire format (capsim.proto → C++), array/mesh conversions, request validation, and the
-# ZeroMQ transport (ROUTER server loop, DEALER lazy-pirate client).
+# ZeroMQ transport (ROUTER server loop, DEALER lazy-pirate client, CURVE keys and ZAP).
 protobuf_generate_cpp(CAPSIM_PROTO_SRCS CAPSIM_PROTO_HDRS capsim.proto)
 add_library(capsim_protocol
   ${CAPSIM_PROTO_SRCS}
@@ -8,6 +8,7 @@ add_library(capsim_protocol
   request_limits.cpp
   transport.cpp
   endpoint.cpp
+  curve.cpp
 )
 
 # Command line and main loop shared by the two server executables.

@@ -1,6 +1,8 @@
 #include "protocol/transport.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <cstring>
 #include <cstdlib>
 #include <fstream>
 #include <limits>
@@ -69,22 +71,43 @@ void keep_heap_between_messages() {
 
 void ServerOptions::validate() const {
   validate_endpoint(endpoint);
-  if (!allow_remote && !is_local_endpoint(endpoint))
-    throw std::invalid_argument("refusing to bind '" + endpoint +
-                                "': not loopback or ipc; pass --allow-remote to serve other hosts");
   if (max_message_bytes < 1024) throw std::invalid_argument("max_message_bytes must be >= 1024");
+  const bool curve = !curve_secret_key.empty();
+  if (curve && !is_z85_key(curve_secret_key)) throw std::invalid_argument("the CURVE secret key is not 40 Z85 characters");
+  if (curve && curve_allowed_keys.empty())
+    throw std::invalid_argument("--curve-secret needs --curve-allow FILE: the client public keys to admit");
+  if (!curve && !curve_allowed_keys.empty()) throw std::invalid_argument("--curve-allow needs --curve-secret FILE");
+  if (insecure && !allow_remote) throw std::invalid_argument("--insecure only makes sense with --allow-remote");
+  if (insecure && curve) throw std::invalid_argument("--insecure contradicts --curve-secret: choose one");
+  if (is_local_endpoint(endpoint)) return;
+  std::string remote;
+  for (const auto& a : tcp_addresses(endpoint))
+    if (!is_loopback_host(a)) remote = a;
+  if (!allow_remote)
+    throw std::invalid_argument("refusing to bind '" + endpoint + "': '" + remote +
+                                "' is not loopback or ipc; pass --allow-remote (with --curve-secret and "
+                                "--curve-allow, see docs/remote.md) to serve other hosts");
+  if (!curve && !insecure)
+    throw std::invalid_argument("refusing to serve '" + endpoint + "' to other hosts without CURVE: pass "
+                                "--curve-secret FILE --curve-allow FILE (docs/remote.md), or --insecure to "
+                                "serve anyone who reaches the port, unauthenticated and unencrypted");
+}
+
+bool shutdown_allowed_from(const std::string& peer_address, const std::string& endpoint) {
+  if (!peer_address.empty()) return is_loopback_host(peer_address);
+  return tcp_addresses(endpoint).empty();  // no peer IP: allowed only where nothing listens on tcp
 }
 
 Envelope answer_frames(const std::vector<std::string>& frames, const Handler& handler,
                        const ServerOptions& options, const std::vector<std::string>& capabilities,
-                       bool* shutdown) {
+                       bool* shutdown, bool peer_may_shut_down) {
   return answer_frame_views(std::vector<std::string_view>(frames.begin(), frames.end()), handler, options,
-                            capabilities, shutdown);
+                            capabilities, shutdown, peer_may_shut_down);
 }
 
 Envelope answer_frame_views(const std::vector<std::string_view>& frames, const Handler& handler,
                             const ServerOptions& options, const std::vector<std::string>& capabilities,
-                            bool* shutdown) {
+                            bool* shutdown, bool peer_may_shut_down) {
   *shutdown = false;
   if (frames.size() != 1)
     return bare_error(capsim::v1::Error::BAD_MESSAGE,
@@ -113,6 +136,9 @@ Envelope answer_frame_views(const std::vector<std::string_view>& frames, const H
         return r;
       }
       case Envelope::kShutdown: {
+        if (!peer_may_shut_down)
+          return error_reply(request, capsim::v1::Error::UNAUTHORIZED,
+                             "Shutdown refused: only loopback, ipc or CURVE-authorised peers may stop this server");
         *shutdown = true;
         Envelope r = reply_to(request);
         r.mutable_ack();
@@ -135,13 +161,34 @@ Envelope answer_frame_views(const std::vector<std::string_view>& frames, const H
   }
 }
 
-Server::Server(const ServerOptions& options)
-    : options_(options), context_(1), socket_(context_, zmq::socket_type::router) {
+Server::Server(const ServerOptions& options) : options_(options), context_(1) {
+  // Reset here, not in serve(): a SIGTERM that arrives between the bind (after which a
+  // spawned server reports its endpoint) and serve() must still stop the loop.
+  g_stop = 0;
   options_.validate();
   keep_heap_between_messages();
+  const bool curve = !options_.curve_secret_key.empty();
+  if (curve && !curve_available()) throw std::runtime_error("--curve-secret: this libzmq was built without CURVE");
+  // The ZAP handler first: a CURVE socket that finds none admits every client.
+  if (curve) zap_ = std::make_unique<ZapHandler>(context_, options_.curve_allowed_keys, options_.on_refused);
+  socket_ = zmq::socket_t(context_, zmq::socket_type::router);
   socket_.set(zmq::sockopt::linger, 0);
   socket_.set(zmq::sockopt::router_mandatory, false);
+  // A frame above the hard cap is never buffered: libzmq's decoder reads the size in the
+  // frame header and drops the connection (the request gets no reply).
+  socket_.set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(options_.hard_message_cap()));
+  if (curve) {
+    socket_.set(zmq::sockopt::curve_server, true);
+    socket_.set(zmq::sockopt::curve_secretkey, options_.curve_secret_key);
+    socket_.set(zmq::sockopt::zap_domain, "capsim");
+  }
   socket_.bind(options_.endpoint);
+}
+
+bool Server::peer_may_shut_down(const zmq::message_t& frame) const {
+  if (zap_) return true;  // every peer of a CURVE server passed the ZAP allow-list
+  const char* address = zmq_msg_gets(const_cast<zmq_msg_t*>(frame.handle()), "Peer-Address");
+  return shutdown_allowed_from(address ? address : "", options_.endpoint);
 }
 
 Server::~Server() = default;
@@ -151,7 +198,6 @@ std::string Server::bound_endpoint() const { return socket_.get(zmq::sockopt::la
 void Server::request_stop() { g_stop = 1; }
 
 void Server::serve(const Handler& handler, const std::vector<std::string>& capabilities) {
-  g_stop = 0;
   while (!g_stop) {
     zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
     try {
@@ -181,7 +227,8 @@ void Server::serve(const Handler& handler, const std::vector<std::string>& capab
       std::vector<std::string_view> frames;
       frames.reserve(parts.size());
       for (const auto& p : parts) frames.emplace_back(static_cast<const char*>(p.data()), p.size());
-      reply = answer_frame_views(frames, handler, options_, capabilities, &shutdown);
+      const bool may_stop = parts.empty() || peer_may_shut_down(parts.front());
+      reply = answer_frame_views(frames, handler, options_, capabilities, &shutdown, may_stop);
     }
     parts.clear();
     socket_.send(identity, zmq::send_flags::sndmore);
@@ -193,39 +240,117 @@ void Server::serve(const Handler& handler, const std::vector<std::string>& capab
 Client::Client(zmq::context_t& context, std::string endpoint, ClientOptions options)
     : context_(context), endpoint_(std::move(endpoint)), options_(options) {
   validate_endpoint(endpoint_);
+  if (options_.curve_server_key.empty() != options_.curve_secret_key.empty())
+    throw std::invalid_argument("CURVE needs both the server's public key and this client's secret key");
+  if (!options_.curve_server_key.empty() &&
+      (!is_z85_key(options_.curve_server_key) || !is_z85_key(options_.curve_secret_key)))
+    throw std::invalid_argument("CURVE keys must be 40 Z85 characters");
   keep_heap_between_messages();
   if (options_.retries < 1) options_.retries = 1;
   reconnect();
 }
 
 void Client::reconnect() {
+  if (monitor_) monitor_->close();
   if (socket_) socket_->close();
+  link_up_ = false;
   socket_ = std::make_unique<zmq::socket_t>(context_, zmq::socket_type::dealer);
   socket_->set(zmq::sockopt::linger, 0);
   socket_->set(zmq::sockopt::maxmsgsize, static_cast<int64_t>(options_.max_message_bytes));
+  if (!options_.curve_server_key.empty()) {
+    socket_->set(zmq::sockopt::curve_serverkey, options_.curve_server_key);
+    socket_->set(zmq::sockopt::curve_publickey, public_key_of(options_.curve_secret_key));
+    socket_->set(zmq::sockopt::curve_secretkey, options_.curve_secret_key);
+  }
+  if (options_.heartbeat.count() > 0) {
+    const int timeout_ms = static_cast<int>(options_.link_timeout.count());
+    socket_->set(zmq::sockopt::heartbeat_ivl, static_cast<int>(options_.heartbeat.count()));
+    socket_->set(zmq::sockopt::heartbeat_timeout, timeout_ms);
+    socket_->set(zmq::sockopt::heartbeat_ttl, 2 * timeout_ms);  // the server drops us if we vanish
+    socket_->set(zmq::sockopt::handshake_ivl, timeout_ms);
+    // Events of this socket arrive on a PAIR (zmq_socket_monitor), read in attempt().
+    static std::atomic<uint64_t> monitors{0};  // inproc names are per context; never reuse one
+    const std::string mon = "inproc://capsim-client-monitor-" + std::to_string(monitors++);
+    const int events = ZMQ_EVENT_HANDSHAKE_SUCCEEDED | ZMQ_EVENT_DISCONNECTED | ZMQ_EVENT_HANDSHAKE_FAILED_AUTH |
+                       ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL | ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL;
+    if (zmq_socket_monitor(socket_->handle(), mon.c_str(), events) != 0) throw zmq::error_t();
+    monitor_ = std::make_unique<zmq::socket_t>(context_, zmq::socket_type::pair);
+    monitor_->set(zmq::sockopt::linger, 0);
+    monitor_->connect(mon);
+  } else {
+    monitor_.reset();
+  }
   socket_->connect(endpoint_);
+}
+
+std::optional<ClientReply> Client::read_link_events(bool pending) {
+  if (!monitor_) return std::nullopt;
+  zmq::message_t head, address;
+  while (monitor_->recv(head, zmq::recv_flags::dontwait)) {
+    // Frame 1: uint16 event, uint32 value; frame 2: the endpoint.
+    if (monitor_->get(zmq::sockopt::rcvmore)) (void)monitor_->recv(address, zmq::recv_flags::none);
+    uint16_t event = 0;
+    uint32_t value = 0;
+    if (head.size() >= 6) {
+      std::memcpy(&event, head.data(), 2);
+      std::memcpy(&value, static_cast<const char*>(head.data()) + 2, 4);
+    }
+    ClientReply out;
+    if (event == ZMQ_EVENT_HANDSHAKE_SUCCEEDED) {
+      link_up_ = true;
+      link_problem_.clear();
+    } else if (event == ZMQ_EVENT_DISCONNECTED) {
+      const bool was_up = link_up_;
+      link_up_ = false;
+      if (pending && was_up) {
+        out.status = ClientStatus::kLinkLost;
+        out.message = "link to " + endpoint_ + " lost while a request was pending (no heartbeat answered within " +
+                      std::to_string(options_.link_timeout.count()) + " ms, or the connection dropped)";
+        return out;
+      }
+    } else if (event == ZMQ_EVENT_HANDSHAKE_FAILED_AUTH) {
+      out.status = ClientStatus::kUnauthorized;
+      out.message = "server at " + endpoint_ + " refused this client's CURVE key (ZAP status " + std::to_string(value) +
+                    "); add its public key to the server's --curve-allow file";
+      return out;
+    } else if (event == ZMQ_EVENT_HANDSHAKE_FAILED_PROTOCOL || event == ZMQ_EVENT_HANDSHAKE_FAILED_NO_DETAIL) {
+      link_problem_ = "; the handshake failed (wrong server key, or CURVE on one side only?)";
+    }
+  }
+  return std::nullopt;
 }
 
 ClientReply Client::attempt(const Envelope& request, std::chrono::milliseconds timeout) {
   ClientReply out;
+  (void)read_link_events(false);  // whatever happened between requests
   socket_->send(to_frame(request), zmq::send_flags::none);
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  const auto sent = std::chrono::steady_clock::now();
+  const auto deadline = sent + timeout;
   while (true) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto now = std::chrono::steady_clock::now();
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now);
     if (left.count() <= 0) break;
     if (options_.peer_alive && !options_.peer_alive()) {
       out.status = ClientStatus::kPeerDied;
       out.message = "server at " + endpoint_ + " died while a request was pending";
       return out;
     }
-    zmq::pollitem_t item{socket_->handle(), 0, ZMQ_POLLIN, 0};
+    if (auto failed = read_link_events(true)) return *failed;
+    if (monitor_ && !link_up_ && now - sent > options_.link_timeout) {
+      out.status = ClientStatus::kLinkLost;
+      out.message = "no connection to " + endpoint_ + " within " + std::to_string(options_.link_timeout.count()) +
+                    " ms" + link_problem_;
+      return out;
+    }
+    zmq::pollitem_t items[2] = {{socket_->handle(), 0, ZMQ_POLLIN, 0}, {monitor_ ? monitor_->handle() : nullptr, 0, ZMQ_POLLIN, 0}};
+    const bool slice = options_.peer_alive || monitor_;
     try {
-      zmq::poll(&item, 1, std::min(left, std::chrono::milliseconds(options_.peer_alive ? 100 : left.count())));
+      zmq::poll(items, monitor_ ? 2 : 1, std::min(left, std::chrono::milliseconds(slice ? 100 : left.count())));
     } catch (const zmq::error_t& e) {
       if (e.num() == EINTR) continue;
       throw;
     }
-    if (!(item.revents & ZMQ_POLLIN)) continue;
+    if (!(items[0].revents & ZMQ_POLLIN)) continue;
     zmq::message_t msg;
     (void)socket_->recv(msg, zmq::recv_flags::none);
     bool multipart = socket_->get(zmq::sockopt::rcvmore);
@@ -244,7 +369,8 @@ ClientReply Client::attempt(const Envelope& request, std::chrono::milliseconds t
     return out;
   }
   out.status = ClientStatus::kTimeout;
-  out.message = "no reply from " + endpoint_ + " within " + std::to_string(timeout.count()) + " ms";
+  out.message = "no reply from " + endpoint_ + " within " + std::to_string(timeout.count()) + " ms" +
+                (monitor_ && link_up_ ? " (the link is alive: the server is busy or stuck)" : "");
   return out;
 }
 
@@ -262,7 +388,7 @@ ClientReply Client::request(Envelope request) {
     request.set_request_id(next_request_id_++);
     r = attempt(request, options_.timeout);
     r.tries = t;
-    if (r.status != ClientStatus::kTimeout) {
+    if (r.status != ClientStatus::kTimeout && r.status != ClientStatus::kLinkLost) {
       if (r.status != ClientStatus::kOk) reconnect();
       return r;
     }

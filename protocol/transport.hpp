@@ -1,8 +1,10 @@
 // ZeroMQ transport of the capsim.v1 protocol. Server: a ROUTER socket that answers every
 // request frame with exactly one Envelope frame, turning every framing problem (garbage,
 // several frames, oversize, wrong version) and every exception into a typed Error reply and
-// serving on. Client: a DEALER socket with per-request timeout and bounded retries, closing and
-// reconnecting the socket between tries (zguide "lazy pirate"), matching replies by request_id.
+// serving on; optionally CURVE with a ZAP allow-list (protocol/curve.hpp). Client: a DEALER
+// socket with per-request timeout and bounded retries, closing and reconnecting the socket
+// between tries (zguide "lazy pirate"), matching replies by request_id; ZMTP heartbeats and a
+// socket monitor tell a dead link (seconds) from a slow evaluation (timeout).
 #pragma once
 
 #include <chrono>
@@ -14,6 +16,7 @@
 #include <vector>
 #include <zmq.hpp>
 
+#include "protocol/curve.hpp"
 #include "protocol/envelope.hpp"
 
 namespace capsim::protocol {
@@ -34,11 +37,24 @@ void keep_heap_between_messages();
 struct ServerOptions {
   std::string endpoint = "tcp://127.0.0.1:5555";
   bool allow_remote = false;           ///< bind a non-loopback address only when asked
+  bool insecure = false;               ///< with allow_remote: serve other hosts without CURVE
   size_t max_message_bytes = 512u << 20;  ///< larger frames get Error{BAD_MESSAGE}
   std::string name = "capsim-server";  ///< Pong.server
-  /// Throws std::invalid_argument naming the bad field.
+  std::string curve_secret_key;        ///< Z85; non-empty makes this a CURVE server
+  std::vector<std::string> curve_allowed_keys;  ///< Z85 client public keys the ZAP handler admits
+  ZapHandler::Notify on_refused;       ///< told of every refused handshake (logging)
+  /// Frames above this are not buffered: ZMQ_MAXMSGSIZE drops the connection instead
+  /// (2 × max_message_bytes + 1 MiB, so frames just above the limit still get BAD_MESSAGE).
+  size_t hard_message_cap() const { return 2 * max_message_bytes + (1u << 20); }
+  /// Throws std::invalid_argument naming the bad field: a non-loopback address needs
+  /// allow_remote and either CURVE or insecure; CURVE needs both a secret and allowed keys.
   void validate() const;
 };
+
+/// Whether a Shutdown from a peer at `peer_address` (ZeroMQ's "Peer-Address" message property:
+/// the IP of a tcp peer, empty for ipc) may stop a server bound on `endpoint` without CURVE:
+/// only loopback tcp peers and peers of an ipc/inproc-only server.
+bool shutdown_allowed_from(const std::string& peer_address, const std::string& endpoint);
 
 /// Maps one request envelope to one reply envelope (the service). May throw RequestError
 /// (→ that Error) or any std::exception (→ Error{INTERNAL}).
@@ -57,22 +73,25 @@ class Server {
   static void request_stop();
 
  private:
+  bool peer_may_shut_down(const zmq::message_t& frame) const;
   ServerOptions options_;
   zmq::context_t context_;
+  std::unique_ptr<ZapHandler> zap_;  ///< CURVE only; bound before socket_ binds
   zmq::socket_t socket_;
 };
 
 /// Pure function behind Server::serve for one received frame list, testable without sockets:
 /// parses, checks version and framing, answers Ping/Shutdown, otherwise calls `handler`.
-/// Sets `*shutdown` when the request was a Shutdown.
+/// Sets `*shutdown` when the request was a Shutdown that `peer_may_shut_down`; a Shutdown from
+/// any other peer gets Error{UNAUTHORIZED} and the server serves on.
 Envelope answer_frames(const std::vector<std::string>& payload_frames, const Handler& handler,
                        const ServerOptions& options, const std::vector<std::string>& capabilities,
-                       bool* shutdown);
+                       bool* shutdown, bool peer_may_shut_down = true);
 /// The same on frames that stay owned by the caller (Server::serve: views of the received
 /// ZeroMQ messages, parsed without copying them).
 Envelope answer_frame_views(const std::vector<std::string_view>& payload_frames, const Handler& handler,
                             const ServerOptions& options, const std::vector<std::string>& capabilities,
-                            bool* shutdown);
+                            bool* shutdown, bool peer_may_shut_down = true);
 
 struct ClientOptions {
   std::chrono::milliseconds timeout{60000};  ///< per try
@@ -81,9 +100,21 @@ struct ClientOptions {
   /// Optional liveness probe polled while waiting (e.g. "is the spawned child still
   /// running?"); returning false ends the wait at once with kPeerDied.
   std::function<bool()> peer_alive;
+  std::string curve_server_key;  ///< Z85 public key of the server; non-empty = connect with CURVE
+  std::string curve_secret_key;  ///< Z85 secret key of this client (its public key is derived)
+  /// ZMTP heartbeats (ZMQ_HEARTBEAT_IVL): a PING this often; 0 turns heartbeats and link
+  /// tracking off.
+  std::chrono::milliseconds heartbeat{1000};
+  /// A link with no traffic for this long after a PING (ZMQ_HEARTBEAT_TIMEOUT), or with no
+  /// completed handshake this long after a request was sent, counts as dead (kLinkLost). 15 s:
+  /// a freshly spawned server on a loaded machine may need several seconds to complete it.
+  std::chrono::milliseconds link_timeout{15000};
 };
 
-enum class ClientStatus { kOk, kTimeout, kBadReply, kPeerDied };
+/// kTimeout: the link was alive but no reply came within the timeout (a slow evaluation).
+/// kLinkLost: the connection dropped or never came up (heartbeats unanswered: a dead,
+/// stopped or unreachable server). kUnauthorized: the server refused our CURVE key.
+enum class ClientStatus { kOk, kTimeout, kBadReply, kPeerDied, kLinkLost, kUnauthorized };
 
 struct ClientReply {
   ClientStatus status = ClientStatus::kOk;
@@ -96,7 +127,7 @@ class Client {
  public:
   Client(zmq::context_t& context, std::string endpoint, ClientOptions options = {});
   /// Send `request` (its request_id is overwritten by a fresh one) and wait for the matching
-  /// reply; on timeout, reconnect and resend up to options.retries tries in all.
+  /// reply; on timeout or a lost link, reconnect and resend up to options.retries tries in all.
   ClientReply request(Envelope request);
   /// One try with a custom timeout and no retry (liveness checks).
   ClientReply request_once(Envelope request, std::chrono::milliseconds timeout);
@@ -106,10 +137,15 @@ class Client {
 
  private:
   ClientReply attempt(const Envelope& request, std::chrono::milliseconds timeout);
+  /// Read the monitor's pending events; returns a failed reply when one ends the try.
+  std::optional<ClientReply> read_link_events(bool request_pending);
   zmq::context_t& context_;
   std::string endpoint_;
   ClientOptions options_;
   std::unique_ptr<zmq::socket_t> socket_;
+  std::unique_ptr<zmq::socket_t> monitor_;  ///< PAIR reading socket_'s monitor events
+  bool link_up_ = false;                    ///< handshake done, not disconnected since
+  std::string link_problem_;                ///< last handshake failure, for messages
   uint64_t next_request_id_ = 1;
 };
 

@@ -172,7 +172,9 @@ void EncodeDecode(benchmark::State& state) {
 }
 
 std::string endpoint_for(int transport) {
-  return transport == 0 ? protocol::private_ipc_endpoint("bench") : std::string("tcp://127.0.0.1:*");
+  static const protocol::PrivateSocketDir dir;  // removed when the benchmark exits
+  static int n = 0;
+  return transport == 0 ? dir.endpoint("bench-" + std::to_string(n++)) : std::string("tcp://127.0.0.1:*");
 }
 
 void RoundTrip(benchmark::State& state) {

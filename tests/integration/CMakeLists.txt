@@ -19,3 +19,5 @@ capsim_add_test(test_default_scene_guard SOURCES test_default_scene_guard.cpp LI
 add_dependencies(test_default_scene_guard capsim capsim-fluid capsim-shell)
 capsim_add_test(test_output_faults SOURCES test_output_faults.cpp LIBS capsim::orch LABELS integration TIMEOUT 300)
 add_dependencies(test_output_faults capsim)
+capsim_add_test(test_remote_links SOURCES test_remote_links.cpp LIBS capsim::orch LABELS integration TIMEOUT 600)
+add_dependencies(test_remote_links capsim capsim-fluid capsim-shell)

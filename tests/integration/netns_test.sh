@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Verify that capsim-fluid and capsim-shell, each in its own network namespace behind a veth pair, serve a `capsim run` in the root namespace over TCP.
+# Verify that capsim-fluid and capsim-shell, each in its own network namespace behind a veth pair, serve a `capsim run` in the root namespace over TCP: the fluid with CURVE (anonymous clients get no service), the shell with --insecure (a Shutdown from the network is UNAUTHORIZED).
 #
 # Needs root (CAP_SYS_ADMIN + CAP_NET_ADMIN) for `ip netns`; exits 77 (CTest: skipped) with a
 # message where namespaces or veth pairs cannot be created. Only addresses this script creates
@@ -118,35 +118,54 @@ log "namespaces $NSF ($HF) and $NSS ($HS) ready"
 EPF=tcp://$HF:5555
 EPS=tcp://$HS:5556
 
-# Without --allow-remote a non-loopback bind must be refused.
+# Without --allow-remote a non-loopback bind must be refused; --allow-remote alone too.
 if timeout $T ip netns exec "$NSF" "$BIN/capsim-fluid" --bind "$EPF" >"$WORK/refuse.log" 2>&1; then
   fail "capsim-fluid bound $EPF without --allow-remote"
 fi
 grep -q "allow-remote" "$WORK/refuse.log" || fail "refusal does not mention --allow-remote: $(cat "$WORK/refuse.log")"
+if timeout $T ip netns exec "$NSF" "$BIN/capsim-fluid" --bind "$EPF" --allow-remote >"$WORK/refuse.log" 2>&1; then
+  fail "capsim-fluid served $EPF to other hosts without CURVE or --insecure"
+fi
 
+KEYS="$WORK/keys"
+mkdir -p "$KEYS"
+for k in fluid client; do timeout $T "$BIN/capsim" keygen "$KEYS/$k" >/dev/null || fail "capsim keygen $k"; done
+cp "$KEYS/client.public" "$KEYS/allow"
 timeout 100 ip netns exec "$NSF" "$BIN/capsim-fluid" --bind "$EPF" --allow-remote --threads 1 \
-  >"$WORK/fluid.log" 2>&1 &
+  --curve-secret "$KEYS/fluid.secret" --curve-allow "$KEYS/allow" >"$WORK/fluid.log" 2>&1 &
 PIDS+=($!); PID_F=$!
-timeout 100 ip netns exec "$NSS" "$BIN/capsim-shell" --bind "$EPS" --allow-remote --threads 1 \
+timeout 100 ip netns exec "$NSS" "$BIN/capsim-shell" --bind "$EPS" --allow-remote --insecure --threads 1 \
   >"$WORK/shell.log" 2>&1 &
 PIDS+=($!); PID_S=$!
+CURVE_ARGS=(--curve-server-key "$KEYS/fluid.public" --curve-secret "$KEYS/client.secret")
 
 GEN="$WORK/gen"
-wait_ping() {  # endpoint expected-server-name
-  local out
+wait_ping() {  # endpoint expected-server-name [client options]
+  local out ep=$1 name=$2
+  shift 2
   for _ in $(seq 1 40); do
-    if out=$(timeout 5 "$PY" "$CLIENT" --gen-dir "$GEN" --timeout-ms 500 --endpoint "$1" ping 2>&1); then
-      grep -q "server: \"$2\"" <<<"$out" || fail "Pong from $1 is not from $2: $out"
-      grep -q "protocol_version: 1" <<<"$out" || fail "Pong from $1 lacks protocol_version 1: $out"
-      log "$2 answers Ping on $1 from the root namespace"
+    if out=$(timeout 5 "$PY" "$CLIENT" --gen-dir "$GEN" --timeout-ms 500 --endpoint "$ep" "$@" ping 2>&1); then
+      grep -q "server: \"$name\"" <<<"$out" || fail "Pong from $ep is not from $name: $out"
+      grep -q "protocol_version: 1" <<<"$out" || fail "Pong from $ep lacks protocol_version 1: $out"
+      log "$name answers Ping on $ep from the root namespace"
       return 0
     fi
     sleep 0.25
   done
-  fail "$2 does not answer Ping on $1: $out"
+  fail "$name does not answer Ping on $ep: $out"
 }
-wait_ping "$EPF" capsim-fluid
+wait_ping "$EPF" capsim-fluid "${CURVE_ARGS[@]}"
 wait_ping "$EPS" capsim-shell
+# An anonymous client, and one with a key the fluid server does not list, get no service.
+timeout $T "$BIN/capsim" keygen "$KEYS/stranger" >/dev/null || fail "capsim keygen stranger"
+if timeout 5 "$PY" "$CLIENT" --gen-dir "$GEN" --timeout-ms 1500 --endpoint "$EPF" ping >/dev/null 2>&1; then
+  fail "the CURVE fluid server answered an anonymous client"
+fi
+if timeout 5 "$PY" "$CLIENT" --gen-dir "$GEN" --timeout-ms 1500 --endpoint "$EPF" \
+    --curve-server-key "$KEYS/fluid.public" --curve-secret "$KEYS/stranger.secret" ping >/dev/null 2>&1; then
+  fail "the CURVE fluid server answered an unknown key"
+fi
+log "anonymous and unknown-key clients get no service from $EPF"
 
 # ---- a short run in the root namespace --------------------------------------------------------
 cat >"$WORK/scene.toml" <<EOF
@@ -169,6 +188,8 @@ every = 0.1
 [solvers]
 fluid = "$EPF"
 shell = "$EPS"
+fluid_public_key = "$KEYS/fluid.public"
+client_secret_key = "$KEYS/client.secret"
 fluid_model = "free-flow"
 wall_physics = "springs"
 timeout_s = 10
@@ -197,13 +218,18 @@ assert abs(float(rows[-1]["volume_error"])) < 1e-6, rows[-1]   # free shear flow
 print("netns_test: completed, %d steps, energy(t=0.2) = %s" % (s["steps"], rows[-1]["energy"]))
 EOF
 
-# ---- polite shutdown ----------------------------------------------------------------------------
-for ep in "$EPF" "$EPS"; do
-  timeout 10 "$PY" "$CLIENT" --gen-dir "$GEN" --endpoint "$ep" shutdown >/dev/null || fail "Shutdown to $ep"
-done
+# ---- shutdown ------------------------------------------------------------------------------------
+# From the network, only the CURVE-authorised client may stop a server.
+out=$(timeout 10 "$PY" "$CLIENT" --gen-dir "$GEN" --endpoint "$EPS" shutdown 2>&1) &&
+  fail "the --insecure shell server accepted a Shutdown from a non-loopback peer: $out"
+grep -q UNAUTHORIZED <<<"$out" || fail "Shutdown from the network was not UNAUTHORIZED: $out"
+wait_ping "$EPS" capsim-shell
+timeout 10 "$PY" "$CLIENT" --gen-dir "$GEN" --endpoint "$EPF" "${CURVE_ARGS[@]}" shutdown >/dev/null ||
+  fail "Shutdown to $EPF with CURVE"
+kill -TERM "$PID_S"
 for p in "$PID_F" "$PID_S"; do
   wait "$p"; rc=$?
-  [ "$rc" -eq 0 ] || fail "server (pid $p) exited $rc after Shutdown"
+  [ "$rc" -eq 0 ] || fail "server (pid $p) exited $rc after Shutdown/SIGTERM"
 done
 PIDS=()
 log "PASS"

@@ -40,8 +40,9 @@ TEST(FaultTolerance, KilledServerIsRestartedAndRowsAreUnchanged) {
   EXPECT_EQ(summary.find("\"server_restarts\": 0"), std::string::npos) << summary;
 }
 
-// The ipc socket files of spawned servers (under $XDG_RUNTIME_DIR, else /tmp) are removed when
-// the run ends, also for a server that was killed and restarted on the way.
+// The ipc sockets of spawned servers live in private folders under $XDG_RUNTIME_DIR (else
+// $TMPDIR, /tmp), one per server; they are removed when the run ends, also for a server that
+// was killed and restarted on the way.
 TEST(FaultTolerance, SpawnedServersLeaveNoSocketFiles) {
   const std::string d = proc::temp_dir("sockets");
   const std::string runtime = d + "/runtime";
@@ -57,7 +58,7 @@ TEST(FaultTolerance, SpawnedServersLeaveNoSocketFiles) {
   ASSERT_GT(fluid, 0);
   wait_for_rows(d + "/out/timeseries.csv", 2);
   int during = 0;
-  for (const auto& e : std::filesystem::directory_iterator(runtime)) during += e.path().extension() == ".sock";
+  for (const auto& e : std::filesystem::recursive_directory_iterator(runtime)) during += e.path().extension() == ".sock";
   EXPECT_EQ(during, 2);  // the test looks where the sockets are
   ASSERT_EQ(::kill(fluid, SIGKILL), 0);
   ASSERT_EQ(proc::wait_for(run.pid, std::chrono::seconds(120)), 0);
@@ -71,7 +72,7 @@ TEST(FaultTolerance, HungServerIsRestartedAfterTheTimeout) {
   const pid_t shell = wait_for_child(run.pid, "capsim-shell");
   ASSERT_GT(shell, 0);
   wait_for_rows(d + "/out/timeseries.csv", 4);
-  ASSERT_EQ(::kill(shell, SIGSTOP), 0);  // alive but silent: only the 2 s timeout can tell
+  ASSERT_EQ(::kill(shell, SIGSTOP), 0);  // alive but silent: heartbeats unanswered, or the 2 s timeout
   ASSERT_EQ(proc::wait_for(run.pid, std::chrono::seconds(120)), 0);
   expect_same_rows(ref, d + "/out");
 }

@@ -1,10 +1,17 @@
 // Verify that the real server executables, reached over TCP, answer every malformed request
 // (garbage, several frames, wrong version, oversized frame, evaluate before setup, wrong
-// lengths, NaN, bad indices) with a typed Error and keep serving.
+// lengths, NaN, bad indices) with a typed Error and keep serving; that a frame above the hard
+// cap is dropped without being buffered; that they report their endpoint only once bound; that
+// a non-loopback bind needs --allow-remote with CURVE or --insecure; and that a CURVE server
+// serves only the client keys it lists.
 #include <gtest/gtest.h>
+
+#include <sys/stat.h>
 
 #include <cmath>
 #include <zmq.hpp>
+
+#include "protocol/curve.hpp"
 
 #include "geometry/icosphere.hpp"
 #include "process_helpers.hpp"
@@ -135,6 +142,114 @@ TEST_P(ServerFixture, EveryBadRequestGetsATypedErrorAndTheServerServesOn) {
 TEST_P(ServerFixture, RefusesNonLoopbackBindUnlessAllowed) {
   const proc::Child c = proc::spawn({proc::bin(GetParam()), "--bind", "tcp://0.0.0.0:0"});
   EXPECT_EQ(proc::wait_for(c.pid, std::chrono::seconds(10)), 2);
+  // Every address of the endpoint counts: libzmq listens on the one after ';'.
+  const proc::Child s = proc::spawn({proc::bin(GetParam()), "--bind", "tcp://127.0.0.1:0;0.0.0.0:0"});
+  EXPECT_EQ(proc::wait_for(s.pid, std::chrono::seconds(10)), 2);
+  // --allow-remote alone is not enough: CURVE, or --insecure said out loud.
+  const proc::Child a = proc::spawn({proc::bin(GetParam()), "--bind", "tcp://0.0.0.0:0", "--allow-remote"});
+  EXPECT_EQ(proc::wait_for(a.pid, std::chrono::seconds(10)), 2);
+  const proc::Child i = proc::spawn({proc::bin(GetParam()), "--bind", "tcp://127.0.0.1:0", "--insecure"});
+  EXPECT_EQ(proc::wait_for(i.pid, std::chrono::seconds(10)), 2);
+  proc::Child ok = proc::spawn({proc::bin(GetParam()), "--bind", "tcp://0.0.0.0:0", "--allow-remote", "--insecure"}, true);
+  EXPECT_EQ(proc::read_line(ok.out_fd).rfind("listening on tcp://0.0.0.0:", 0), 0u);
+  ::kill(ok.pid, SIGTERM);
+  EXPECT_EQ(proc::wait_for(ok.pid, std::chrono::seconds(10)), 0);
+}
+
+// A frame above the hard cap (2 x --max-message-mb + 1 MiB) drops the connection before it is
+// buffered: no reply, and the server's peak memory stays far below the frame's 64 MiB. Frames
+// between the limit and the cap still get BAD_MESSAGE (the test above).
+TEST_P(ServerFixture, FrameAboveTheHardCapIsDroppedUnbuffered) {
+  expect_alive();
+  sock_.set(zmq::sockopt::rcvtimeo, 2000);
+  sock_.send(zmq::buffer(std::string(64u << 20, 'x')), zmq::send_flags::none);
+  zmq::message_t m;
+  EXPECT_FALSE(sock_.recv(m, zmq::recv_flags::none).has_value()) << "a 64 MiB frame was answered: it was buffered";
+  zmq::socket_t fresh(ctx_, zmq::socket_type::dealer);
+  fresh.set(zmq::sockopt::linger, 0);
+  fresh.set(zmq::sockopt::rcvtimeo, 5000);
+  fresh.connect(endpoint_);
+  Envelope p = protocol::make_request("", 7);
+  p.mutable_ping();
+  fresh.send(zmq::buffer(p.SerializeAsString()), zmq::send_flags::none);
+  ASSERT_TRUE(fresh.recv(m, zmq::recv_flags::none).has_value()) << "server stopped serving";
+  Envelope pong;
+  ASSERT_TRUE(pong.ParseFromArray(m.data(), static_cast<int>(m.size())));
+  ASSERT_TRUE(pong.has_pong());
+  EXPECT_LT(pong.pong().peak_rss_bytes(), 48u << 20) << "peak memory of the server";
+}
+
+// --ready-fd: the line comes after the bind (the socket file exists when it arrives), so a
+// client that connects on reading it never talks to anything else.
+TEST_P(ServerFixture, ReportsItsEndpointOnTheReadyDescriptorOnceBound) {
+  const std::string dir = proc::temp_dir("ready-" + GetParam());
+  const std::string path = dir + "/s.sock";
+  int fds[2];
+  ASSERT_EQ(::pipe(fds), 0);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::dup2(fds[1], 3);
+    ::close(fds[0]);
+    ::close(fds[1]);
+    const int devnull = ::open("/dev/null", O_WRONLY);
+    ::dup2(devnull, STDOUT_FILENO);
+    ::execl(proc::bin(GetParam()).c_str(), GetParam().c_str(), "--bind", ("ipc://" + path).c_str(), "--ready-fd", "3",
+            "--log-level", "error", static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::close(fds[1]);
+  const std::string line = proc::read_line(fds[0]);
+  struct stat st{};
+  const bool bound = ::stat(path.c_str(), &st) == 0 && S_ISSOCK(st.st_mode);
+  char extra;
+  EXPECT_EQ(::read(fds[0], &extra, 1), 0) << "the server keeps the ready descriptor open";
+  ::close(fds[0]);
+  EXPECT_EQ(line, "listening on ipc://" + path);
+  EXPECT_TRUE(bound) << "reported before the socket existed";
+  ::kill(pid, SIGTERM);
+  EXPECT_EQ(proc::wait_for(pid, std::chrono::seconds(10)), 0);
+  std::filesystem::remove_all(dir);
+}
+
+// CURVE through the real executable: keys from files, the allow-list enforced, a secret key
+// file that others may read refused.
+TEST_P(ServerFixture, CurveServerServesOnlyListedKeys) {
+  const std::string dir = proc::temp_dir("curve-" + GetParam());
+  const protocol::KeyPair server = protocol::generate_keypair(), client = protocol::generate_keypair();
+  protocol::write_keypair(dir + "/server", server);
+  std::ofstream(dir + "/allow") << client.public_key << "\n";
+  std::filesystem::permissions(dir + "/server.secret", std::filesystem::perms(0640));
+  const proc::Child loose = proc::spawn({proc::bin(GetParam()), "--bind", "tcp://127.0.0.1:*", "--curve-secret",
+                                         dir + "/server.secret", "--curve-allow", dir + "/allow"});
+  EXPECT_EQ(proc::wait_for(loose.pid, std::chrono::seconds(10)), 2) << "used a secret key readable by its group";
+  std::filesystem::permissions(dir + "/server.secret", std::filesystem::perms(0600));
+  proc::Child c = proc::spawn({proc::bin(GetParam()), "--bind", "tcp://127.0.0.1:*", "--curve-secret",
+                               dir + "/server.secret", "--curve-allow", dir + "/allow", "--log-level", "error"}, true);
+  const std::string line = proc::read_line(c.out_fd);
+  ASSERT_EQ(line.rfind("listening on ", 0), 0u) << line;
+  const std::string ep = line.substr(13);
+  auto ask = [&](const std::string& secret) {
+    zmq::socket_t s(ctx_, zmq::socket_type::dealer);
+    s.set(zmq::sockopt::linger, 0);
+    s.set(zmq::sockopt::rcvtimeo, 1500);
+    if (!secret.empty()) {
+      s.set(zmq::sockopt::curve_serverkey, server.public_key);
+      s.set(zmq::sockopt::curve_publickey, protocol::public_key_of(secret));
+      s.set(zmq::sockopt::curve_secretkey, secret);
+    }
+    s.connect(ep);
+    Envelope p = protocol::make_request("", 1);
+    p.mutable_ping();
+    s.send(zmq::buffer(p.SerializeAsString()), zmq::send_flags::none);
+    zmq::message_t m;
+    return s.recv(m, zmq::recv_flags::none).has_value();
+  };
+  EXPECT_FALSE(ask("")) << "anonymous client served";
+  EXPECT_FALSE(ask(protocol::generate_keypair().secret_key)) << "unknown key served";
+  EXPECT_TRUE(ask(client.secret_key)) << "authorised key refused";
+  ::kill(c.pid, SIGTERM);
+  EXPECT_EQ(proc::wait_for(c.pid, std::chrono::seconds(10)), 0);
+  std::filesystem::remove_all(dir);
 }
 
 INSTANTIATE_TEST_SUITE_P(Servers, ServerFixture, ::testing::Values("capsim-fluid", "capsim-shell"));

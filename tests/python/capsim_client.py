@@ -162,9 +162,11 @@ def background_velocity(kind, X, gradient=None):
 class Client:
     """DEALER client: one frame per Envelope, request_id matching, reconnect after a timeout."""
 
-    def __init__(self, endpoint, timeout_ms=10000, context=None):
+    def __init__(self, endpoint, timeout_ms=10000, context=None, curve_server_key=None, curve_secret_key=None):
+        """curve_server_key, curve_secret_key: Z85 keys (bytes) to connect with CURVE."""
         self.pb = load_pb()
         self.endpoint = endpoint
+        self.curve = (curve_server_key, curve_secret_key) if curve_server_key else None
         self.timeout_ms = timeout_ms
         self.context = context or zmq.Context.instance()
         self.next_id = 1
@@ -176,6 +178,10 @@ class Client:
             self.socket.close(linger=0)
         self.socket = self.context.socket(zmq.DEALER)
         self.socket.setsockopt(zmq.LINGER, 0)
+        if self.curve:
+            self.socket.curve_serverkey = self.curve[0]
+            self.socket.curve_publickey = zmq.curve_public(self.curve[1])
+            self.socket.curve_secretkey = self.curve[1]
         self.socket.connect(self.endpoint)
 
     def close(self):
@@ -281,6 +287,8 @@ def main(argv=None):
     ap.add_argument("--gen-dir", help="where protoc writes capsim_pb2.py (default: temp dir)")
     ap.add_argument("--timeout-ms", type=int, default=10000)
     ap.add_argument("--session", default="py-cli")
+    ap.add_argument("--curve-server-key", help="file with the server's CURVE public key (capsim keygen)")
+    ap.add_argument("--curve-secret", help="file with this client's CURVE secret key")
     sub = ap.add_subparsers(dest="cmd", required=True)
     sub.add_parser("ping")
     sub.add_parser("shutdown")
@@ -297,7 +305,10 @@ def main(argv=None):
     a = ap.parse_args(argv)
 
     pb = load_pb(a.gen_dir)
-    with Client(a.endpoint, a.timeout_ms) as c:
+    def key(path):
+        return open(path, "rb").read().strip() if path else None
+    with Client(a.endpoint, a.timeout_ms, curve_server_key=key(a.curve_server_key),
+                curve_secret_key=key(a.curve_secret)) as c:
         try:
             if a.cmd == "ping":
                 print(c.ping())

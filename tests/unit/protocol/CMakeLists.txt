@@ -1,3 +1,6 @@
 capsim_add_test(test_protocol_transport SOURCES test_transport.cpp LIBS capsim::protocol LABELS unit)
 capsim_add_test(test_protocol_convert SOURCES test_convert.cpp LIBS capsim::protocol LABELS unit)
 capsim_add_test(test_protocol_frames SOURCES test_frames.cpp LIBS capsim::protocol LABELS unit)
+capsim_add_test(test_protocol_endpoint SOURCES test_endpoint.cpp LIBS capsim::protocol LABELS unit)
+capsim_add_test(test_protocol_curve SOURCES test_curve.cpp LIBS capsim::protocol LABELS unit TIMEOUT 120)
+capsim_add_test(test_protocol_links SOURCES test_links.cpp LIBS capsim::protocol LABELS integration TIMEOUT 120)

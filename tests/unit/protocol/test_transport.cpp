@@ -102,12 +102,27 @@ TEST(Transport, ShutdownIsAcknowledged) {
   EXPECT_TRUE(shutdown);
 }
 
+TEST(Transport, ShutdownFromAnUnauthorisedPeerIsRefusedAndServingGoesOn) {
+  Envelope e = make_request("s", 3);
+  e.mutable_shutdown();
+  ServerOptions o;
+  bool shutdown = true;
+  const Envelope r = answer_frames({e.SerializeAsString()}, echo_handler, o, {}, &shutdown, false);
+  ASSERT_TRUE(r.has_error());
+  EXPECT_EQ(r.error().code(), Error::UNAUTHORIZED);
+  EXPECT_EQ(r.request_id(), 3u);
+  EXPECT_FALSE(shutdown);
+}
+
 TEST(Transport, NonLoopbackBindNeedsExplicitPermission) {
   ServerOptions o;
   o.endpoint = "tcp://0.0.0.0:5555";
   EXPECT_THROW(o.validate(), std::invalid_argument);
   o.allow_remote = true;
+  EXPECT_THROW(o.validate(), std::invalid_argument);  // neither CURVE nor --insecure
+  o.insecure = true;
   EXPECT_NO_THROW(o.validate());
+  o.insecure = false;
   o.endpoint = "tcp://127.0.0.1:*";
   o.allow_remote = false;
   EXPECT_NO_THROW(o.validate());
@@ -120,7 +135,10 @@ TEST(Transport, NonLoopbackBindNeedsExplicitPermission) {
 TEST(Transport, ClientTimesOutAndReportsItApartFromErrors) {
   zmq::context_t ctx(1);
   // Nobody listens here: the request must time out after every try, not hang.
-  Client c(ctx, "tcp://127.0.0.1:1", {.timeout = std::chrono::milliseconds(50), .retries = 2, .max_message_bytes = 1u << 30, .peer_alive = {}});
+  ClientOptions co;
+  co.timeout = std::chrono::milliseconds(50);
+  co.retries = 2;
+  Client c(ctx, "tcp://127.0.0.1:1", co);
   Envelope e = make_request("s", 0);
   e.mutable_ping();
   const ClientReply r = c.request(e);
@@ -136,7 +154,10 @@ TEST(Transport, ClientAndServerTalkOverInproc) {
   const std::string ep = server.bound_endpoint();
   std::thread t([&] { server.serve(echo_handler, {}); });
   zmq::context_t ctx(1);
-  Client c(ctx, ep, {.timeout = std::chrono::milliseconds(2000), .retries = 1, .max_message_bytes = 1u << 30, .peer_alive = {}});
+  ClientOptions co;
+  co.timeout = std::chrono::milliseconds(2000);
+  co.retries = 1;
+  Client c(ctx, ep, co);
   Envelope e = make_request("abc", 0);
   e.mutable_fluid_setup();
   const ClientReply r = c.request(e);

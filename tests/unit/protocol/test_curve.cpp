@@ -1,0 +1,196 @@
+// Verify that CURVE key pairs are written safely (0600 secret, never overwritten), that a CURVE
+// server serves only the client keys its ZAP handler lists (anonymous clients and unknown keys
+// get no service), and that a Shutdown from a non-loopback peer of a server
+// without CURVE gets Error{UNAUTHORIZED} while the server serves on.
+#include <arpa/inet.h>
+#include <gtest/gtest.h>
+#include <ifaddrs.h>
+#include <netinet/in.h>
+#include <sys/stat.h>
+
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "protocol/curve.hpp"
+#include "protocol/transport.hpp"
+
+using namespace capsim::protocol;
+using capsim::v1::Error;
+namespace fs = std::filesystem;
+using std::chrono::milliseconds;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("capsim-curve-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+Envelope ack_handler(const Envelope& r) {
+  Envelope out = reply_to(r);
+  out.mutable_ack();
+  return out;
+}
+
+Envelope ping() {
+  Envelope e = make_request("s", 0);
+  e.mutable_ping();
+  return e;
+}
+
+Envelope shutdown_request() {
+  Envelope e = make_request("s", 0);
+  e.mutable_shutdown();
+  return e;
+}
+
+ClientOptions quick(milliseconds timeout = milliseconds(10000)) {
+  ClientOptions o;
+  o.timeout = timeout;
+  o.retries = 1;
+  o.heartbeat = milliseconds(100);
+  o.link_timeout = milliseconds(3000);  // generous: a loaded CI machine must not fail the handshake
+  return o;
+}
+
+/// A server on tcp://127.0.0.1:* in a thread of this process, stopped by Shutdown.
+struct ServerThread {
+  explicit ServerThread(const ServerOptions& o) : server(o), endpoint(server.bound_endpoint()) {
+    thread = std::thread([this] { server.serve(ack_handler, {}); });
+  }
+  ~ServerThread() {
+    Server::request_stop();
+    thread.join();
+  }
+  Server server;
+  std::string endpoint;
+  std::thread thread;
+};
+
+/// A non-loopback IPv4 address of this host, or "" when it has none.
+std::string own_non_loopback_ipv4() {
+  ifaddrs* list = nullptr;
+  if (::getifaddrs(&list) != 0) return "";
+  std::string found;
+  for (ifaddrs* a = list; a && found.empty(); a = a->ifa_next) {
+    if (!a->ifa_addr || a->ifa_addr->sa_family != AF_INET) continue;
+    char buf[INET_ADDRSTRLEN];
+    ::inet_ntop(AF_INET, &reinterpret_cast<sockaddr_in*>(a->ifa_addr)->sin_addr, buf, sizeof buf);
+    if (std::string(buf).rfind("127.", 0) != 0) found = buf;
+  }
+  ::freeifaddrs(list);
+  return found;
+}
+
+}  // namespace
+
+TEST(Curve, KeygenWritesZ85FilesWithAPrivateSecretAndNeverOverwrites) {
+  ASSERT_TRUE(curve_available());
+  const fs::path d = scratch("keygen");
+  const KeyPair k = generate_keypair();
+  write_keypair((d / "node").string(), k);
+  EXPECT_EQ(slurp(d / "node.public"), k.public_key + "\n");
+  EXPECT_EQ(slurp(d / "node.secret"), k.secret_key + "\n");
+  EXPECT_EQ(k.public_key.size(), 40u);
+  EXPECT_EQ(public_key_of(k.secret_key), k.public_key);
+  struct stat st {};
+  ASSERT_EQ(::stat((d / "node.secret").c_str(), &st), 0);
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
+  EXPECT_EQ(read_key_file((d / "node.secret").string(), true), k.secret_key);
+  EXPECT_EQ(read_key_file((d / "node.public").string(), false), k.public_key);
+  // Refused while either file exists; the existing key is unchanged.
+  EXPECT_THROW(write_keypair((d / "node").string(), generate_keypair()), std::runtime_error);
+  fs::remove(d / "node.public");
+  EXPECT_THROW(write_keypair((d / "node").string(), generate_keypair()), std::runtime_error);
+  EXPECT_EQ(slurp(d / "node.secret"), k.secret_key + "\n");
+  EXPECT_FALSE(fs::exists(d / "node.public"));
+  fs::remove_all(d);
+}
+
+TEST(Curve, KeyFilesAreCheckedBeforeUse) {
+  const fs::path d = scratch("files");
+  const KeyPair k = generate_keypair();
+  std::ofstream(d / "open.secret") << k.secret_key << "\n";
+  fs::permissions(d / "open.secret", fs::perms(0644));
+  EXPECT_THROW(read_key_file((d / "open.secret").string(), true), std::invalid_argument);  // others may read it
+  std::ofstream(d / "short.public") << k.public_key.substr(0, 39) << "\n";
+  EXPECT_THROW(read_key_file((d / "short.public").string(), false), std::invalid_argument);
+  EXPECT_THROW(read_key_file((d / "absent").string(), false), std::invalid_argument);
+  std::ofstream(d / "allow") << "# the orchestrator on host a\n"
+                             << k.public_key << "\n\n  " << generate_keypair().public_key << "  \n";
+  EXPECT_EQ(read_allowed_keys((d / "allow").string()).size(), 2u);
+  std::ofstream(d / "bad-allow") << k.public_key << "\nnot-a-key\n";
+  try {
+    read_allowed_keys((d / "bad-allow").string());
+    FAIL() << "accepted a malformed key";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("bad-allow:2"), std::string::npos) << e.what();
+  }
+  std::ofstream(d / "empty-allow") << "# nobody\n";
+  EXPECT_THROW(read_allowed_keys((d / "empty-allow").string()), std::invalid_argument);
+  fs::remove_all(d);
+}
+
+TEST(Curve, OnlyListedClientKeysGetService) {
+  const KeyPair server = generate_keypair(), client = generate_keypair(), stranger = generate_keypair();
+  ServerOptions o;
+  o.endpoint = "tcp://127.0.0.1:*";
+  o.curve_secret_key = server.secret_key;
+  o.curve_allowed_keys = {client.public_key};
+  ServerThread s(o);
+  zmq::context_t ctx(1);
+
+  ClientOptions good = quick();
+  good.curve_server_key = server.public_key;
+  good.curve_secret_key = client.secret_key;
+  Client authorised(ctx, s.endpoint, good);
+  const ClientReply r = authorised.request(ping());
+  ASSERT_EQ(r.status, ClientStatus::kOk) << r.message;
+  EXPECT_TRUE(r.envelope.has_pong());
+
+  ClientOptions unknown = good;
+  unknown.curve_secret_key = stranger.secret_key;
+  const auto t0 = std::chrono::steady_clock::now();
+  const ClientReply u = Client(ctx, s.endpoint, unknown).request(ping());
+  EXPECT_EQ(u.status, ClientStatus::kUnauthorized) << u.message;
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, milliseconds(2900));  // told, before the 3 s link timeout
+
+  const ClientReply anon = Client(ctx, s.endpoint, quick()).request(ping());
+  EXPECT_NE(anon.status, ClientStatus::kOk);
+  EXPECT_FALSE(anon.envelope.has_pong());
+
+  // The authorised client still works after all that, and may stop the server.
+  const ClientReply again = authorised.request(ping());
+  EXPECT_EQ(again.status, ClientStatus::kOk) << again.message;
+  const ClientReply bye = authorised.request(shutdown_request());
+  ASSERT_EQ(bye.status, ClientStatus::kOk) << bye.message;
+  EXPECT_TRUE(bye.envelope.has_ack());
+}
+
+TEST(Curve, ShutdownFromANonLoopbackPeerIsRefusedWithoutCurve) {
+  const std::string ip = own_non_loopback_ipv4();
+  if (ip.empty()) GTEST_SKIP() << "this host has no non-loopback IPv4 address";
+  ServerOptions o;
+  o.endpoint = "tcp://0.0.0.0:*";
+  o.allow_remote = true;
+  o.insecure = true;
+  ServerThread s(o);
+  const std::string port = s.endpoint.substr(s.endpoint.rfind(':'));
+  zmq::context_t ctx(1);
+  Client remote(ctx, "tcp://" + ip + port, quick());
+  const ClientReply r = remote.request(shutdown_request());
+  ASSERT_EQ(r.status, ClientStatus::kOk) << r.message;
+  ASSERT_TRUE(r.envelope.has_error());
+  EXPECT_EQ(r.envelope.error().code(), Error::UNAUTHORIZED);
+  EXPECT_TRUE(remote.request(ping()).envelope.has_pong());  // still serving
+  Client local(ctx, "tcp://127.0.0.1" + port, quick());
+  EXPECT_TRUE(local.request(shutdown_request()).envelope.has_ack());
+}

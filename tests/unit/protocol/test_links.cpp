@@ -1,0 +1,117 @@
+// Verify that the client's ZMTP heartbeats tell a dead link from a slow evaluation: a server
+// process stopped with SIGSTOP is reported as kLinkLost within seconds although the request
+// timeout is a minute, while a server that is merely slow (its I/O thread still answers the
+// heartbeats) is waited for, and one slower than the timeout is a kTimeout on a live link.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <thread>
+
+#include "protocol/transport.hpp"
+
+using namespace capsim::protocol;
+using std::chrono::milliseconds;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+/// A server process (forked before this process opens a ZeroMQ context) whose FluidEvaluate
+/// takes `delay` and is answered with an Ack; everything else is answered at once.
+struct SlowServer {
+  explicit SlowServer(milliseconds delay) {
+    int fds[2];
+    if (::pipe(fds) != 0) return;
+    pid = ::fork();
+    if (pid == 0) {
+      ::close(fds[0]);
+      ServerOptions o;
+      o.endpoint = "tcp://127.0.0.1:*";
+      Server s(o);
+      const std::string ep = s.bound_endpoint() + "\n";
+      if (::write(fds[1], ep.data(), ep.size()) != static_cast<ssize_t>(ep.size())) ::_exit(3);
+      ::close(fds[1]);
+      s.serve(
+          [delay](const Envelope& r) {
+            if (r.has_fluid_evaluate()) std::this_thread::sleep_for(delay);
+            Envelope out = reply_to(r);
+            out.mutable_ack();
+            return out;
+          },
+          {});
+      ::_exit(0);
+    }
+    ::close(fds[1]);
+    char c;
+    while (::read(fds[0], &c, 1) == 1 && c != '\n') endpoint += c;
+    ::close(fds[0]);
+  }
+  ~SlowServer() {
+    if (pid <= 0) return;
+    ::kill(pid, SIGKILL);
+    ::waitpid(pid, nullptr, 0);
+  }
+  pid_t pid = -1;
+  std::string endpoint;
+};
+
+ClientOptions options(milliseconds timeout) {
+  ClientOptions o;
+  o.timeout = timeout;
+  o.retries = 1;
+  o.heartbeat = milliseconds(200);
+  o.link_timeout = milliseconds(1000);
+  return o;
+}
+
+Envelope request(bool evaluate) {
+  Envelope e = make_request("s", 0);
+  if (evaluate)
+    e.mutable_fluid_evaluate();
+  else
+    e.mutable_ping();
+  return e;
+}
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+}  // namespace
+
+TEST(Links, StoppedServerIsALostLinkWithinSeconds) {
+  SlowServer server(milliseconds(0));
+  ASSERT_FALSE(server.endpoint.empty());
+  zmq::context_t ctx(1);
+  Client c(ctx, server.endpoint, options(milliseconds(60000)));
+  ASSERT_EQ(c.request(request(false)).status, ClientStatus::kOk);
+  ASSERT_EQ(::kill(server.pid, SIGSTOP), 0);
+  const auto t0 = Clock::now();
+  const ClientReply r = c.request(request(true));
+  const double waited = seconds_since(t0);
+  EXPECT_EQ(r.status, ClientStatus::kLinkLost) << r.message;
+  EXPECT_LT(waited, 5.0) << "the 60 s timeout, not the 1 s heartbeat timeout, ended the wait";
+  EXPECT_NE(r.message.find("lost"), std::string::npos) << r.message;
+  ::kill(server.pid, SIGCONT);
+}
+
+TEST(Links, SlowServerIsWaitedForPastTheHeartbeatTimeout) {
+  SlowServer server(milliseconds(3000));
+  ASSERT_FALSE(server.endpoint.empty());
+  zmq::context_t ctx(1);
+  Client c(ctx, server.endpoint, options(milliseconds(20000)));
+  const auto t0 = Clock::now();
+  const ClientReply r = c.request(request(true));
+  EXPECT_EQ(r.status, ClientStatus::kOk) << r.message;
+  EXPECT_TRUE(r.envelope.has_ack());
+  EXPECT_GE(seconds_since(t0), 2.9);  // three heartbeat timeouts passed without a false alarm
+}
+
+TEST(Links, ServerSlowerThanTheTimeoutIsATimeoutOnALiveLink) {
+  SlowServer server(milliseconds(4000));
+  ASSERT_FALSE(server.endpoint.empty());
+  zmq::context_t ctx(1);
+  Client c(ctx, server.endpoint, options(milliseconds(2500)));
+  const ClientReply r = c.request(request(true));
+  EXPECT_EQ(r.status, ClientStatus::kTimeout) << r.message;
+  EXPECT_NE(r.message.find("link is alive"), std::string::npos) << r.message;
+}
