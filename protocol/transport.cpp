@@ -250,9 +250,24 @@ Client::Client(zmq::context_t& context, std::string endpoint, ClientOptions opti
   reconnect();
 }
 
-void Client::reconnect() {
+Client::~Client() { close_link(); }
+
+void Client::close_link() {
+  // Order matters. libzmq's I/O thread writes socket_'s events to the monitor's own PAIR with a
+  // blocking send; once our reading end is closed that send waits for a reader forever, and the
+  // I/O thread it blocks serves every socket of the context (the other server's link, and the
+  // socket that replaces this one after a restart: no reply to anything). So: stop the monitor
+  // first (synchronous, under libzmq's monitor lock: no event is sent after it returns), then
+  // close the reading end, then the socket.
+  if (socket_ && monitor_) (void)zmq_socket_monitor(socket_->handle(), nullptr, 0);
   if (monitor_) monitor_->close();
   if (socket_) socket_->close();
+  monitor_.reset();
+  socket_.reset();
+}
+
+void Client::reconnect() {
+  close_link();
   link_up_ = false;
   socket_ = std::make_unique<zmq::socket_t>(context_, zmq::socket_type::dealer);
   socket_->set(zmq::sockopt::linger, 0);
@@ -276,6 +291,10 @@ void Client::reconnect() {
     if (zmq_socket_monitor(socket_->handle(), mon.c_str(), events) != 0) throw zmq::error_t();
     monitor_ = std::make_unique<zmq::socket_t>(context_, zmq::socket_type::pair);
     monitor_->set(zmq::sockopt::linger, 0);
+    // No high-water mark towards us: events are read only while a request waits, and a full
+    // pipe would block the I/O thread as above (a refused key retried every 100 ms for as long
+    // as the link stays idle). Each event is two small frames.
+    monitor_->set(zmq::sockopt::rcvhwm, 0);
     monitor_->connect(mon);
   } else {
     monitor_.reset();

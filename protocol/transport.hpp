@@ -126,6 +126,9 @@ struct ClientReply {
 class Client {
  public:
   Client(zmq::context_t& context, std::string endpoint, ClientOptions options = {});
+  ~Client();
+  Client(const Client&) = delete;
+  Client& operator=(const Client&) = delete;
   /// Send `request` (its request_id is overwritten by a fresh one) and wait for the matching
   /// reply; on timeout or a lost link, reconnect and resend up to options.retries tries in all.
   ClientReply request(Envelope request);
@@ -137,6 +140,8 @@ class Client {
 
  private:
   ClientReply attempt(const Envelope& request, std::chrono::milliseconds timeout);
+  /// Stop the monitor, then close its reading end, then the socket (see transport.cpp).
+  void close_link();
   /// Read the monitor's pending events; returns a failed reply when one ends the try.
   std::optional<ClientReply> read_link_events(bool request_pending);
   zmq::context_t& context_;

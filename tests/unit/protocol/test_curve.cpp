@@ -194,3 +194,60 @@ TEST(Curve, ShutdownFromANonLoopbackPeerIsRefusedWithoutCurve) {
   Client local(ctx, "tcp://127.0.0.1" + port, quick());
   EXPECT_TRUE(local.request(shutdown_request()).envelope.has_ack());
 }
+
+// An anonymous client and then one with an unknown key, each from its own context as a
+// stranger's would be, leave the server able to admit and serve the authorised client, Ping
+// and Shutdown included: no handshake a stranger can make leaves the server deaf.
+TEST(Curve, AnonymousThenUnknownKeyClientsDoNotWedgeTheServer) {
+  const KeyPair server = generate_keypair(), client = generate_keypair(), stranger = generate_keypair();
+  ServerOptions o;
+  o.endpoint = "tcp://127.0.0.1:*";
+  o.curve_secret_key = server.secret_key;
+  o.curve_allowed_keys = {client.public_key};
+  ServerThread s(o);
+  for (int round = 0; round < 3; ++round) {
+    zmq::context_t anonymous_ctx(1), stranger_ctx(1), ctx(1);
+    const ClientReply anon = Client(anonymous_ctx, s.endpoint, quick(milliseconds(1500))).request(ping());
+    EXPECT_NE(anon.status, ClientStatus::kOk);
+    EXPECT_FALSE(anon.envelope.has_pong());
+    ClientOptions unknown = quick();
+    unknown.curve_server_key = server.public_key;
+    unknown.curve_secret_key = stranger.secret_key;
+    const ClientReply u = Client(stranger_ctx, s.endpoint, unknown).request(ping());
+    EXPECT_EQ(u.status, ClientStatus::kUnauthorized) << u.message;
+    ClientOptions good = unknown;
+    good.curve_secret_key = client.secret_key;
+    const ClientReply r = Client(ctx, s.endpoint, good).request(ping());
+    ASSERT_EQ(r.status, ClientStatus::kOk) << "round " << round << ": " << r.message;
+    EXPECT_TRUE(r.envelope.has_pong());
+  }
+}
+
+// The client side of the same story: clients whose key is refused, closed at once while
+// libzmq retries their handshake, must not stall the context they share with the run's other
+// links (libzmq writes socket events to the monitor with a blocking send from the context's
+// I/O thread; a monitor read end closed before the monitor was stopped blocked that thread
+// for good, and every socket of the context went deaf).
+TEST(Curve, RefusedClientsClosedAtOnceDoNotStallTheirContext) {
+  const KeyPair server = generate_keypair(), client = generate_keypair(), stranger = generate_keypair();
+  ServerOptions o;
+  o.endpoint = "tcp://127.0.0.1:*";
+  o.curve_secret_key = server.secret_key;
+  o.curve_allowed_keys = {client.public_key};
+  ServerThread s(o);
+  zmq::context_t ctx(1);
+  ClientOptions good = quick(milliseconds(3000));
+  good.curve_server_key = server.public_key;
+  good.curve_secret_key = client.secret_key;
+  Client authorised(ctx, s.endpoint, good);
+  ASSERT_EQ(authorised.request(ping()).status, ClientStatus::kOk);
+  ClientOptions unknown = good;
+  unknown.curve_secret_key = stranger.secret_key;
+  for (int i = 0; i < 30; ++i) {
+    const ClientReply u = Client(ctx, s.endpoint, unknown).request(ping());
+    ASSERT_EQ(u.status, ClientStatus::kUnauthorized) << "refused client " << i << ": " << u.message;
+    const ClientReply r = authorised.request(ping());
+    ASSERT_EQ(r.status, ClientStatus::kOk) << "after refused client " << i << ": " << r.message;
+  }
+  EXPECT_TRUE(authorised.request(shutdown_request()).envelope.has_ack());
+}

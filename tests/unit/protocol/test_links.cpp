@@ -7,7 +7,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <memory>
 #include <thread>
+#include <vector>
 
 #include "protocol/transport.hpp"
 
@@ -114,4 +116,29 @@ TEST(Links, ServerSlowerThanTheTimeoutIsATimeoutOnALiveLink) {
   const ClientReply r = c.request(request(true));
   EXPECT_EQ(r.status, ClientStatus::kTimeout) << r.message;
   EXPECT_NE(r.message.find("link is alive"), std::string::npos) << r.message;
+}
+
+// The orchestrator's restart path: the server is killed and its client closed at once, while
+// libzmq's I/O thread may still be reporting the broken connection to the client's monitor.
+// Another client of the same context (the other server's link, or the client of the restarted
+// server) must still be served; before the monitor was stopped ahead of closing its read end,
+// that report could block the I/O thread for good and no request of the context got a reply.
+TEST(Links, ClientClosedAsItsServerDiesDoesNotStallTheContext) {
+  constexpr int kRounds = 12;
+  std::vector<std::unique_ptr<SlowServer>> doomed;
+  for (int i = 0; i < kRounds; ++i) doomed.push_back(std::make_unique<SlowServer>(milliseconds(0)));
+  SlowServer survivor(milliseconds(0));
+  ASSERT_FALSE(survivor.endpoint.empty());
+  zmq::context_t ctx(1);
+  Client other(ctx, survivor.endpoint, options(milliseconds(3000)));
+  for (int i = 0; i < kRounds; ++i) {
+    ASSERT_FALSE(doomed[i]->endpoint.empty());
+    auto c = std::make_unique<Client>(ctx, doomed[i]->endpoint, options(milliseconds(3000)));
+    ASSERT_EQ(c->request(request(false)).status, ClientStatus::kOk);
+    ::kill(doomed[i]->pid, SIGKILL);
+    std::this_thread::sleep_for(milliseconds(i % 4));  // vary where the close meets the report
+    c.reset();
+    const ClientReply r = other.request(request(false));
+    ASSERT_EQ(r.status, ClientStatus::kOk) << "after closing client " << i << ": " << r.message;
+  }
 }
