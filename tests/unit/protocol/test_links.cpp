@@ -130,7 +130,7 @@ TEST(Links, ClientClosedAsItsServerDiesDoesNotStallTheContext) {
   SlowServer survivor(milliseconds(0));
   ASSERT_FALSE(survivor.endpoint.empty());
   zmq::context_t ctx(1);
-  Client other(ctx, survivor.endpoint, options(milliseconds(3000)));
+  Client other(ctx, survivor.endpoint, options(milliseconds(10000)));  // a stall never recovers
   for (int i = 0; i < kRounds; ++i) {
     ASSERT_FALSE(doomed[i]->endpoint.empty());
     auto c = std::make_unique<Client>(ctx, doomed[i]->endpoint, options(milliseconds(3000)));
