@@ -38,7 +38,9 @@ class Reader {
     const uint64_t n = get<uint64_t>();
     if (n > (b_.size() - pos_) / sizeof(double)) throw std::runtime_error("truncated (array of " + std::to_string(n) + " doubles)");
     std::vector<double> v(n);
-    std::memcpy(v.data(), b_.data() + pos_, n * sizeof(double));
+    // An empty vector's data() may be null, and memcpy from or to null is undefined even for 0
+    // bytes (UBSan, a checkpoint with an empty array).
+    if (n > 0) std::memcpy(v.data(), b_.data() + pos_, n * sizeof(double));
     pos_ += n * sizeof(double);
     return v;
   }
