@@ -45,7 +45,7 @@ Envelope echo_positions(const Envelope& r) {
   return out;
 }
 
-long minor_faults() {
+[[maybe_unused]] long minor_faults() {  // unused under AddressSanitizer (below)
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return u.ru_minflt;
@@ -118,7 +118,15 @@ TEST(Frames, ServerRepliesWithTheCanonicalBytes) {
   t.join();
 }
 
-#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__)  // glibc's allocator, not a sanitizer's
+// glibc's allocator only: under AddressSanitizer malloc is the sanitizer's (freed blocks sit in
+// its quarantine), which GCC announces with __SANITIZE_ADDRESS__ and clang 14 only through
+// __has_feature(address_sanitizer).
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define CAPSIM_TEST_ASAN 1
+#endif
+#endif
+#if defined(__GLIBC__) && !defined(__SANITIZE_ADDRESS__) && !defined(CAPSIM_TEST_ASAN)
 TEST(Frames, FreedMessageMemoryIsReusedWithoutPageFaults) {
   if (std::getenv("MALLOC_TRIM_THRESHOLD_") || std::getenv("MALLOC_MMAP_THRESHOLD_"))
     GTEST_SKIP() << "allocator thresholds chosen by the environment";
