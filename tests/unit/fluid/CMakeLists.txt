@@ -3,7 +3,8 @@ capsim_add_test(fluid_kernels SOURCES test_kernels.cpp LIBS capsim::fluid LABELS
 capsim_add_test(fluid_single_layer SOURCES test_single_layer.cpp LIBS capsim::fluid
   LABELS unit convergence TIMEOUT 120)
 capsim_add_test(fluid_double_layer SOURCES test_double_layer.cpp LIBS capsim::fluid
-  LABELS unit convergence TIMEOUT 180)
+  LABELS unit convergence TIMEOUT 180
+  SHARDS identity=DoubleLayerIdentity.* rigid=*/ViscosityRatio.Rigid* strain=*/ViscosityRatio.Strain*)
 capsim_add_test(fluid_iterative SOURCES test_iterative.cpp LIBS capsim::fluid LABELS unit
   TIMEOUT 120)
 capsim_add_test(fluid_adaptive SOURCES test_adaptive.cpp LIBS capsim::fluid LABELS unit convergence

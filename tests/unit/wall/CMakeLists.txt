@@ -17,7 +17,8 @@ capsim_add_test(wall_shell_wall_element SOURCES test_shell_wall_element.cpp LIBS
 capsim_add_test(wall_shell_wall_solver SOURCES test_shell_wall_solver.cpp LIBS capsim::wall LABELS unit)
 capsim_add_test(wall_mitc3_sze SOURCES test_mitc3_sze.cpp LIBS capsim::wall_verification LABELS unit)
 capsim_add_test(wall_mitc3_sze_slow SOURCES test_mitc3_sze_slow.cpp LIBS capsim::wall_verification LABELS slow TIMEOUT 1200)
-capsim_add_test(wall_mitc3_sze_published SOURCES test_mitc3_sze_published.cpp LIBS capsim::wall_verification LABELS convergence TIMEOUT 1500)
+capsim_add_test(wall_mitc3_sze_published SOURCES test_mitc3_sze_published.cpp LIBS capsim::wall_verification LABELS convergence TIMEOUT 600
+  SHARDS plate=*SlitAnnularPlate* hemisphere=*Hemisphere*)
 capsim_add_test(wall_shell_coupled SOURCES test_shell_coupled.cpp LIBS capsim::orch LABELS integration TIMEOUT 120)
 add_dependencies(wall_shell_coupled capsim capsim-fluid capsim-shell)
 capsim_add_test(wall_shell_service SOURCES test_shell_service.cpp LIBS capsim_wall_service LABELS unit)

@@ -2,20 +2,24 @@
 // load paths of Sze, Liu & Lo 2004 ("Popular benchmark problems for geometric nonlinear analysis
 // of shells", Finite Elem. Anal. Des. 40, 1551–1569; ABAQUS S4R on fixed meshes, tabulated in
 // NonlinearBenchmarkProblem::reference_path with their provenance, docs/validation.md):
-// - slit annular plate at N = 16, every tabulated point of the path (λ = 0.1 … 1): W_A and W_B
-//   below the published values by at most 3 % (measured at N = 16: W_A −1.25 … −2.12 %, W_B
-//   −1.01 … −1.67 %; plain MITC3 converges from below, and the order-2 extrapolation of
-//   N = 16, 32 is itself 0.1–0.2 % below the published path, so above it would be a defect too);
+// - slit annular plate at N = 12, every tabulated point of the path (λ = 0.1 … 1): W_A and W_B
+//   below the published values by at most 4.5 % (measured at N = 12, `capsim-shell benchmark
+//   slit-annular-plate --n 12 --steps 10 --json`: W_A −2.49 … −3.67 %, W_B −2.03 … −2.92 %;
+//   plain MITC3 converges from below, and the order-2 extrapolation of N = 16, 32 is itself
+//   0.1–0.2 % below the published path, so above it would be a defect too). N = 12 instead of
+//   16 keeps the CI suite short (N = 16 costs about twice as much); the N = 16 check within 3 %
+//   is under the `slow` label (test_mitc3_sze_slow.cpp);
 // - hemisphere with an 18° hole: the order-2 Richardson extrapolation of N = 16 and 32 at every
 //   tabulated point (λ = 0.1 … 1) within 1.5 % of the published u_A and −v_B (measured: u_A
 //   +0.6 … +1.3 %, the largest at λ = 0.1; −v_B −0.3 … +0.4 %), with N = 32 above N = 16
 //   (convergence from below; N = 16 alone is 7–13 % low, the locking of plain MITC3).
-// N = 8 → 16 for the plate stays under the `slow` label (test_mitc3_sze_slow.cpp).
+// The two run as separate CTest tests (SHARDS in CMakeLists.txt), in parallel under ctest -j2.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "shell_solver/benchmarks/linear_benchmarks.hpp"
+#include "tests/unit/wall/sze_published_path.hpp"
 
 namespace capsim::wall {
 namespace {
@@ -30,22 +34,10 @@ BenchmarkResult run_path(const std::string& name, int n) {
   return r;
 }
 
-TEST(Mitc3SzePublished, SlitAnnularPlateAtN16FollowsThePublishedPathFromBelow) {
-  const BenchmarkResult r = run_path("slit-annular-plate", 16);
+TEST(Mitc3SzePublished, SlitAnnularPlateAtN12FollowsThePublishedPathFromBelow) {
+  const BenchmarkResult r = run_path("slit-annular-plate", 12);
   ASSERT_EQ(r.status, "ok");
-  int compared = 0;
-  for (const PathPoint& pt : r.path) {
-    if (pt.reference.empty()) continue;
-    ASSERT_EQ(pt.reference.size(), pt.values.size());
-    for (size_t q = 0; q < pt.values.size(); ++q) {
-      const double dev = pt.values[q] / pt.reference[q] - 1.0;
-      std::printf("  lambda %.1f %s: %.4f, Sze %.3f, %+.2f %%\n", pt.load_fraction, r.path_names[q].c_str(),
-                  pt.values[q], pt.reference[q], 100 * dev);
-      EXPECT_LT(dev, 0.0) << r.path_names[q] << " at " << pt.load_fraction;
-      EXPECT_GT(dev, -0.03) << r.path_names[q] << " at " << pt.load_fraction;
-    }
-    ++compared;
-  }
+  const int compared = expect_below_published_path(r, 0.045);
   EXPECT_GE(compared, 10);  // --steps 10: λ = 0.1, 0.2, …, 1 are all tabulated (0.15 is on the path too)
 }
 
