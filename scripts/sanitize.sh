@@ -1,22 +1,28 @@
 #!/usr/bin/env bash
-# The unit and integration tests (ctest -LE slow, as ./test.sh) built with AddressSanitizer +
+# The unit and integration tests (ctest -LE 'slow|convergence|no-asan': ./test.sh's set less the
+# numerical convergence studies and the tests labelled no-asan) built with AddressSanitizer +
 # UndefinedBehaviorSanitizer in build-asan/ (scripts/configure_asan.sh; clang by default, the
 # folder the fuzzers use too): any memory error, leak or undefined behaviour fails the test
 # that hit it. docs/testing.md.
 #   scripts/sanitize.sh [ctest options…]      e.g. scripts/sanitize.sh -R test_services
-# Tests labelled no-asan are left out (they say why in their CMakeLists.txt).
+# Left out: `convergence` (numerics-heavy studies, 10-40x slower under the sanitizers) and
+# `no-asan` (each says why in its CMakeLists.txt); docs/testing.md has the measured costs.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="${CAPSIM_JOBS:-$(nproc)}"
 dir="${CAPSIM_ASAN_DIR:-build-asan}"
 scripts/configure_asan.sh
-cmake --build "$dir" -j "$jobs"
+args=("$@")
+if [ ${#args[@]} -eq 0 ]; then
+  # The default selection: target capsim_sanitize_tests (tests/CMakeLists.txt) holds exactly
+  # the executables of these tests and the three programs, not the left-out studies.
+  args=(-LE 'slow|convergence|no-asan' -j2)
+  cmake --build "$dir" -j "$jobs" --target capsim_sanitize_tests
+else
+  cmake --build "$dir" -j "$jobs"
+fi
 symbolizer=/usr/lib/llvm-14/bin/llvm-symbolizer
 [ -x "$symbolizer" ] && export ASAN_SYMBOLIZER_PATH="$symbolizer"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-cd "$dir"
-if [ $# -gt 0 ]; then
-  exec ctest --output-on-failure "$@"
-fi
-exec ctest --output-on-failure -LE 'slow|no-asan' -j2
+exec ctest --test-dir "$dir" --output-on-failure "${args[@]}"

@@ -5,6 +5,11 @@
 # Under CAPSIM_SANITIZE every TIMEOUT is CAPSIM_SANITIZE_TIMEOUT_FACTOR (default 4) times longer:
 # the tests that run there are selected by what they cost under the sanitizers (docs/testing.md).
 set(CAPSIM_SANITIZE_TIMEOUT_FACTOR 4 CACHE STRING "TIMEOUT multiplier of the tests under CAPSIM_SANITIZE")
+# capsim_sanitize_tests: the executables of the tests scripts/sanitize.sh runs (labels other than
+# slow, convergence, no-asan, the set its ctest -LE selects) and the programs they spawn, one
+# target so that they build in parallel.
+add_custom_target(capsim_sanitize_tests)
+add_dependencies(capsim_sanitize_tests capsim capsim-fluid capsim-shell)
 function(capsim_add_test name)
   cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS;SHARDS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
@@ -13,6 +18,9 @@ function(capsim_add_test name)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
+  endif()
+  if(NOT "${T_LABELS}" MATCHES "slow|convergence|no-asan")
+    add_dependencies(capsim_sanitize_tests ${name})
   endif()
   if(CAPSIM_SANITIZE)
     math(EXPR T_TIMEOUT "${T_TIMEOUT} * ${CAPSIM_SANITIZE_TIMEOUT_FACTOR}")

@@ -1,6 +1,9 @@
 # Integration tests: the real executables as separate processes.
 capsim_add_test(test_server_sockets SOURCES test_server_sockets.cpp LIBS capsim::protocol LABELS integration TIMEOUT 120)
-capsim_add_test(test_fault_tolerance SOURCES test_fault_tolerance.cpp LIBS capsim::orch LABELS integration TIMEOUT 600)
+# no-asan (docs/testing.md): whole coupled runs of the real solvers; under the sanitizers they
+# outlast the tests' own waits (test_fault_tolerance: 120 s per run) or ran past 600 s
+# (test_coupled_physics, test_small_deformation; test_default_scene_guard runs the default scene).
+capsim_add_test(test_fault_tolerance SOURCES test_fault_tolerance.cpp LIBS capsim::orch LABELS integration no-asan TIMEOUT 600)
 add_dependencies(test_server_sockets capsim-fluid capsim-shell)
 capsim_add_test(test_hostile_requests_tcp SOURCES test_hostile_requests.cpp LIBS capsim::protocol LABELS integration TIMEOUT 120)
 add_dependencies(test_hostile_requests_tcp capsim-fluid capsim-shell)
@@ -9,13 +12,13 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/python.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/python.cmake)
   include(${CMAKE_CURRENT_SOURCE_DIR}/post.cmake)
 endif()
-capsim_add_test(test_coupled_physics SOURCES test_coupled_physics.cpp LIBS capsim::orch LABELS integration TIMEOUT 600)
+capsim_add_test(test_coupled_physics SOURCES test_coupled_physics.cpp LIBS capsim::orch LABELS integration no-asan TIMEOUT 600)
 add_dependencies(test_coupled_physics capsim capsim-fluid capsim-shell)
 capsim_add_test(test_error_table SOURCES test_error_table.cpp LIBS capsim::orch capsim::protocol LABELS integration TIMEOUT 300)
 add_dependencies(test_error_table capsim capsim-fluid capsim-shell)
-capsim_add_test(test_small_deformation SOURCES test_small_deformation.cpp LIBS capsim::orch LABELS integration TIMEOUT 600)
+capsim_add_test(test_small_deformation SOURCES test_small_deformation.cpp LIBS capsim::orch LABELS integration no-asan TIMEOUT 600)
 add_dependencies(test_small_deformation capsim capsim-fluid capsim-shell)
-capsim_add_test(test_default_scene_guard SOURCES test_default_scene_guard.cpp LIBS nlohmann_json::nlohmann_json LABELS integration TIMEOUT 300)
+capsim_add_test(test_default_scene_guard SOURCES test_default_scene_guard.cpp LIBS nlohmann_json::nlohmann_json LABELS integration no-asan TIMEOUT 300)
 add_dependencies(test_default_scene_guard capsim capsim-fluid capsim-shell)
 capsim_add_test(test_output_faults SOURCES test_output_faults.cpp LIBS capsim::orch LABELS integration TIMEOUT 300)
 add_dependencies(test_output_faults capsim)
