@@ -2,24 +2,26 @@
 # one-node Slurm cluster the test starts, and `capsim plot`. Included from
 # tests/integration/CMakeLists.txt; uses CAPSIM_TEST_PYTHON and _capsim_py_env of python.cmake.
 # A test that lacks Snakemake or cannot start Slurm skips (77) outside CI and fails under CI=true.
+# Label no-asan (docs/testing.md): they run whole `capsim run` points, far too slow with the
+# sanitizer build's executables; the C++ they reach is covered by the sanitized tests.
 
 # 4-point local sweep killed mid-way and rerun; SIGTERM; a failed point restarted; t_end
 # extended; the example specs; bad specs (90 s alone at load 12, 2 min beside the others).
 add_test(NAME sweep_local
   COMMAND ${CAPSIM_TEST_PYTHON} ${_capsim_py_dir}/test_sweep_local.py)
 set_tests_properties(sweep_local PROPERTIES
-  LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77 ENVIRONMENT "${_capsim_py_env}")
+  LABELS "integration;no-asan" TIMEOUT 300 SKIP_RETURN_CODE 77 ENVIRONMENT "${_capsim_py_env}")
 
 # 2-point sweeps on a one-node Slurm cluster the test starts (root; slurm-wlm, munge): one point
 # failing; SIGTERM cancelling the jobs, then resumed (60 s at load 12).
 add_test(NAME sweep_slurm
   COMMAND ${CAPSIM_TEST_PYTHON} ${_capsim_py_dir}/test_sweep_slurm.py)
 set_tests_properties(sweep_slurm PROPERTIES
-  LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77 ENVIRONMENT "${_capsim_py_env}")
+  LABELS "integration;no-asan" TIMEOUT 300 SKIP_RETURN_CODE 77 ENVIRONMENT "${_capsim_py_env}")
 
 # capsim plot on a coarse run, motion columns and a sweep folder: PNGs read back, sidecars
 # checked against the CSVs (55-95 s at load 12, most of it starting matplotlib).
 add_test(NAME plot_figures
   COMMAND ${CAPSIM_TEST_PYTHON} ${_capsim_py_dir}/test_plot.py)
 set_tests_properties(plot_figures PROPERTIES
-  LABELS integration TIMEOUT 180 ENVIRONMENT "${_capsim_py_env}")
+  LABELS "integration;no-asan" TIMEOUT 180 ENVIRONMENT "${_capsim_py_env}")
