@@ -8,6 +8,7 @@ add_library(capsim_orch
   outputs.cpp
   integrator.cpp
   run_folder.cpp
+  parameter_changes.cpp
   run.cpp
   post_scripts.cpp
 )

@@ -40,6 +40,7 @@ int main(int argc, char** argv) {
   auto* resume = app.add_subcommand("resume", "continue a run from its newest valid checkpoint");
   resume->add_option("dir", resume_dir, "output folder of the run")->required()->check(CLI::ExistingDirectory);
   resume->add_option("--t-end", t_end, "new end time");
+  resume->add_option("--set", sets, "change a flow.* or time.* key from the resumed time on, e.g. --set flow.capillary=0.9 (repeatable; recorded in DIR/changes.csv)");
   resume->add_flag("--quiet", quiet, "no progress line");
 
   auto* check = app.add_subcommand("check", "validate a scene and print it resolved");
@@ -141,7 +142,7 @@ int main(int argc, char** argv) {
       const std::string scene_file = (std::filesystem::path(resume_dir) / "scene.toml").string();
       if (!std::filesystem::exists(scene_file)) throw SceneError("cannot resume " + resume_dir + ": no scene.toml there");
       SceneConfig c = SceneConfig::from_file(scene_file);
-      out = execute(c, {.out_dir = resume_dir, .resume = true, .t_end_override = t_end, .quiet = quiet}, *factory);
+      out = execute(c, {.out_dir = resume_dir, .resume = true, .t_end_override = t_end, .resume_sets = &sets, .quiet = quiet}, *factory);
     }
     if (out.exit_code != 0) std::fprintf(stderr, "capsim: %s: %s\n", out.status.c_str(), out.message.c_str());
     return out.exit_code;

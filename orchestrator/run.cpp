@@ -22,6 +22,7 @@
 #include "orchestrator/integrator.hpp"
 #include "orchestrator/observables.hpp"
 #include "orchestrator/outputs.hpp"
+#include "orchestrator/parameter_changes.hpp"
 #include "orchestrator/process.hpp"
 #include "orchestrator/remote_side.hpp"
 #include "orchestrator/run_folder.hpp"
@@ -44,11 +45,11 @@ std::string random_session_id() {
 }
 
 uint64_t scene_hash(const SceneConfig& c) {
-  // The end time may change on resume (--t-end): leave it out of the identity of the run.
-  std::istringstream in(c.to_toml());
-  std::string line, kept;
-  while (std::getline(in, line))
-    if (line.rfind("t_end = ", 0) != 0) kept += line + "\n";
+  // The flow.* and time.* keys may change on resume (capsim resume --t-end / --set, recorded in
+  // changes.csv): the identity of the run is every other key's value.
+  std::string kept;
+  for (const std::string& k : c.keys())
+    if (k.rfind("flow.", 0) != 0 && k.rfind("time.", 0) != 0) kept += k + " = " + c.value_text(k) + "\n";
   return fnv1a64(kept.data(), kept.size());
 }
 
@@ -330,6 +331,11 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
     v << "time.t_end=" << opt.t_end_override;
     config.set(v.str());
   }
+  for (const std::string& a : opt.resume_sets ? *opt.resume_sets : std::vector<std::string>{}) {
+    if (!opt.resume) throw SceneError("resume_sets given to a run that is not a resume");
+    check_resume_assignment(a);
+    config.set(a);
+  }
   const Scene scene = config.scene();
   using Mode = RunFolder::Mode;
   RunFolder folder = RunFolder::open(dir, opt.resume ? Mode::kResume : opt.force ? Mode::kReplace : Mode::kNew);
@@ -357,6 +363,27 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
                                                         geo::spheroid_axis(scene.capsule.orientation_deg));
 
   RunState st;
+  const bool adaptive = is_adaptive(method);
+  Scene active = scene;  // the phase of the schedule in effect (flow.stop_at, flow.capillary_after)
+  double dt_nominal = 0, eps = 0, dt_min = 0;
+  // A phase's nominal step; after a change of parameters, a fixed step restarts from it and an
+  // adaptive one from at most it, and the RKC spectral radius is estimated anew.
+  auto adopt_phase = [&](const Scene& phase, bool numerics_changed) {
+    active = phase;
+    dt_nominal = phase.time.dt > 0 ? phase.time.dt : automatic_dt(phase, mesh);
+    eps = 1e-9 * dt_nominal;
+    dt_min = dt_nominal / 1024.0;
+    if (!numerics_changed) return;
+    st.dt = adaptive ? std::min(st.dt, dt_nominal) : dt_nominal;
+    st.spectral_radius_step = -1;
+    st.good_steps_since_rejection = 0;
+  };
+  auto record = [&](const std::vector<ParameterChange>& changes) {
+    if (changes.empty()) return;
+    folder.record("changes.csv");
+    record_changes(dir, changes);
+    for (const auto& c : changes) spdlog::info("t = {}: {} {} -> {} ({})", c.t, c.key, c.from, c.to, c.by);
+  };
   const std::string ckdir = (fs::path(dir) / "checkpoints").string();
   if (opt.resume) {
     try {
@@ -369,12 +396,17 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
     if (scene.time.t_end < st.t - 1e-12 * std::max(1.0, st.t))
       throw SceneError(fmt::format("--t-end {:.10g} is below the run's current time t = {:.10g}: a run cannot be shortened; "
                                    "give --t-end >= {:.10g}", scene.time.t_end, st.t, st.t));
+    const auto changes = resume_changes(config_in, config, st.t, st.step);
+    bool numerics = false;  // a new end time alone leaves the steps as they were
+    for (const auto& c : changes) numerics = numerics || c.key != "time.t_end";
+    adopt_phase(phase_before(scene, st.t, 1e-9 * st.dt), numerics);
+    record(changes);
   } else {
     st.X = mesh.X;
     st.motion_axis = initial_motion_axis(obs, st.X);
-    st.dt = scene.time.dt > 0 ? scene.time.dt : automatic_dt(scene, mesh);
+    adopt_phase(scene, false);
+    st.dt = dt_nominal;
   }
-  const double dt_nominal = scene.time.dt > 0 ? scene.time.dt : automatic_dt(scene, mesh);
   const double wall_time_base = st.wall_time_s;
   auto wall_time = [&] { return wall_time_base + std::chrono::duration<double>(Clock::now() - session_start).count(); };
 
@@ -399,8 +431,8 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
     write_file_atomic((fs::path(dir) / "scene.toml").string(), config.to_toml());
     fluid = factory.make_fluid(scene, dir, sid);
     wall = factory.make_wall(scene, dir, sid);
-    fluid->setup(fluid_setup_data(scene, mesh));
-    wall->setup(wall_setup_data(scene, mesh));
+    fluid->setup(fluid_setup_data(active, mesh));
+    wall->setup(wall_setup_data(active, mesh));
     spdlog::info("fluid: {}; wall: {}", fluid->describe(), wall->describe());
     ts.emplace((fs::path(dir) / "timeseries.csv").string(), timeseries_columns(), opt.resume ? st.rows_written : -1);
     if (const std::string err = write_summary(dir, "running", "", st, wall_time(), scene.time.t_end, st.dt, 0, mesh_info); !err.empty())
@@ -442,7 +474,6 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
   };
 
   const double t_end = scene.time.t_end;
-  const double eps = 1e-9 * dt_nominal;
   auto due = [&](long k, double every) { return every > 0 && k * every <= st.t + eps; };
   std::vector<std::pair<long, double>> snapshots;
   for (long k = 0; k < st.vtk_written; ++k) snapshots.emplace_back(k, k * scene.output.vtk_every);
@@ -452,7 +483,6 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
   double last_dxy = 0.0;  // for the progress line
   bool have_dxy = false;  // from the first stage when a resumed run starts between rows
   std::optional<RunState> previous;  // state before the last step, for rejection
-  const double dt_min = dt_nominal / 1024.0;
   constexpr long kRhoEvery = 25;  // steps between spectral-radius estimates (RKC)
   int max_rkc_stages = 0;
 
@@ -465,7 +495,6 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
   };
 
   std::optional<Stage> cached_first;  // stage 1 at (st.t, st.X), kept across an error-test rejection
-  const bool adaptive = is_adaptive(method);
   const double dt_max = scene.output.every;
   while (end.status == "completed") {
     try {
@@ -512,9 +541,19 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
         end.exit_code = 130;
         break;
       }
-      // Next event time: step sizes are clipped so outputs, snapshots and checkpoints fall
-      // exactly on their grids (and a resumed run takes the very same steps).
-      double t_event = t_end;
+      // A scheduled change takes effect for the steps from its time on (the row there is the
+      // old phase's); the sides get the new parameters and stage 1 is evaluated anew.
+      if (const Scene next = phase_from(scene, st.t, eps); next.flow.kind != active.flow.kind || next.flow.capillary != active.flow.capillary) {
+        record(scheduled_changes(active, next, st.t, st.step));
+        if (next.flow.kind != active.flow.kind) fluid->setup(fluid_setup_data(next, mesh));
+        if (next.flow.capillary != active.flow.capillary) wall->setup(wall_setup_data(next, mesh));
+        adopt_phase(next, true);
+        cached_first.reset();
+        continue;
+      }
+      // Next event time: step sizes are clipped so outputs, snapshots, checkpoints and scheduled
+      // changes fall exactly on their grids (and a resumed run takes the very same steps).
+      double t_event = std::min(t_end, next_change_time(scene, st.t, eps));
       if (scene.output.every > 0) t_event = std::min(t_event, st.next_output * scene.output.every);
       if (scene.output.vtk_every > 0) t_event = std::min(t_event, st.next_vtk * scene.output.vtk_every);
       if (scene.output.checkpoint_every > 0) t_event = std::min(t_event, st.next_checkpoint * scene.output.checkpoint_every);

@@ -7,6 +7,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "geometry/mesh.hpp"
 #include "orchestrator/scene.hpp"
@@ -27,6 +28,10 @@ struct RunOptions {
   bool resume = false;
   bool force = false;          ///< run --force: replace a run folder (only what its manifest lists)
   double t_end_override = std::numeric_limits<double>::quiet_NaN();  ///< resume --t-end (NaN: keep)
+  /// resume --set KEY=VALUE: flow.* and time.* keys only (SceneError otherwise); each change is
+  /// recorded in DIR/changes.csv with the time it takes effect (orchestrator/parameter_changes.hpp).
+  /// (A pointer, so that the designated initialisers that leave it out stay warning-free.)
+  const std::vector<std::string>* resume_sets = nullptr;
   bool quiet = false;          ///< no terminal progress line
 };
 

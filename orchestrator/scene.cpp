@@ -43,6 +43,8 @@ const std::vector<KeySpec>& schema() {
       {"flow.gradient", Type::kNumberList, std::vector<double>{}, {}, -INFINITY, INFINITY, false, "9 values, row-major traceless A (linear flow)"},
       {"flow.centerline_velocity", Type::kNumber, 1.0, {}, -INFINITY, INFINITY, false, "U (poiseuille)"},
       {"flow.tube_radius", Type::kNumber, 10.0, {}, 0.0, INFINITY, true, "R (poiseuille)"},
+      {"flow.stop_at", Type::kNumber, 0.0, {}, 0.0, INFINITY, false, "time the far flow is switched off: the capsule relaxes in fluid at rest (0 = never)"},
+      {"flow.capillary_after", Type::kNumberList, std::vector<double>{}, {}, -INFINITY, INFINITY, false, "[T1, Ca1, T2, Ca2, ...]: Ca_s becomes Ca_i from time T_i on (times increasing)"},
       {"time.integrator", Type::kString, std::string("adaptive-rkc2"), {"euler", "rk2", "adaptive", "rkc2", "adaptive-rkc2"}, -INFINITY, INFINITY, false, "time integrator (adaptive: Heun-Euler pair; rkc2: Runge-Kutta-Chebyshev, stages from the spectral radius)"},
       {"time.dt", Type::kNumber, 0.0, {}, 0.0, INFINITY, false, "time step (0 = automatic from the stability limit)"},
       {"time.t_end", Type::kNumber, 10.0, {}, 0.0, INFINITY, true, "end time (units of 1/gamma_dot)"},
@@ -190,6 +192,16 @@ SceneValue from_node(const KeySpec& k, const toml::node& n, const std::string& w
   return fail();
 }
 
+/// flow.capillary_after: pairs (T_i, Ca_i), T_i > 0 increasing, Ca_i > 0.
+void check_capillary_schedule(const std::vector<double>& v) {
+  auto fail = [&](const std::string& why) { throw SceneError("scene key 'flow.capillary_after' = " + show(v) + ": " + why); };
+  if (v.size() % 2) fail("expected pairs [T1, Ca1, T2, Ca2, ...] (an even number of values)");
+  for (size_t i = 0; i < v.size(); i += 2) {
+    if (!(v[i] > (i ? v[i - 2] : 0.0))) fail("the times must be > 0 and increasing");
+    if (!(v[i + 1] > 0)) fail("every Ca_s must be > 0");
+  }
+}
+
 template <class T>
 T get(const std::map<std::string, SceneValue>& m, const std::string& key) {
   return std::get<T>(m.at(key));
@@ -274,6 +286,7 @@ void SceneConfig::validate() const {
     for (double x : g) scale = std::max(scale, std::abs(x));
     if (std::abs(tr) > 1e-12 * scale) fail("scene key 'flow.gradient': must be traceless (incompressible flow), trace = " + show(tr));
   }
+  check_capillary_schedule(get<std::vector<double>>(m, "flow.capillary_after"));
   if (get<std::string>(m, "capsule.shape") == "sphere" && get<double>(m, "capsule.aspect_ratio") != 1.0)
     fail("scene key 'capsule.aspect_ratio' = " + show(m.at("capsule.aspect_ratio")) + ": only used with capsule.shape = \"spheroid\"; set the shape or remove the key");
   if (get<std::string>(m, "wall.model") == "shell" && get<double>(m, "wall.poisson") > 0.5)
@@ -328,6 +341,8 @@ Scene SceneConfig::scene() const {
   s.flow.gradient = get<std::vector<double>>(m, "flow.gradient");
   s.flow.centerline_velocity = get<double>(m, "flow.centerline_velocity");
   s.flow.tube_radius = get<double>(m, "flow.tube_radius");
+  s.flow.stop_at = get<double>(m, "flow.stop_at");
+  s.flow.capillary_after = get<std::vector<double>>(m, "flow.capillary_after");
   s.time.integrator = get<std::string>(m, "time.integrator");
   s.time.dt = get<double>(m, "time.dt");
   s.time.t_end = get<double>(m, "time.t_end");
@@ -379,6 +394,20 @@ std::string SceneConfig::to_toml() const {
     o << "  # " << k.doc << "\n";
   }
   return o.str();
+}
+
+std::string scene_number_text(double d) { return format_double(d); }
+
+std::string SceneConfig::value_text(const std::string& key) const {
+  const auto it = values_.find(key);
+  if (it == values_.end()) throw SceneError("unknown scene key '" + key + "'");
+  return show(it->second);
+}
+
+std::vector<std::string> SceneConfig::keys() const {
+  std::vector<std::string> out;
+  for (const auto& k : schema()) out.push_back(k.key);
+  return out;
 }
 
 std::vector<std::pair<std::string, std::string>> SceneConfig::documented_keys() {

@@ -46,6 +46,8 @@ struct Scene {
     std::vector<double> gradient;  ///< 9 values, linear
     double centerline_velocity = 1.0;
     double tube_radius = 10.0;
+    double stop_at = 0.0;                  ///< far flow off from this time on (0 = never)
+    std::vector<double> capillary_after;  ///< [T1, Ca1, T2, Ca2, ...]: Ca_s = Ca_i from T_i on
   } flow;
   struct {
     std::string integrator = "adaptive-rkc2";
@@ -83,6 +85,9 @@ struct Scene {
   } solvers;
 };
 
+/// The shortest decimal text that reads back to `d` (0.6, not 0.59999999999999998).
+std::string scene_number_text(double d);
+
 class SceneConfig {
  public:
   /// Defaults only.
@@ -98,6 +103,10 @@ class SceneConfig {
   Scene scene() const;
   /// The full resolved scene (every key, defaults included) as TOML.
   std::string to_toml() const;
+  /// The value of `key` as a scene file writes it (0.6, "shear", [1, 2]); throws SceneError.
+  std::string value_text(const std::string& key) const;
+  /// Every key of the schema, in its order.
+  std::vector<std::string> keys() const;
   /// All known keys, "table.key", with a one-line description (for `capsim keys`).
   static std::vector<std::pair<std::string, std::string>> documented_keys();
 

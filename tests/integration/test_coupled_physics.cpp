@@ -11,6 +11,7 @@
 #include "analysis/motion_analysis.hpp"
 #include "orchestrator/outputs.hpp"
 #include "process_helpers.hpp"
+#include "run_helpers.hpp"
 
 using namespace capsim;
 
@@ -128,4 +129,48 @@ TEST(CoupledPhysics, StiffSpheroidFollowsJefferysOrbit) {
   EXPECT_GT(m.zeta_min_deg, 89.9);
   const std::string s = proc::slurp(d + "/summary.json");
   EXPECT_NE(s.find("\"period_source\": \"marker\""), std::string::npos) << s;
+}
+
+namespace {
+std::vector<std::string> small_run(const std::string& dir, const std::vector<std::string>& sets) {
+  std::vector<std::string> a = {"run", scene(), "--out", dir, "--quiet", "--set", "mesh.subdivisions=1", "--set", "solvers.threads=1"};
+  for (const auto& s : sets) a.insert(a.end(), {"--set", s});
+  return a;
+}
+}  // namespace
+
+TEST(CoupledPhysics, ResumeWithANewCapillaryNumberEqualsTheScheduledSwitch) {
+  // Ca_s 0.6 -> 0.2 at t = 1 (seed Fig. 6.13's hysteresis test), two ways: the scene's schedule
+  // flow.capillary_after, or a run to t = 1 resumed with --set flow.capillary=0.2. Same rows to
+  // 1e-12 (the adaptive RKC2 step, its spectral radius and the wall server's new setup alike),
+  // and both unlike the run that keeps Ca_s = 0.6.
+  const std::string sched = proc::temp_dir("ca-schedule"), res = proc::temp_dir("ca-resume"), kept = proc::temp_dir("ca-kept");
+  ASSERT_EQ(run_capsim(small_run(sched, {"time.t_end=2", "flow.capillary_after=[1, 0.2]"})), 0);
+  ASSERT_EQ(run_capsim(small_run(res, {"time.t_end=1"})), 0);
+  ASSERT_EQ(run_capsim({"resume", res, "--t-end", "2", "--set", "flow.capillary=0.2", "--quiet"}), 0);
+  ASSERT_EQ(run_capsim(small_run(kept, {"time.t_end=2"})), 0);
+  proc::expect_same_rows(sched, res);
+  const orch::Table a = orch::read_csv(sched + "/timeseries.csv"), c = orch::read_csv(kept + "/timeseries.csv");
+  for (size_t i = 0; i <= 10; ++i) EXPECT_EQ(a.rows[i], c.rows[i]) << "row " << i;  // t <= 1: the same run
+  EXPECT_GT(std::abs(a.rows.back()[a.col("Dxy")] - c.rows.back()[c.col("Dxy")]), 0.01);
+  const std::string step = std::to_string(static_cast<long>(a.rows[10][a.col("step")]));
+  EXPECT_EQ(proc::slurp(sched + "/changes.csv"), "t,step,key,from,to,by\n1," + step + ",flow.capillary,0.6,0.2,schedule\n");
+  EXPECT_EQ(proc::slurp(res + "/changes.csv"),
+            "t,step,key,from,to,by\n1," + step + ",flow.capillary,0.6,0.2,resume\n1," + step + ",time.t_end,1,2,resume\n");
+}
+
+TEST(CoupledPhysics, AfterTheFlowStopsTheCapsuleRelaxesToTheSphere) {
+  // flow.stop_at = 2 (seed Fig. 7.6b's relaxation phase): at rest the membrane's elastic load
+  // alone drives the flow, so the deformation decays at every row (42 nodes: Dxy 0.478 at the
+  // stop, 0.119 = 0.25 of it at t = 6) and the volume is kept.
+  const std::string d = proc::temp_dir("relax");
+  ASSERT_EQ(run_capsim(small_run(d, {"time.t_end=6", "flow.stop_at=2"})), 0);
+  const orch::Table t = orch::read_csv(d + "/timeseries.csv");
+  const size_t at_stop = 20;
+  ASSERT_EQ(t.rows[at_stop][0], 2.0);
+  const double d0 = t.rows[at_stop][t.col("Dxy")];
+  EXPECT_GT(d0, 0.1);
+  for (size_t i = at_stop + 1; i < t.rows.size(); ++i) EXPECT_LT(t.rows[i][t.col("Dxy")], t.rows[i - 1][t.col("Dxy")]) << "t = " << t.rows[i][0];
+  EXPECT_LT(t.rows.back()[t.col("Dxy")], 0.3 * d0);
+  EXPECT_LT(std::abs(t.rows.back()[t.col("volume_error")]), 1e-12);
 }

@@ -435,3 +435,55 @@ TEST(Run, ResumeKeepsTheTrackedAxis) {
   for (size_t i = 0; i < a.rows.size(); ++i) EXPECT_EQ(a.rows[i], b.rows[i]) << "row " << i;
   EXPECT_LT(a.rows.back()[a.col("axis_z")], -0.5);  // the axis has turned past 90°
 }
+
+namespace {
+RunOutcome resume_with(const std::string& dir, double t_end, const std::vector<std::string>& sets) {
+  auto f = default_side_factory();
+  return execute(SceneConfig::from_file(dir + "/scene.toml"), {.out_dir = dir, .resume = true, .t_end_override = t_end, .resume_sets = &sets, .quiet = true}, *f);
+}
+}  // namespace
+
+TEST(Run, FlowStopAtFreezesAFreeFlowCapsuleAtExactlyThatTime) {
+  // The stub fluid moves the nodes with the far flow only: from flow.stop_at = 1.01 on (off the
+  // output grid and off the dt = 0.04 grid) nothing moves, and every later row equals the row of a
+  // run that ends at 1.01. A step straddling 1.01 would leave the positions of some other time.
+  const std::string stopped = fresh_dir("stop-at"), ended = fresh_dir("stop-end");
+  SceneConfig c = stub_scene("shear", "rk2", 0.04, 2.0);
+  c.set("flow.stop_at=1.01");
+  const Table a = run_scene(c, stopped);
+  const Table b = run_scene(stub_scene("shear", "rk2", 0.04, 1.01), ended);
+  const std::vector<double>& at_stop = b.rows.back();
+  ASSERT_EQ(at_stop[0], 1.01);
+  for (const auto& r : a.rows) {
+    if (r[0] < 1.01) continue;
+    for (const char* col : {"Dxy", "theta_deg", "L1", "L3", "marker_x", "marker_y", "tip_x", "pole_y"})
+      EXPECT_NEAR(r[a.col(col)], at_stop[b.col(col)], 1e-13) << col << " at t = " << r[0];
+  }
+  for (size_t i = 0; i < b.rows.size() - 1; ++i) EXPECT_EQ(a.rows[i], b.rows[i]) << "row " << i;  // the same before the stop
+  EXPECT_GT(std::abs(b.rows.back()[b.col("Dxy")] - b.rows[b.rows.size() - 2][b.col("Dxy")]), 1e-4);  // it was still moving
+  // 31 steps: three per output interval (0.04, 0.04, 0.02) up to t = 1, then one of 0.01.
+  EXPECT_EQ(slurp(stopped + "/changes.csv"), "t,step,key,from,to,by\n1.01,31,flow.kind,shear,quiescent,schedule\n");
+}
+
+TEST(Run, ResumeSetChangesFlowAndTimeKeysOnlyAndRecordsThem) {
+  const std::string d = fresh_dir("resume-set");
+  run_scene(stub_scene("shear", "rk2", 0.05, 1.0), d);
+  const std::string csv = slurp(d + "/timeseries.csv");
+  try {
+    resume_with(d, 2.0, {"capsule.orientation_deg=10"});
+    FAIL() << "expected a SceneError";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("only flow.* and time.* keys may change"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(slurp(d + "/timeseries.csv"), csv);
+  EXPECT_FALSE(fs::exists(d + "/changes.csv"));
+  // flow.* keys are not the run's identity: the checkpoint at t = 1 is found, and the run goes
+  // on with the new flow (hyperbolic from t = 1: theta jumps to the new flow's axes).
+  ASSERT_EQ(resume_with(d, 1.5, {"flow.kind=hyperbolic", "flow.capillary=0.3"}).exit_code, 0);
+  EXPECT_EQ(slurp(d + "/changes.csv"),
+            "t,step,key,from,to,by\n"
+            "1,20,flow.kind,shear,hyperbolic,resume\n1,20,flow.capillary,0.6,0.3,resume\n1,20,time.t_end,1,1.5,resume\n");
+  EXPECT_NE(slurp(d + "/scene.toml").find("kind = \"hyperbolic\""), std::string::npos);
+  const Table t = read_csv(d + "/timeseries.csv");
+  EXPECT_EQ(t.rows.back()[0], 1.5);
+}

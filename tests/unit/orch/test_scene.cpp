@@ -116,3 +116,17 @@ TEST(Scene, P2IsForMembranesWithTheConsistentMass) {
   c.set("wall.model=shell");
   EXPECT_NE(error_of([&] { c.validate(); }).find("membrane"), std::string::npos);
 }
+
+TEST(Scene, CapillaryScheduleIsPairsOfIncreasingTimes) {
+  SceneConfig c;
+  c.set("flow.capillary_after=[10, 0.9, 20, 0.1]");
+  EXPECT_EQ(c.scene().flow.capillary_after, (std::vector<double>{10, 0.9, 20, 0.1}));
+  c.set("flow.capillary_after=[10, 0.9, 20]");
+  EXPECT_NE(error_of([&] { c.validate(); }).find("expected pairs [T1, Ca1, T2, Ca2, ...]"), std::string::npos);
+  c.set("flow.capillary_after=[10, 0.9, 5, 0.1]");
+  EXPECT_NE(error_of([&] { c.validate(); }).find("the times must be > 0 and increasing"), std::string::npos);
+  c.set("flow.capillary_after=[10, 0]");
+  EXPECT_NE(error_of([&] { c.validate(); }).find("every Ca_s must be > 0"), std::string::npos);
+  c.set("flow.capillary_after=[]");
+  EXPECT_NE(error_of([&] { c.set("flow.stop_at=-1"); }).find("'flow.stop_at' = -1: must be >= 0"), std::string::npos);
+}

@@ -1,0 +1,80 @@
+#include "orchestrator/parameter_changes.hpp"
+
+#include <cmath>
+#include <filesystem>
+
+#include "orchestrator/atomic_file.hpp"
+
+namespace capsim::orch {
+namespace {
+
+/// The scene with every scheduled change at a time T where `applies(T)`.
+template <class Pred>
+Scene with_changes(Scene s, Pred applies) {
+  const std::vector<double>& ca = s.flow.capillary_after;
+  for (size_t i = 0; i + 1 < ca.size(); i += 2)
+    if (applies(ca[i])) s.flow.capillary = ca[i + 1];
+  if (s.flow.stop_at > 0 && applies(s.flow.stop_at)) s.flow.kind = "quiescent";
+  return s;
+}
+
+std::string csv_field(std::string s) {
+  if (s.size() >= 2 && s.front() == '"' && s.back() == '"') s = s.substr(1, s.size() - 2);  // a string value: unquoted
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+}  // namespace
+
+Scene phase_before(const Scene& scene, double t, double eps) {
+  return with_changes(scene, [&](double T) { return T < t - eps; });
+}
+
+Scene phase_from(const Scene& scene, double t, double eps) {
+  return with_changes(scene, [&](double T) { return T <= t + eps; });
+}
+
+double next_change_time(const Scene& scene, double t, double eps) {
+  double next = INFINITY;
+  const std::vector<double>& ca = scene.flow.capillary_after;
+  for (size_t i = 0; i + 1 < ca.size(); i += 2)
+    if (ca[i] > t + eps) next = std::min(next, ca[i]);
+  if (scene.flow.stop_at > t + eps) next = std::min(next, scene.flow.stop_at);
+  return next;
+}
+
+std::vector<ParameterChange> scheduled_changes(const Scene& a, const Scene& b, double t, long step) {
+  std::vector<ParameterChange> out;
+  if (a.flow.kind != b.flow.kind) out.push_back({t, step, "flow.kind", "\"" + a.flow.kind + "\"", "\"" + b.flow.kind + "\"", "schedule"});
+  if (a.flow.capillary != b.flow.capillary)
+    out.push_back({t, step, "flow.capillary", scene_number_text(a.flow.capillary), scene_number_text(b.flow.capillary), "schedule"});
+  return out;
+}
+
+void check_resume_assignment(const std::string& assignment) {
+  const std::string key = assignment.substr(0, assignment.find('='));
+  if (key.rfind("flow.", 0) != 0 && key.rfind("time.", 0) != 0)
+    throw SceneError("capsim resume --set " + key + ": only flow.* and time.* keys may change when a run is resumed; '" + key +
+                     "' is part of the run's identity (start a new run with capsim run --set " + key + "=...)");
+}
+
+std::vector<ParameterChange> resume_changes(const SceneConfig& before, const SceneConfig& after, double t, long step) {
+  std::vector<ParameterChange> out;
+  for (const std::string& k : after.keys())
+    if (before.value_text(k) != after.value_text(k)) out.push_back({t, step, k, before.value_text(k), after.value_text(k), "resume"});
+  return out;
+}
+
+void record_changes(const std::string& dir, const std::vector<ParameterChange>& changes) {
+  if (changes.empty()) return;
+  const std::string path = (std::filesystem::path(dir) / "changes.csv").string();
+  std::string text = "t,step,key,from,to,by\n";
+  if (std::filesystem::exists(path)) text = read_file(path);
+  for (const auto& c : changes)
+    text += scene_number_text(c.t) + "," + std::to_string(c.step) + "," + c.key + "," + csv_field(c.from) + "," + csv_field(c.to) + "," + c.by + "\n";
+  write_file_atomic(path, text);
+}
+
+}  // namespace capsim::orch
