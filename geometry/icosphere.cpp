@@ -153,3 +153,28 @@ Eigen::Vector3d spheroid_axis(double orientation_deg) {
 }
 
 }  // namespace capsim::geo
+
+namespace capsim::geo {
+namespace {
+constexpr double kC0 = 0.81 / 3.91, kC1 = 7.83 / 3.91, kC2 = -4.39 / 3.91;  // Evans & Fung 1972, over R0
+}  // namespace
+
+double evans_fung_radius() {
+  // V/R0³ = 2π ∫0^1 ρ √(1 − ρ²) (c0 + c1 ρ² + c2 ρ⁴) dρ; with u = 1 − ρ², ∫ ρ^(2k+1) √(1 − ρ²) dρ
+  // = ½ ∫0^1 √u (1 − u)^k du = 1/3, 2/15, 8/105 for k = 0, 1, 2.
+  const double v = 2 * std::numbers::pi * (kC0 / 3 + 2 * kC1 / 15 + 8 * kC2 / 105);
+  return std::cbrt(4 * std::numbers::pi / 3 / v);
+}
+
+void map_to_evans_fung(Points& X, double orientation_deg) {
+  const double r0 = evans_fung_radius();
+  for (Eigen::Index i = 0; i < X.rows(); ++i) {
+    const double x = X(i, 0), y = X(i, 1), z = X(i, 2);
+    // On the unit sphere ±√(1 − ρ²) = z: the map is a polynomial, smooth through the rim.
+    const double rho2 = x * x + y * y;
+    X.row(i) << r0 * x, r0 * y, r0 * 0.5 * z * (kC0 + kC1 * rho2 + kC2 * rho2 * rho2);
+  }
+  map_to_spheroid(X, 1.0, orientation_deg);  // the tilt only
+}
+
+}  // namespace capsim::geo

@@ -22,6 +22,17 @@ Mesh make_sphere(BaseSolid base, int subdivisions, int order = 1);
 /// `orientation_deg` about e_x (ζ0 of Fig. 6.1). Applied in place to `X` (#nodes×3).
 void map_to_spheroid(Points& X, double aspect_ratio, double orientation_deg);
 
+/// Map unit-sphere points to the Evans-Fung biconcave disc (Evans & Fung 1972, the resting red
+/// blood cell): (x, y) → R0 (x, y), z → sign(z) R0 · ½ √(1 − ρ²) (c0 + c1 ρ² + c2 ρ⁴) with
+/// ρ² = x² + y², c0 = 0.81/3.91, c1 = 7.83/3.91, c2 = −4.39/3.91 (their R0 = 3.91 µm, C0 = 0.81,
+/// C2 = 7.83, C4 = −4.39 µm), and R0 = kEvansFungRadius so the disc's volume is 4π/3 (ℓ = 1);
+/// then tilted by `orientation_deg` about e_x as map_to_spheroid tilts. Its revolution axis e_z
+/// is the shortest. In place on `X` (#nodes×3).
+void map_to_evans_fung(Points& X, double orientation_deg);
+
+/// R0 of the equal-volume (ℓ = 1) Evans-Fung disc: V = 2π R0³ (c0/3 + 2c1/15 + 8c2/105) = 4π/3.
+double evans_fung_radius();
+
 /// The revolution axis e'_z after map_to_spheroid's tilt: (0, −sin ζ0, cos ζ0).
 Eigen::Vector3d spheroid_axis(double orientation_deg);
 

@@ -279,10 +279,29 @@ void request_interrupt() { g_interrupt = 1; }
 
 std::unique_ptr<SideFactory> default_side_factory() { return std::make_unique<StandardFactory>(); }
 
-geo::Mesh build_reference_mesh(const Scene& s) {
+namespace {
+geo::Mesh unit_sphere_mesh(const Scene& s) {
   const geo::BaseSolid base = s.mesh.base == "octahedron" ? geo::BaseSolid::kOctahedron : geo::BaseSolid::kIcosahedron;
-  geo::Mesh m = geo::make_sphere(base, s.mesh.subdivisions, s.mesh.element == "p2" ? 2 : 1);
-  geo::map_to_spheroid(m.X, s.capsule.shape == "spheroid" ? s.capsule.aspect_ratio : 1.0, s.capsule.orientation_deg);
+  return geo::make_sphere(base, s.mesh.subdivisions, s.mesh.element == "p2" ? 2 : 1);
+}
+/// Unit-sphere nodes mapped to capsule.shape (ℓ = 1), node for node.
+void map_to_shape(geo::Points& X, const Scene& s) {
+  if (s.capsule.shape == "rbc") geo::map_to_evans_fung(X, s.capsule.orientation_deg);
+  else geo::map_to_spheroid(X, s.capsule.shape == "spheroid" ? s.capsule.aspect_ratio : 1.0, s.capsule.orientation_deg);
+}
+}  // namespace
+
+geo::Mesh build_reference_mesh(const Scene& s) {
+  geo::Mesh m = unit_sphere_mesh(s);
+  if (s.capsule.reference == "initial") map_to_shape(m.X, s);
+  else geo::map_to_spheroid(m.X, s.capsule.reference == "spheroid" ? s.capsule.reference_aspect_ratio : 1.0, s.capsule.orientation_deg);
+  return m;
+}
+
+geo::Mesh build_initial_mesh(const Scene& s) {
+  geo::Mesh m = unit_sphere_mesh(s);
+  map_to_shape(m.X, s);
+  if (s.capsule.prestress != 0) m.X *= 1 + s.capsule.prestress;
   return m;
 }
 
@@ -351,16 +370,18 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
   const auto session_start = Clock::now();
   const uint64_t hash = scene_hash(config);
 
-  const geo::Mesh mesh = build_reference_mesh(scene);
-  if (const auto chk = geo::check_closed_surface(mesh); !chk.ok) {
-    std::string m;
-    for (const auto& p : chk.problems) m += p + "; ";
-    throw SceneError("reference mesh is not a valid closed wall: " + m);
-  }
+  const geo::Mesh mesh = build_reference_mesh(scene), initial = build_initial_mesh(scene);
+  for (const geo::Mesh* m : {&mesh, &initial})
+    if (const auto chk = geo::check_closed_surface(*m); !chk.ok) {
+      std::string p;
+      for (const auto& q : chk.problems) p += q + "; ";
+      throw SceneError(std::string(m == &mesh ? "reference" : "initial") + " mesh is not a valid closed wall: " + p);
+    }
   const Integrator method = parse_integrator(scene.time.integrator);
-  const MeshInfo mesh_info{mesh.num_nodes(), mesh.num_elements(), geo::mean_edge_length(mesh.X, mesh.T)};
-  const ObservableContext obs = make_observable_context(mesh, scene.output.shape_measure == "curved",
-                                                        geo::spheroid_axis(scene.capsule.orientation_deg));
+  const MeshInfo mesh_info{initial.num_nodes(), initial.num_elements(), geo::mean_edge_length(initial.X, initial.T)};
+  ObservableContext obs = make_observable_context(initial, scene.output.shape_measure == "curved",
+                                                  geo::spheroid_axis(scene.capsule.orientation_deg));
+  obs.X0 = mesh.X;  // local area dilatation against the stress-free reference
 
   RunState st;
   const bool adaptive = is_adaptive(method);
@@ -370,7 +391,7 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
   // adaptive one from at most it, and the RKC spectral radius is estimated anew.
   auto adopt_phase = [&](const Scene& phase, bool numerics_changed) {
     active = phase;
-    dt_nominal = phase.time.dt > 0 ? phase.time.dt : automatic_dt(phase, mesh);
+    dt_nominal = phase.time.dt > 0 ? phase.time.dt : automatic_dt(phase, initial);
     eps = 1e-9 * dt_nominal;
     dt_min = dt_nominal / 1024.0;
     if (!numerics_changed) return;
@@ -402,7 +423,7 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
     adopt_phase(phase_before(scene, st.t, 1e-9 * st.dt), numerics);
     record(changes);
   } else {
-    st.X = mesh.X;
+    st.X = initial.X;
     st.motion_axis = initial_motion_axis(obs, st.X);
     adopt_phase(scene, false);
     st.dt = dt_nominal;
@@ -431,7 +452,7 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
     write_file_atomic((fs::path(dir) / "scene.toml").string(), config.to_toml());
     fluid = factory.make_fluid(scene, dir, sid);
     wall = factory.make_wall(scene, dir, sid);
-    fluid->setup(fluid_setup_data(active, mesh));
+    fluid->setup(fluid_setup_data(active, initial));
     wall->setup(wall_setup_data(active, mesh));
     spdlog::info("fluid: {}; wall: {}", fluid->describe(), wall->describe());
     ts.emplace((fs::path(dir) / "timeseries.csv").string(), timeseries_columns(), opt.resume ? st.rows_written : -1);
@@ -545,7 +566,7 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
       // old phase's); the sides get the new parameters and stage 1 is evaluated anew.
       if (const Scene next = phase_from(scene, st.t, eps); next.flow.kind != active.flow.kind || next.flow.capillary != active.flow.capillary) {
         record(scheduled_changes(active, next, st.t, st.step));
-        if (next.flow.kind != active.flow.kind) fluid->setup(fluid_setup_data(next, mesh));
+        if (next.flow.kind != active.flow.kind) fluid->setup(fluid_setup_data(next, initial));
         if (next.flow.capillary != active.flow.capillary) wall->setup(wall_setup_data(next, mesh));
         adopt_phase(next, true);
         cached_first.reset();

@@ -25,9 +25,12 @@ struct KeySpec {
 
 const std::vector<KeySpec>& schema() {
   static const std::vector<KeySpec> s = {
-      {"capsule.shape", Type::kString, std::string("sphere"), {"sphere", "spheroid"}, -INFINITY, INFINITY, false, "reference shape"},
+      {"capsule.shape", Type::kString, std::string("sphere"), {"sphere", "spheroid", "rbc"}, -INFINITY, INFINITY, false, "initial shape, equal-volume radius 1: sphere, spheroid of capsule.aspect_ratio, or rbc (the Evans-Fung biconcave disc)"},
       {"capsule.aspect_ratio", Type::kNumber, 1.0, {}, 0.0, INFINITY, true, "a/b of the spheroid (> 1 prolate, < 1 oblate)"},
       {"capsule.orientation_deg", Type::kNumber, 0.0, {}, -360, 360, false, "zeta0: tilt of the revolution axis (e_z) about e_x, degrees"},
+      {"capsule.reference", Type::kString, std::string("initial"), {"initial", "sphere", "spheroid"}, -INFINITY, INFINITY, false, "stress-free shape of the wall, equal-volume radius 1: the initial shape, the sphere, or a spheroid of capsule.reference_aspect_ratio tilted like the capsule"},
+      {"capsule.reference_aspect_ratio", Type::kNumber, 1.0, {}, 0.0, INFINITY, true, "a/b of the reference spheroid"},
+      {"capsule.prestress", Type::kNumber, 0.0, {}, -1.0, INFINITY, true, "alpha_p: the initial positions are (1 + alpha_p) times those of capsule.shape (Lac & Barthes-Biesel 2005)"},
       {"mesh.base", Type::kString, std::string("icosahedron"), {"icosahedron", "octahedron"}, -INFINITY, INFINITY, false, "solid subdivided into the sphere mesh"},
       {"mesh.subdivisions", Type::kInteger, 3.0, {}, 0, 7, false, "s: N_E = 20*4^s (icosahedron) or 8*4^s (octahedron)"},
       {"mesh.element", Type::kString, std::string("p1"), {"p1", "p2"}, -INFINITY, INFINITY, false, "p1 flat or p2 curved triangles"},
@@ -287,8 +290,10 @@ void SceneConfig::validate() const {
     if (std::abs(tr) > 1e-12 * scale) fail("scene key 'flow.gradient': must be traceless (incompressible flow), trace = " + show(tr));
   }
   check_capillary_schedule(get<std::vector<double>>(m, "flow.capillary_after"));
-  if (get<std::string>(m, "capsule.shape") == "sphere" && get<double>(m, "capsule.aspect_ratio") != 1.0)
+  if (get<std::string>(m, "capsule.shape") != "spheroid" && get<double>(m, "capsule.aspect_ratio") != 1.0)
     fail("scene key 'capsule.aspect_ratio' = " + show(m.at("capsule.aspect_ratio")) + ": only used with capsule.shape = \"spheroid\"; set the shape or remove the key");
+  if (get<std::string>(m, "capsule.reference") != "spheroid" && get<double>(m, "capsule.reference_aspect_ratio") != 1.0)
+    fail("scene key 'capsule.reference_aspect_ratio' = " + show(m.at("capsule.reference_aspect_ratio")) + ": only used with capsule.reference = \"spheroid\"; set the reference or remove the key");
   if (get<std::string>(m, "wall.model") == "shell" && get<double>(m, "wall.poisson") > 0.5)
     fail("scene key 'wall.poisson' = " + show(m.at("wall.poisson")) + ": the shell's Poisson ratio must be <= 0.5");
   for (const char* side : {"solvers.fluid", "solvers.shell"}) {
@@ -323,6 +328,9 @@ Scene SceneConfig::scene() const {
   s.capsule.shape = get<std::string>(m, "capsule.shape");
   s.capsule.aspect_ratio = get<double>(m, "capsule.aspect_ratio");
   s.capsule.orientation_deg = get<double>(m, "capsule.orientation_deg");
+  s.capsule.reference = get<std::string>(m, "capsule.reference");
+  s.capsule.reference_aspect_ratio = get<double>(m, "capsule.reference_aspect_ratio");
+  s.capsule.prestress = get<double>(m, "capsule.prestress");
   s.mesh.base = get<std::string>(m, "mesh.base");
   s.mesh.subdivisions = static_cast<int>(get<double>(m, "mesh.subdivisions"));
   s.mesh.element = get<std::string>(m, "mesh.element");

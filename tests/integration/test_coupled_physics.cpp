@@ -9,6 +9,7 @@
 #include <numbers>
 
 #include "analysis/motion_analysis.hpp"
+#include "geometry/icosphere.hpp"
 #include "orchestrator/outputs.hpp"
 #include "process_helpers.hpp"
 #include "run_helpers.hpp"
@@ -173,4 +174,32 @@ TEST(CoupledPhysics, AfterTheFlowStopsTheCapsuleRelaxesToTheSphere) {
   for (size_t i = at_stop + 1; i < t.rows.size(); ++i) EXPECT_LT(t.rows[i][t.col("Dxy")], t.rows[i - 1][t.col("Dxy")]) << "t = " << t.rows[i][0];
   EXPECT_LT(t.rows.back()[t.col("Dxy")], 0.3 * d0);
   EXPECT_LT(std::abs(t.rows.back()[t.col("volume_error")]), 1e-12);
+}
+
+TEST(CoupledPhysics, APrestressedSphereAtRestCarriesTheEquibiaxialTension) {
+  // capsule.prestress = 0.05 on the unit-sphere reference, fluid at rest: every flat facet is the
+  // reference one scaled by λ = 1.05, so the neo-Hookean tension is Gs (1 − λ⁻⁶) everywhere
+  // (Gs = 1/Ca_s), and the uniform normal load leaves the sphere at rest.
+  const std::string d = proc::temp_dir("prestress");
+  ASSERT_EQ(run_capsim(small_run(d, {"time.t_end=1", "flow.kind=quiescent", "capsule.prestress=0.05"})), 0);
+  const orch::Table t = orch::read_csv(d + "/timeseries.csv");
+  const double expected = (1 - std::pow(1.05, -6)) / 0.6;
+  EXPECT_NEAR(t.rows[0][t.col("tension_min")], expected, 1e-9 * expected);
+  EXPECT_NEAR(t.rows[0][t.col("tension_max")], expected, 1e-9 * expected);
+  EXPECT_NEAR(t.rows[0][t.col("r_max")], 1.05, 1e-14);
+  EXPECT_LT(t.rows.back()[t.col("D_r")], 3e-3);  // 42 nodes: 1.6e-3 at t = 1, the single layer's discretisation error
+}
+
+TEST(CoupledPhysics, TheEvansFungDiscRunsEndToEnd) {
+  // capsule.shape = "rbc" (162 nodes) in shear at Ca_s = 0.1: the run completes, starts with its
+  // short axis on e_z (ζ = 0, the tip M at the dimple z = R0 c0/2 = 0.14354) and keeps its volume.
+  const std::string d = proc::temp_dir("rbc");
+  ASSERT_EQ(run_capsim(small_run(d, {"time.t_end=1", "capsule.shape=rbc", "mesh.subdivisions=2", "flow.capillary=0.1"})), 0);
+  const orch::Table t = orch::read_csv(d + "/timeseries.csv");
+  EXPECT_NEAR(t.rows[0][t.col("zeta_deg")], 0.0, 1e-9);
+  EXPECT_NEAR(t.rows[0][t.col("tip_z")], 0.5 * 0.81 / 3.91 * geo::evans_fung_radius(), 1e-12);
+  EXPECT_NEAR(t.rows[0][t.col("r_max")], geo::evans_fung_radius(), 1e-12);
+  EXPECT_EQ(t.rows.back()[0], 1.0);
+  EXPECT_LT(std::abs(t.rows.back()[t.col("volume_error")]), 1e-10);  // measured 9e-12 (volume correction)
+  EXPECT_NE(proc::slurp(d + "/summary.json").find("\"status\": \"completed\""), std::string::npos);
 }

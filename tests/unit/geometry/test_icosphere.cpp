@@ -175,5 +175,39 @@ TEST(MapToSpheroid, RejectsBadAspectRatio) {
   EXPECT_THROW(map_to_spheroid(X, std::nan(""), 0.0), std::invalid_argument);
 }
 
+TEST(MapToEvansFung, EqualVolumeBiconcaveDisc) {
+  // R0 against the volume integral by Simpson's rule (ρ = sin φ makes it smooth): V/R0³ =
+  // 2π ∫ sin φ cos² φ (c0 + c1 sin² φ + c2 sin⁴ φ) dφ over [0, π/2].
+  const double c0 = 0.81 / 3.91, c1 = 7.83 / 3.91, c2 = -4.39 / 3.91;
+  const int n = 2000;
+  double sum = 0;
+  for (int k = 0; k <= n; ++k) {
+    const double p = 0.5 * std::numbers::pi * k / n, sp = std::sin(p), w = k == 0 || k == n ? 1 : k % 2 ? 4 : 2;
+    sum += w * sp * std::cos(p) * std::cos(p) * (c0 + c1 * sp * sp + c2 * sp * sp * sp * sp);
+  }
+  const double v = 2 * std::numbers::pi * sum * (0.5 * std::numbers::pi / n) / 3;
+  EXPECT_NEAR(evans_fung_radius(), std::cbrt(4 * std::numbers::pi / 3 / v), 1e-12);
+  // The nodes ±e_z go to the dimples (0, 0, ±R0 c0/2), the equator to the rim |x| = R0; the
+  // polyhedral volume converges to 4π/3 at O(h²).
+  double err[2];
+  for (int s : {3, 4}) {
+    const Mesh m = make_sphere(BaseSolid::kIcosahedron, s);
+    Points X = m.X;
+    map_to_evans_fung(X, 0.0);
+    for (Eigen::Index i = 0; i < X.rows(); ++i) {
+      if (std::abs(m.X(i, 2)) > 1 - 1e-12) {
+        EXPECT_NEAR(X(i, 2), std::copysign(0.5 * c0 * evans_fung_radius(), m.X(i, 2)), 1e-14);
+      }
+      if (std::abs(m.X(i, 2)) < 1e-14) {
+        EXPECT_NEAR(X.row(i).norm(), evans_fung_radius(), 1e-14);
+      }
+    }
+    err[s - 3] = std::abs(enclosed_volume(X, m.T) / (4 * std::numbers::pi / 3) - 1);
+  }
+  EXPECT_GT(err[0] / err[1], 3.5);
+  EXPECT_LT(err[0] / err[1], 4.5);
+  EXPECT_LT(err[1], 2.5e-3);  // measured 2.16e-3 at s = 4 (2562 nodes)
+}
+
 }  // namespace
 }  // namespace capsim::geo

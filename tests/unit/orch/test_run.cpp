@@ -11,6 +11,8 @@
 #include <numbers>
 
 #include "analysis/motion_analysis.hpp"
+#include "geometry/icosphere.hpp"
+#include "geometry/surface.hpp"
 #include "orchestrator/outputs.hpp"
 #include "orchestrator/observables.hpp"
 #include "orchestrator/run.hpp"
@@ -486,4 +488,63 @@ TEST(Run, ResumeSetChangesFlowAndTimeKeysOnlyAndRecordsThem) {
   EXPECT_NE(slurp(d + "/scene.toml").find("kind = \"hyperbolic\""), std::string::npos);
   const Table t = read_csv(d + "/timeseries.csv");
   EXPECT_EQ(t.rows.back()[0], 1.5);
+}
+
+namespace {
+/// Stub sides that keep what they were set up with.
+struct RecordingFactory : SideFactory {
+  struct Fluid : FreeFlowFluid {
+    explicit Fluid(geo::Points* seen) : seen_(seen) {}
+    void setup(const FluidSetupData& d) override { *seen_ = d.mesh.X, FreeFlowFluid::setup(d); }
+    geo::Points* seen_;
+  };
+  struct Wall : ZeroLoadWall {
+    explicit Wall(geo::Points* seen) : seen_(seen) {}
+    void setup(const WallSetupData& d) override { *seen_ = d.mesh.X; }
+    geo::Points* seen_;
+  };
+  std::unique_ptr<FluidSide> make_fluid(const Scene&, const std::string&, const std::string&) override { return std::make_unique<Fluid>(&fluid_mesh); }
+  std::unique_ptr<WallSide> make_wall(const Scene&, const std::string&, const std::string&) override { return std::make_unique<Wall>(&wall_mesh); }
+  geo::Points fluid_mesh, wall_mesh;
+};
+}  // namespace
+
+TEST(Run, TheWallGetsTheReferenceShapeAndTheRunStartsFromThePrestressedShape) {
+  // capsule.shape = spheroid a/b = 2 tilted 30°, capsule.reference = sphere, prestress 0.1: the
+  // wall server is set up with the unit sphere, the fluid server and the rows with 1.1 × the
+  // spheroid, node for node.
+  SceneConfig c = stub_scene("quiescent", "rk2", 0.05, 0.1);
+  for (const char* k : {"capsule.shape=spheroid", "capsule.aspect_ratio=2", "capsule.orientation_deg=30", "capsule.reference=sphere",
+                        "capsule.prestress=0.1"})
+    c.set(k);
+  RecordingFactory f;
+  const std::string d = fresh_dir("prestress");
+  ASSERT_EQ(execute(c, {.out_dir = d, .quiet = true}, f).exit_code, 0);
+  const geo::Mesh sphere = build_reference_mesh(stub_scene("quiescent", "rk2", 0.05, 0.1).scene());
+  // The reference sphere is tilted like the shape, so node i of the reference maps to node i of
+  // the spheroid by the stretch along the tilted axes alone.
+  geo::Points tilted = sphere.X;
+  geo::map_to_spheroid(tilted, 1.0, 30.0);
+  ASSERT_EQ(f.wall_mesh.rows(), sphere.num_nodes());
+  EXPECT_LT((f.wall_mesh - tilted).cwiseAbs().maxCoeff(), 1e-15);
+  geo::Points expected = sphere.X;
+  geo::map_to_spheroid(expected, 2.0, 30.0);
+  expected *= 1.1;
+  EXPECT_LT((f.fluid_mesh - expected).cwiseAbs().maxCoeff(), 1e-15);
+  const Table t = read_csv(d + "/timeseries.csv");
+  EXPECT_NEAR(t.rows[0][t.col("volume")], geo::enclosed_volume(expected, sphere.T), 1e-13);
+  EXPECT_NEAR(t.rows[0][t.col("zeta_deg")], 30.0, 1e-9);
+  // Area dilatation against the sphere: the spheroid's tips are stretched, times 1.1² overall.
+  EXPECT_GT(t.rows[0][t.col("area_ratio_max")], 1.21);
+  // A reference spheroid of its own aspect ratio, under a sphere.
+  c.set("capsule.shape=sphere");
+  c.set("capsule.aspect_ratio=1");
+  c.set("capsule.reference=spheroid");
+  c.set("capsule.reference_aspect_ratio=0.5");
+  geo::Points oblate = sphere.X;
+  geo::map_to_spheroid(oblate, 0.5, 30.0);
+  EXPECT_LT((build_reference_mesh(c.scene()).X - oblate).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LT((build_initial_mesh(c.scene()).X - 1.1 * tilted).cwiseAbs().maxCoeff(), 1e-15);
+  c.set("capsule.reference=initial");
+  EXPECT_THROW(c.validate(), SceneError);  // reference_aspect_ratio without a reference spheroid
 }
