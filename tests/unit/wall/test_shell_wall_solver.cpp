@@ -112,8 +112,9 @@ TEST(ShellWallSolver, RotationNewtonConvergesQuadratically) {
 }
 
 // The Newton increments by block-Jacobi CG (the default) and by the Cholesky factor give the
-// same converged state: the CG residual 1e-10 leaves the loads equal to ~1e-10 (measured
-// ≤ 3e-11 relative). From the reference directors (~0.4 rad off) the first tangents are
+// same converged state: Newton converges quadratically whichever solve gives its increments, so
+// the states differ at round-off only (measured: loads ≤ 1.9e-15 relative, directors ≤ 2.0e-15;
+// the bounds leave room for another compiler's rounding, far below the CG tolerance's 1e-10). From the reference directors (~0.4 rad off) the first tangents are
 // indefinite, so this also runs CG's fallback to the shifted factor; α = 0.1 makes bending a
 // large part of the tangent (CG's hard case).
 TEST(ShellWallSolver, IterativeAndDirectIncrementsAgree) {
@@ -128,14 +129,15 @@ TEST(ShellWallSolver, IterativeAndDirectIncrementsAgree) {
       const ShellWallResult rb = b.evaluate(testing::deform(mesh.X), start);
       ASSERT_EQ(ra.status, WallStatus::kOk) << ra.message;
       ASSERT_EQ(rb.status, WallStatus::kOk) << rb.message;
-      std::printf("alpha %.2f start %s: newton %d / %d, cg iterations %d, |dq|/|q| = %.2e\n", alpha,
+      std::printf("alpha %.2f start %s: newton %d / %d, cg iterations %d, |dq|/|q| = %.2e, |dd| = %.2e\n", alpha,
                   start.size() ? "reference" : "normals", ra.newton_iterations, rb.newton_iterations,
-                  ra.cg_iterations, max_norm(ra.load - rb.load) / max_norm(rb.load));
+                  ra.cg_iterations, max_norm(ra.load - rb.load) / max_norm(rb.load),
+                  max_norm(ra.directors - rb.directors));
       EXPECT_GT(ra.cg_iterations, 0);
       EXPECT_EQ(rb.cg_iterations, 0);
-      EXPECT_LE(std::abs(ra.newton_iterations - rb.newton_iterations), 1);
-      EXPECT_LT(max_norm(ra.load - rb.load), 1e-9 * max_norm(rb.load));
-      EXPECT_LT(max_norm(ra.directors - rb.directors), 1e-9);
+      EXPECT_EQ(ra.newton_iterations, rb.newton_iterations);
+      EXPECT_LT(max_norm(ra.load - rb.load), 1e-13 * max_norm(rb.load));
+      EXPECT_LT(max_norm(ra.directors - rb.directors), 1e-13);
     }
   }
 }
