@@ -1,6 +1,7 @@
 #include "orchestrator/scene.hpp"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -142,12 +143,35 @@ std::string known_keys_hint(const std::string& key) {
   return "known keys: " + s;
 }
 
+/// Scene strings are paths, addresses and names: valid UTF-8 (TOML's own encoding, so a value
+/// set by --set survives the resolved scene.toml of the run folder) and no control characters.
+bool plain_utf8(const std::string& s) {
+  for (size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    if (c < 0x20 || c == 0x7f) return false;
+    const int extra = c < 0x80 ? 0 : (c >> 5) == 0x6 ? 1 : (c >> 4) == 0xe ? 2 : (c >> 3) == 0x1e ? 3 : -1;
+    if (extra < 0 || i + extra >= s.size()) return false;
+    uint32_t cp = extra == 0 ? c : extra == 1 ? (c & 0x1f) : extra == 2 ? (c & 0x0f) : (c & 0x07);
+    for (int j = 1; j <= extra; ++j) {
+      const auto d = static_cast<unsigned char>(s[i + j]);
+      if ((d >> 6) != 0x2) return false;
+      cp = (cp << 6) | (d & 0x3f);
+    }
+    static constexpr uint32_t kMin[] = {0, 0x80, 0x800, 0x10000};  // shortest form only
+    if (cp < kMin[extra] || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff)) return false;
+    i += extra + 1;
+  }
+  return true;
+}
+
 void check_value(const KeySpec& k, const SceneValue& v) {
   auto fail = [&](const std::string& why) {
     throw SceneError("scene key '" + std::string(k.key) + "' = " + show(v) + ": " + why);
   };
   if (k.type == Type::kString) {
     const auto& s = std::get<std::string>(v);
+    if (!plain_utf8(s))
+      throw SceneError("scene key '" + std::string(k.key) + "': a string must be valid UTF-8 without control characters");
     if (!k.allowed.empty() && std::find(k.allowed.begin(), k.allowed.end(), s) == k.allowed.end())
       fail("allowed values are " + join(k.allowed));
     return;
