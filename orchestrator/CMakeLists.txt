@@ -1,5 +1,6 @@
 add_library(capsim_orch
   scene.cpp
+  capsule_shape.cpp
   process.cpp
   remote_side.cpp
   observables.cpp

@@ -10,18 +10,11 @@
 #include <vector>
 
 #include "geometry/mesh.hpp"
+#include "orchestrator/capsule_shape.hpp"
 #include "orchestrator/scene.hpp"
 #include "orchestrator/sides.hpp"
 
 namespace capsim::orch {
-
-/// The wall's stress-free reference mesh (capsule.reference: the initial shape, the unit
-/// sphere, or a tilted spheroid; ℓ = 1): what the wall server is set up with.
-geo::Mesh build_reference_mesh(const Scene& scene);
-/// The initial positions, node for node on the same topology: capsule.shape (sphere, tilted
-/// spheroid, Evans-Fung disc; ℓ = 1) times 1 + capsule.prestress. The fluid server and the
-/// time integration start from it.
-geo::Mesh build_initial_mesh(const Scene& scene);
 
 /// What a run sends its two sides at setup, from the scene and its reference mesh (the only
 /// place where scene keys become side parameters; tests put these through the services).

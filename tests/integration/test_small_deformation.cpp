@@ -89,26 +89,6 @@ double linear_theory(double lambda, double ks_over_gs, double ca, double t_end) 
 
 double steady_theory(double ks_over_gs) { return 5.0 / 8.0 * (3.0 + 1.0 / ks_over_gs); }
 
-// Time at which the theory's D reaches half its steady value (bisection on linear_theory).
-double theory_half_time(double lambda, double ks_over_gs, double ca) {
-  double lo = 0, hi = 10 * ca * (4 + 2 * lambda);
-  const double half = steady_theory(ks_over_gs) / 2;
-  for (int i = 0; i < 40; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (linear_theory(lambda, ks_over_gs, ca, mid) < half ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
-
-// Time at which a run's Dxy first reaches half its final value (linear interpolation).
-double run_half_time(const Series& s) {
-  const double half = s.dxy.back() / 2;
-  for (size_t i = 1; i < s.t.size(); ++i)
-    if (s.dxy[i] >= half) return s.t[i - 1] + (half - s.dxy[i - 1]) / (s.dxy[i] - s.dxy[i - 1]) * (s.t[i] - s.t[i - 1]);
-  ADD_FAILURE() << "Dxy never reached half its final value";
-  return NAN;
-}
-
 }  // namespace
 
 TEST(SmallDeformationTheory, AlgebraReproducesTheKnownLimits) {

@@ -61,7 +61,7 @@ TEST(Gmres, StopsAtItsDeadlineWithTheLastIterate) {
     A(i + 1, i) = -0.5;
   }
   const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(40, -1.0, 2.0);
-  for (const auto [restart, iterations] : {std::pair{2, 2}, std::pair{30, 3}}) {
+  for (const auto& [restart, iterations] : {std::pair{2, 2}, std::pair{30, 3}}) {
     GmresOptions o;
     o.restart = restart;
     o.tolerance = 1e-14;

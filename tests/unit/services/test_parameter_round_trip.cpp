@@ -295,7 +295,9 @@ void check_fluid_round_trip(const std::vector<std::string>& sets, const FluidMea
   const FluidAnswer lib = library_fluid(mesh, meaning, x, q);
   EXPECT_LT(rel_diff(svc.velocity, lib.velocity), kSame);
   EXPECT_EQ(svc.iterations, lib.iterations);
-  if (meaning.lambda != 1.0) EXPECT_GT(lib.iterations, 1);
+  if (meaning.lambda != 1.0) {
+    EXPECT_GT(lib.iterations, 1);
+  }
   std::printf("fluid: service vs library %.1e;", rel_diff(svc.velocity, lib.velocity));
   for (const auto& [what, wrong] : wrong_fluids(meaning)) {
     const double d = rel_diff(svc.velocity, library_fluid(mesh, wrong, x, q).velocity);

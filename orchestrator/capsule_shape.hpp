@@ -1,0 +1,19 @@
+// The capsule's meshes from a scene: the stress-free reference the wall server is set up with
+// and the initial positions the fluid server and the time integration start from, node for
+// node on one topology (capsule.shape, capsule.reference, capsule.prestress; docs/scenes.md).
+#pragma once
+
+#include "geometry/mesh.hpp"
+#include "orchestrator/scene.hpp"
+
+namespace capsim::orch {
+
+/// The wall's stress-free reference mesh (capsule.reference: the initial shape, the unit
+/// sphere, or a tilted spheroid; ℓ = 1): what the wall server is set up with.
+geo::Mesh build_reference_mesh(const Scene& scene);
+/// The initial positions, node for node on the same topology: capsule.shape (sphere, tilted
+/// spheroid, Evans-Fung disc; ℓ = 1) times 1 + capsule.prestress. The fluid server and the
+/// time integration start from it.
+geo::Mesh build_initial_mesh(const Scene& scene);
+
+}  // namespace capsim::orch
