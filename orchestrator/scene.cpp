@@ -107,9 +107,17 @@ std::string format_double(double d) {
   return b;
 }
 
+/// A TOML basic string: quotes and backslashes escaped (control characters never reach here:
+/// check_value refuses them), so the resolved scene.toml reads back to the same value.
+std::string toml_quoted(const std::string& s) {
+  std::string q = "\"";
+  for (char c : s) q += (c == '"' || c == '\\') ? std::string("\\") + c : std::string(1, c);
+  return q + '"';
+}
+
 std::string show(const SceneValue& v) {
   std::ostringstream o;
-  if (auto s = std::get_if<std::string>(&v)) o << '"' << *s << '"';
+  if (auto s = std::get_if<std::string>(&v)) o << toml_quoted(*s);
   else if (auto d = std::get_if<double>(&v)) o << format_double(*d);
   else if (auto b = std::get_if<bool>(&v)) o << (*b ? "true" : "false");
   else {

@@ -103,9 +103,11 @@ TEST(Scene, StringsMustBeUtf8WithoutControlCharacters) {
     EXPECT_NE(e.find("UTF-8"), std::string::npos) << e;
   }
   SceneConfig c;
+  c.set("solvers.shell_public_key=keys/\"quoted\" \\back\\slash#not-a-comment]");  // second finding
   c.set("solvers.fluid_public_key=r\xc3\xa9sultats-\xe2\x82\xac-\xf0\x9f\x98\x80");  // é, €, an emoji
   const SceneConfig back = SceneConfig::from_toml(c.to_toml(), "resolved");
   EXPECT_EQ(back.to_toml(), c.to_toml());
+  EXPECT_EQ(back.value_text("solvers.shell_public_key"), R"("keys/\"quoted\" \\back\\slash#not-a-comment]")");
 }
 
 TEST(Scene, EveryKeyIsDocumented) {
