@@ -11,7 +11,12 @@
 //  2. a spheroid rotating about its symmetry axis: q = −κ ρ Ω×x with κ = 2/(b² α_b) (b the
 //     equatorial semi-axis) gives v = Ω×x; κ follows from the ansatz q = ρ·(linear in x),
 //     whose first moment is the torque 16π abc (a_x² + a_y²)/(3(a_x² α_x + a_y² α_y)) Ω
-//     (Jeffery 1922). Sphere: κ = 3 (fluid_solver/README.md).
+//     (Jeffery 1922). Sphere: κ = 3 (fluid_solver/README.md). And about a transverse axis (any
+//     Ω, any ellipsoid): q = C n with C off-diagonal, the 2 × 2 systems of rotation_traction()
+//     (derivation in fluid_solver/README.md, "Exact solutions off the sphere"), checked three
+//     ways independently of the solver: a smooth quadrature of its single layer at interior
+//     points gives Ω×x0 to round-off, its torque is Jeffery's and the spheroid closed forms
+//     (Chwang & Wu 1974; Kim & Karrila 1991 Table 3.4), and the sphere's is −3 Ω×n.
 //  3. a rigid sphere centred at x0 in a general linear flow v∞ = A·x (A = E + W, traceless,
 //     not symmetric): the torque- and force-free sphere moves with v∞(x0) and spins with the
 //     vorticity, v = A·x0 + W·(x − x0), under the traction q = 5 E·n (stresslet (20π/3) E,
@@ -31,6 +36,7 @@
 
 #include "fluid_test_support.hpp"
 #include "geometry/icosphere.hpp"
+#include "geometry/quadrature/gauss_legendre.hpp"
 
 namespace capsim::fluid::testing {
 namespace {
@@ -41,9 +47,11 @@ Eigen::Vector3d spheroid_axes(double aspect) {
   return {b, b, aspect * b};
 }
 
-/// abc ∫₀^∞ dλ / ((a_i² + λ)^p_i Δ) by the trapezoid rule in t = ln λ (integrand decays
-/// exponentially at both ends, so the rule converges geometrically; 1e-13 here).
-double ellipsoid_integral(const Eigen::Vector3d& ax, int axis) {
+/// abc ∫₀^∞ dλ / Δ (axis < 0: χ), abc ∫₀^∞ dλ / ((a_i² + λ)Δ) (axis = i: α_i) and, with a
+/// second axis k, abc ∫₀^∞ λ dλ / ((a_i² + λ)(a_k² + λ)Δ) (β_ik), by the trapezoid rule in
+/// t = ln λ (integrand decays exponentially at both ends, so the rule converges geometrically;
+/// 1e-13 here).
+double ellipsoid_integral(const Eigen::Vector3d& ax, int axis, int second = -1) {
   const double abc = ax.prod();
   double sum = 0;
   const double dt = 0.005;
@@ -53,6 +61,7 @@ double ellipsoid_integral(const Eigen::Vector3d& ax, int axis) {
     for (int j = 0; j < 3; ++j) delta *= ax(j) * ax(j) + lam;
     double f = lam / std::sqrt(delta);
     if (axis >= 0) f /= ax(axis) * ax(axis) + lam;
+    if (second >= 0) f *= lam / (ax(second) * ax(second) + lam);
     sum += f;
   }
   return abc * sum * dt;
@@ -81,6 +90,83 @@ std::array<double, 2> chwang_wu(double c, double b) {
           16 * std::numbers::pi * b * e * e * e / ((1 + 2 * e * e) * as - e * s)};
 }
 
+/// The traction q = C n of an ellipsoid of semi-axes ax rotating rigidly with Ω in fluid at
+/// rest (μ = 1), fluid_solver/README.md: for each cyclic (i, j, k), with β = β_jk,
+/// [2α_k − β, −β; −β, 2α_j − β] (C_jk, C_kj) = 4Ω_i (1, −1); the diagonal is zero.
+Eigen::Matrix3d rotation_traction(const Eigen::Vector3d& ax, const Eigen::Vector3d& W) {
+  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+  for (int i = 0; i < 3; ++i) {
+    const int j = (i + 1) % 3, k = (i + 2) % 3;
+    const double beta = ellipsoid_integral(ax, j, k);
+    Eigen::Matrix2d S;
+    S << 2 * ellipsoid_integral(ax, k) - beta, -beta,  //
+        -beta, 2 * ellipsoid_integral(ax, j) - beta;
+    const Eigen::Vector2d c = S.partialPivLu().solve(Eigen::Vector2d(4 * W(i), -4 * W(i)));
+    C(j, k) = c(0);
+    C(k, j) = c(1);
+  }
+  return C;
+}
+
+/// Jeffery's (1922) rotational resistance: torque −R_i Ω_i about axis i,
+/// R_i = (16π abc/3)(a_j² + a_k²)/(a_j² α_j + a_k² α_k).
+Eigen::Vector3d rotational_resistance(const Eigen::Vector3d& ax) {
+  Eigen::Vector3d R;
+  for (int i = 0; i < 3; ++i) {
+    const int j = (i + 1) % 3, k = (i + 2) % 3;
+    const double aj2 = ax(j) * ax(j), ak2 = ax(k) * ax(k);
+    R(i) = 16 * std::numbers::pi * ax.prod() / 3 * (aj2 + ak2) /
+           (aj2 * ellipsoid_integral(ax, j) + ak2 * ellipsoid_integral(ax, k));
+  }
+  return R;
+}
+
+/// The spheroid closed forms of the rotational resistance, symmetry semi-axis c, equatorial b
+/// (Chwang & Wu 1974; Kim & Karrila 1991 Table 3.4: X^C, Y^C × 8π a³, a the larger semi-axis):
+/// {about the symmetry axis, about a transverse axis}.
+std::array<double, 2> rotational_closed_form(double c, double b) {
+  const double pi = std::numbers::pi;
+  if (c > b) {  // prolate, e = √(1 − b²/c²), L = ln((1 + e)/(1 − e))
+    const double e = std::sqrt(1 - b * b / (c * c)), L = std::log((1 + e) / (1 - e)), e3 = e * e * e;
+    const double s = 8 * pi * c * c * c * 4 * e3 / 3;
+    return {s * (1 - e * e) / (2 * e - (1 - e * e) * L), s * (2 - e * e) / ((1 + e * e) * L - 2 * e)};
+  }
+  // oblate, e = √(1 − c²/b²), asin e = arccot(√(1 − e²)/e)
+  const double e = std::sqrt(1 - c * c / (b * b)), s = std::sqrt(1 - e * e), as = std::asin(e), e3 = e * e * e;
+  const double k = 8 * pi * b * b * b * 2 * e3 / 3;
+  return {k / (as - e * s), k * (2 - e * e) / (e * s - (1 - 2 * e * e) * as)};
+}
+
+/// −(1/8π) ∫ G(x0 − x)·C n dS over the exact ellipsoid x = A ŝ (ŝ on the unit sphere, where
+/// n dS = abc A⁻¹ ŝ dΩ): Gauss–Legendre in cos θ × trapezoid in φ, spectrally accurate for x0
+/// well inside.
+Eigen::Vector3d single_layer_of_cn(const Eigen::Vector3d& ax, const Eigen::Matrix3d& C, const Eigen::Vector3d& x0) {
+  const geo::LineRule g = geo::gauss_legendre(80);
+  const int nphi = 160;
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  for (int a = 0; a < g.size(); ++a) {
+    const double mu = 2 * g.x[a] - 1, sn = std::sqrt(1 - mu * mu);
+    for (int p = 0; p < nphi; ++p) {
+      const double phi = 2 * std::numbers::pi * p / nphi;
+      const Eigen::Vector3d s(sn * std::cos(phi), sn * std::sin(phi), mu);
+      const Eigen::Vector3d r = x0 - ax.cwiseProduct(s), f = C * s.cwiseQuotient(ax);
+      const double rn = r.norm();
+      v += (f / rn + r * r.dot(f) / (rn * rn * rn)) * (2 * g.w[a]) * (2 * std::numbers::pi / nphi);
+    }
+  }
+  return -ax.prod() / (8 * std::numbers::pi) * v;
+}
+
+/// C n at every node, n = ρ A⁻² x the exact normal of the ellipsoid.
+geo::Points traction_cn(const geo::Points& X, const Eigen::Vector3d& ax, const Eigen::Matrix3d& C) {
+  geo::Points q(X.rows(), 3);
+  for (Eigen::Index i = 0; i < X.rows(); ++i) {
+    const Eigen::Vector3d m = Eigen::Vector3d(X.row(i)).cwiseQuotient(ax.cwiseProduct(ax));
+    q.row(i) = (C * m.normalized()).transpose();
+  }
+  return q;
+}
+
 /// ρ(x) = (Σ x_i²/a_i⁴)^(−1/2) at every node.
 Eigen::VectorXd rho(const geo::Points& X, const Eigen::Vector3d& ax) {
   Eigen::VectorXd r(X.rows());
@@ -107,7 +193,7 @@ std::array<int, 3> levels(geo::BaseSolid base) {
 const char* name(geo::BaseSolid b) { return b == geo::BaseSolid::kIcosahedron ? "icosa" : "octa"; }
 
 /// Errors on the three meshes and the orders between them. Asserted: order ≥ 1.5 on the coarse
-/// pair (pre-asymptotic; measured 1.64–2.24), ≥ 1.8 on the fine pair (measured 1.89–2.10), and
+/// pair (pre-asymptotic; measured 1.64–2.27), ≥ 1.8 on the fine pair (measured 1.89–2.13), and
 /// the finest error ≤ max_fine (each call states its measured errors, icosahedron / octahedron).
 void study(const char* what, geo::BaseSolid base, double max_fine,
            const std::function<double(const geo::Mesh&)>& error_of, double aspect = 1.0) {
@@ -137,6 +223,50 @@ TEST(ExactReferences, ChwangWuDragMatchesTheEllipsoidIntegrals) {
     EXPECT_NEAR(R(1) / cw[1], 1.0, 1e-10) << aspect;
   }
   EXPECT_NEAR(resistance(Eigen::Vector3d::Ones())(0), 6 * std::numbers::pi, 1e-10);  // Stokes
+}
+
+TEST(ExactReferences, RotationTractionIsExactAndCarriesJefferysTorque) {
+  const double pi = std::numbers::pi;
+  const Eigen::Vector3d W(0.6, -0.4, 0.7);
+  const double tol = 3e-14;  // every check here is exact up to round-off: measured ≤ 8e-15
+  // The sphere: q = −3 Ω×n, torque −8π Ω.
+  Eigen::Matrix3d Wx;
+  Wx << 0, -W(2), W(1),  //
+      W(2), 0, -W(0),    //
+      -W(1), W(0), 0;
+  EXPECT_LT((rotation_traction(Eigen::Vector3d::Ones(), W) + 3 * Wx).norm(), tol);
+  EXPECT_NEAR(rotational_resistance(Eigen::Vector3d::Ones())(0) / (8 * pi), 1.0, tol);
+  // Jeffery's resistance against the spheroid closed forms (two sources; relative).
+  for (double aspect : {2.0, 0.5, 5.0, 0.2}) {
+    const Eigen::Vector3d ax = spheroid_axes(aspect), R = rotational_resistance(ax);
+    const auto cf = rotational_closed_form(ax(2), ax(0));
+    EXPECT_NEAR(R(2) / cf[0], 1.0, tol) << aspect;
+    EXPECT_NEAR(R(0) / cf[1], 1.0, tol) << aspect;
+    EXPECT_NEAR(R(1) / cf[1], 1.0, tol) << aspect;
+    // About the symmetry axis the traction is SpheroidsRotatingAboutTheirAxis's κ: C_xy = κ b² Ω_z.
+    const Eigen::Matrix3d C = rotation_traction(ax, W);
+    const double kb2 = 2 / ellipsoid_integral(ax, 0);
+    EXPECT_NEAR(C(0, 1) / (kb2 * W(2)), 1.0, tol) << aspect;
+    EXPECT_NEAR(C(1, 0) / (kb2 * W(2)), -1.0, tol) << aspect;
+  }
+  for (const Eigen::Vector3d& ax : {spheroid_axes(2.0), spheroid_axes(0.5), Eigen::Vector3d(1.3, 0.9, 0.7)}) {
+    const Eigen::Matrix3d C = rotation_traction(ax, W);
+    // Its torque ∫ x × C n dS = V (C_zy − C_yz, C_xz − C_zx, C_yx − C_xy) is Jeffery's −R Ω.
+    const Eigen::Vector3d T =
+        4 * pi / 3 * ax.prod() * Eigen::Vector3d(C(2, 1) - C(1, 2), C(0, 2) - C(2, 0), C(1, 0) - C(0, 1));
+    const Eigen::Vector3d RW = rotational_resistance(ax).cwiseProduct(W);
+    EXPECT_LT((T + RW).norm() / RW.norm(), tol) << ax.transpose();
+    // Its single layer is the rigid rotation inside the ellipsoid (smooth quadrature).
+    double worst = 0;
+    for (const Eigen::Vector3d& d : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.5, 0, 0), Eigen::Vector3d(0, 0.5, 0),
+                                     Eigen::Vector3d(0, 0, 0.5), Eigen::Vector3d(0.3, -0.2, 0.35)}) {
+      const Eigen::Vector3d x0 = ax.cwiseProduct(d);
+      worst = std::max(worst, (single_layer_of_cn(ax, C, x0) - W.cross(x0)).norm() / W.norm());
+    }
+    std::printf("rotation traction, axes %.3f %.3f %.3f: |v - W x x0|/|W| <= %.2e inside\n", ax(0), ax(1), ax(2),
+                worst);
+    EXPECT_LT(worst, tol) << ax.transpose();
+  }
 }
 
 class Base : public ::testing::TestWithParam<geo::BaseSolid> {};
@@ -173,6 +303,22 @@ TEST_P(Base, SpheroidsRotatingAboutTheirAxis) {
           geo::Points q = cross(W, m.X);
           for (int i = 0; i < m.num_nodes(); ++i) q.row(i) *= -kappa * r(i);
           return max_rel_error(solve(m, quiescent(), q).velocity, cross(W, m.X));
+        },
+        aspect);
+  }
+}
+
+TEST_P(Base, SpheroidsRotatingAboutATransverseAxis) {
+  const Eigen::Vector3d W(0.6, -0.4, 0);
+  for (double aspect : {2.0, 0.5}) {
+    const Eigen::Vector3d ax = spheroid_axes(aspect);
+    const Eigen::Matrix3d C = rotation_traction(ax, W);
+    // Finest: 3.49e-3, 2.03e-3 (icosa s = 3, a/b = 2, 1/2) / 2.14e-3, 1.19e-3 (octa s = 4);
+    // orders 2.07–2.27. (A 10 % error in β_jk gives 2.7e-2 and orders ≤ 1.2.)
+    study(
+        "rotation, transverse axis", GetParam(), 5e-3,
+        [&](const geo::Mesh& m) {
+          return max_rel_error(solve(m, quiescent(), traction_cn(m.X, ax, C)).velocity, cross(W, m.X));
         },
         aspect);
   }
