@@ -2,8 +2,10 @@
 // first-order small-deformation theory of a capsule in simple shear (Barthès-Biesel & Rallison
 // 1981, J. Fluid Mech. 113, 251–267) for each membrane law at its own area-dilatation modulus,
 // and the viscosity ratio λ through the one first-order observable that depends on it, the
-// transient from rest; and that λ = 5 deforms less than λ = 1 at Ca_s = 0.3 by the amount
-// docs/validation.md measured. Mesh N_E = 320 (s = 2), Ca_s = 0.025 unless said.
+// transient from rest; that λ = 5 deforms less than λ = 1 at Ca_s = 0.3 by the amount
+// docs/validation.md measured; and the same theory in a general linear flow (flow.kind =
+// "linear"), each pair of axes by its own strain gap. Mesh N_E = 320 (s = 2), Ca_s = 0.025
+// unless said.
 //
 // Linear theory (unit radius, μ = γ̇ = 1, E the rate of strain, n the normal, s = n·E·n). At first
 // order the wall displacement is u = a(t) s n + b(t) P·E·n. Its tension τ = (K_s − G_s)(tr ε) P +
@@ -19,6 +21,8 @@
 // neo-Hookean 3, Skalak 1 + 2C, generalized Hooke (1 + ν_s)/(1 − ν_s) (shell_solver/laws/*.hpp).
 #include <gtest/gtest.h>
 
+#include <Eigen/Eigenvalues>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -32,6 +36,7 @@ namespace {
 
 struct Series {
   std::vector<double> t, dxy, theta;
+  std::vector<std::array<double, 3>> d;  // D12, D13, D23
 };
 
 Series run(const std::string& name, const std::vector<std::string>& sets) {
@@ -57,6 +62,7 @@ Series run(const std::string& name, const std::vector<std::string>& sets) {
     s.t.push_back(r[tab.col("t")]);
     s.dxy.push_back(r[tab.col("Dxy")]);
     s.theta.push_back(r[tab.col("theta_deg")]);
+    s.d.push_back({r[tab.col("D12")], r[tab.col("D13")], r[tab.col("D23")]});
   }
   return s;
 }
@@ -213,4 +219,62 @@ TEST(SmallDeformation, ViscosityRatioFiveDeformsLessAtCa03ByTheMeasuredAmount) {
               steady[1] / steady[0]);
   EXPECT_NEAR(steady[1] / steady[0], 0.672, 0.03);
   EXPECT_NEAR(steady[1] / steady[0], 0.2672 / 0.3890, 0.03);
+}
+
+namespace {
+
+// Column k of (D12, D13, D23) at scaled time T* = t/Ca_s.
+double at(const Series& s, double ca, double scaled_time, int k) {
+  for (size_t i = 0; i < s.t.size(); ++i)
+    if (std::abs(s.t[i] - scaled_time * ca) < 1e-9) return s.d[i][k];
+  ADD_FAILURE() << "no row at t = " << scaled_time * ca;
+  return NAN;
+}
+
+}  // namespace
+
+// A general linear flow (flow.kind = "linear", every entry of the gradient non-zero, principal
+// axes off the mesh's): without vorticity the first-order shape is r = 1 + a(t) n·E·n with the
+// a(t) of the shear runs (header; linear_theory() = a/(2 Ca_s)), so the three Taylor parameters
+// of the inertia ellipsoid are D_ij = a (e_i − e_j)/2, e_1 ≥ e_2 ≥ e_3 the eigenvalues of E: each
+// pair of axes deforms by its own gap (0.501, 1.260, 0.759 here). Unlike in shear, where the two
+// in-plane eigenvalues are ±1/2, the second order is seen at once: L_i = 1 + a e_i + O(Ca_s²)(β e_i²
+// + const) (the l = 2 part of the second-order shape is the traceless E·E) gives
+// D_ij = (a/2)(e_i − e_j)(1 + c Ca_s (e_i + e_j) + O(Ca_s²)), one c for the three pairs. So:
+// NH, Ca_s = 0.0125 and 0.00625, D_ij/Ca_s extrapolated linearly to Ca_s → 0 at T* = 4, 8, 16
+// against the linear theory within 3 % (measured −1.15 … −0.03 %: the mesh N_E = 320, as in
+// shear), and c from D12 and from D23 (where e_i + e_j = +0.67 and −0.59: opposite corrections,
+// D12 −8.5 %, D23 +7.7 % at Ca_s = 0.0125, T* = 16) equal within 14 % (measured c12/c23 = 1.04,
+// 1.01, 0.95 at T* = 4, 8, 16; c = −2.3, −5.9, −10.0 as the shape builds up). A flow read as
+// its transpose is the same here (symmetric E); the vorticity's sign is the shear runs' (θ → 45°).
+TEST(SmallDeformation, AGeneralLinearFlowDeformsEachPairOfAxesByItsStrainGap) {
+  Eigen::Matrix3d E;
+  E << 0.4, 0.3, -0.2,  //
+      0.3, 0.1, 0.25,   //
+      -0.2, 0.25, -0.5;
+  const Eigen::Vector3d e = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(E).eigenvalues().reverse();
+  const double gap[3] = {e(0) - e(1), e(0) - e(2), e(1) - e(2)}, sum[3] = {e(0) + e(1), e(0) + e(2), e(1) + e(2)};
+  std::printf("eigenvalues %.4f %.4f %.4f, gaps %.4f %.4f %.4f\n", e(0), e(1), e(2), gap[0], gap[1], gap[2]);
+  const double ca[2] = {0.0125, 0.00625};
+  Series s[2];
+  for (int r = 0; r < 2; ++r) {
+    std::vector<std::string> sets = {"wall.law=neo-hookean", "flow.kind=linear",
+                                     "flow.gradient=[0.4, 0.3, -0.2, 0.3, 0.1, 0.25, -0.2, 0.25, -0.5]"};
+    ca_sets(ca[r], 16, sets);
+    s[r] = run("linear-flow-" + std::to_string(r), sets);
+  }
+  const char* names[3] = {"D12", "D13", "D23"};
+  for (double T : {4.0, 8.0, 16.0}) {
+    const double theory = linear_theory(1.0, 3.0, 1.0, T);
+    double c[3];
+    for (int k = 0; k < 3; ++k) {
+      const double d1 = at(s[0], ca[0], T, k) / ca[0], d2 = at(s[1], ca[1], T, k) / ca[1];
+      const double d0 = 2 * d2 - d1, want = theory * gap[k];
+      c[k] = (d1 - d2) / (d0 * (ca[0] - ca[1]) * sum[k]);
+      std::printf("T* = %g %s/Ca_s %.4f (Ca_s %g), %.4f (%g), extrapolated %.4f, theory %.4f, %+.2f %%; c = %.2f\n", T,
+                  names[k], d1, ca[0], d2, ca[1], d0, want, 100 * (d0 / want - 1), c[k]);
+      EXPECT_NEAR(d0 / want, 1.0, 0.03) << names[k] << " at T* = " << T;
+    }
+    EXPECT_NEAR(c[0] / c[2], 1.0, 0.14) << "T* = " << T;
+  }
 }
