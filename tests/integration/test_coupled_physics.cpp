@@ -1,6 +1,7 @@
 // Verify, with both real servers and real physics (boundary integrals + membrane), CI-sized
 // versions of the coupled results of docs/validation.md: a time step past the stability limit
-// of Eq. 3.1 is caught (clear error, or rejected and halved), never silent; RKC2 and P2 walls.
+// of Eq. 3.1 is caught (clear error, or rejected and halved), never silent; RKC2 and P2 walls;
+// a capsule on the axis of a Poiseuille flow ends at the rigid sphere's Faxén velocity.
 // The small-deformation limit (Barthès-Biesel & Rallison 1981) per law and per λ is
 // test_small_deformation.cpp.
 #include <gtest/gtest.h>
@@ -202,4 +203,59 @@ TEST(CoupledPhysics, TheEvansFungDiscRunsEndToEnd) {
   EXPECT_EQ(t.rows.back()[0], 1.0);
   EXPECT_LT(std::abs(t.rows.back()[t.col("volume_error")]), 1e-10);  // measured 9e-12 (volume correction)
   EXPECT_NE(proc::slurp(d + "/summary.json").find("\"status\": \"completed\""), std::string::npos);
+}
+
+namespace {
+// The front marker's (the node at +e_x, on the Poiseuille axis) mean velocity along e_x over
+// [t − 0.2, t], for each t, from a run's rows every 0.05.
+std::vector<double> marker_velocity(const orch::Table& tab, const std::vector<double>& times) {
+  std::vector<double> v;
+  const size_t x = tab.col("marker_x");
+  for (double t : times) {
+    const auto row = static_cast<size_t>(std::lround(t / 0.05));
+    EXPECT_NEAR(tab.rows.at(row)[0], t, 1e-12);
+    v.push_back((tab.rows[row][x] - tab.rows[row - 4][x]) / 0.2);
+  }
+  return v;
+}
+}  // namespace
+
+TEST(CoupledPhysics, OnThePoiseuilleAxisTheCapsuleTranslatesAtTheRigidSpheresFaxenVelocity) {
+  // flow.kind = "poiseuille", U = 1, R = 3, the capsule centred on the axis, NH, Ca_s = 0.025. The
+  // flow is axisymmetric about the capsule, so at steady state the wall cannot tank-tread (a
+  // meridional circulation would strain it without end): the capsule moves as a rigid body, and
+  // the strain of the flow vanishes on the axis, so its deformation is tiny (D23 ≈ 1e-4). A rigid
+  // sphere there moves with Faxén's U (1 − 2a²/(3R²)) (u∞ + a²/6 ∇²u∞, a = 1; the drop's
+  // a²/10 when the wall is slack, at the start). Measured steady velocity − Faxén: −1.1e-5
+  // (icosahedron s = 2, λ = 1, t = 2; −3.7e-6 at s = 3: mesh error), −1.0e-5 (λ = 5, t = 4),
+  // −9.4e-6 (octahedron s = 3, 258 nodes, λ = 1, t = 4): the band 3.5e-5 is 3× the largest and
+  // 5e-4 of the Faxén term 2/27. λ sets the way there: at t = 1, λ = 5 is still 1.4e-3 above the
+  // steady velocity, λ = 1 5.4e-5 (a factor 26; asserted ≥ 5, so a λ that does not reach the
+  // fluid fails).
+  const double faxen = 1 - 2.0 / 27.0;
+  struct Case {
+    const char* name;
+    std::vector<std::string> sets;
+    double t_end;
+  };
+  const std::vector<Case> cases = {{"icosa-lambda1", {"mesh.subdivisions=2"}, 2},
+                                   {"icosa-lambda5", {"mesh.subdivisions=2", "flow.viscosity_ratio=5"}, 4},
+                                   {"octa-lambda1", {"mesh.base=octahedron", "mesh.subdivisions=3"}, 4}};
+  double at_one[2];
+  for (size_t k = 0; k < cases.size(); ++k) {
+    const Case& c = cases[k];
+    const std::string d = proc::temp_dir(std::string("poiseuille-") + c.name);
+    std::vector<std::string> sets = {
+        "flow.kind=poiseuille", "flow.tube_radius=3", "flow.centerline_velocity=1",           "flow.capillary=0.025",
+        "wall.law=neo-hookean", "output.every=0.05",  "time.t_end=" + std::to_string(c.t_end)};
+    sets.insert(sets.end(), c.sets.begin(), c.sets.end());
+    ASSERT_EQ(run_capsim(small_run(d, sets)), 0) << c.name;
+    const orch::Table t = orch::read_csv(d + "/timeseries.csv");
+    const std::vector<double> v = marker_velocity(t, {1.0, c.t_end});
+    std::printf("%s: marker velocity at t = 1 %.7f, at t = %g %.7f; Faxen %.7f, steady - Faxen %.2e\n", c.name, v[0],
+                c.t_end, v[1], faxen, v[1] - faxen);
+    EXPECT_NEAR(v[1], faxen, 3.5e-5) << c.name;
+    if (k < 2) at_one[k] = v[0] - v[1];
+  }
+  EXPECT_GT(at_one[1], 5 * at_one[0]);
 }
