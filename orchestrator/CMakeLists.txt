@@ -8,6 +8,10 @@ add_library(capsim_orch
   checkpoint.cpp
   outputs.cpp
   integrator.cpp
+  time_stepper.cpp
+  volume_constraint.cpp
+  output_schedule.cpp
+  run_summary.cpp
   run_folder.cpp
   parameter_changes.cpp
   run.cpp

@@ -97,11 +97,13 @@ long count_complete_rows(const std::string& path) {
   return std::max(0L, n);
 }
 
-size_t Table::col(const std::string& name) const {
+size_t column_index(const std::vector<std::string>& columns, const std::string& name) {
   for (size_t i = 0; i < columns.size(); ++i)
     if (columns[i] == name) return i;
   throw std::out_of_range("no column '" + name + "'");
 }
+
+size_t Table::col(const std::string& name) const { return column_index(columns, name); }
 
 Table read_csv(const std::string& path) {
   std::ifstream in(path);

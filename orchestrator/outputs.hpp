@@ -41,6 +41,9 @@ class TimeseriesWriter {
 /// 0 when it is absent or holds only a header.
 long count_complete_rows(const std::string& path);
 
+/// Index of column `name` in `columns`; throws std::out_of_range if absent.
+size_t column_index(const std::vector<std::string>& columns, const std::string& name);
+
 /// Read a timeseries.csv back: column names and rows (a last line without its newline, torn
 /// by a failed write, is left out).
 struct Table {

@@ -14,19 +14,22 @@
 #include <sstream>
 #include <zmq.hpp>
 
-#include "analysis/motion_analysis.hpp"
 #include "geometry/icosphere.hpp"
 #include "geometry/surface.hpp"
 #include "orchestrator/atomic_file.hpp"
 #include "orchestrator/checkpoint.hpp"
 #include "orchestrator/integrator.hpp"
 #include "orchestrator/observables.hpp"
+#include "orchestrator/output_schedule.hpp"
 #include "orchestrator/outputs.hpp"
 #include "orchestrator/parameter_changes.hpp"
 #include "orchestrator/process.hpp"
 #include "orchestrator/remote_side.hpp"
 #include "orchestrator/run_folder.hpp"
+#include "orchestrator/run_summary.hpp"
 #include "orchestrator/stub_sides.hpp"
+#include "orchestrator/time_stepper.hpp"
+#include "orchestrator/volume_constraint.hpp"
 
 namespace capsim::orch {
 namespace fs = std::filesystem;
@@ -136,7 +139,10 @@ class Progress {
     if (tty_) std::fprintf(stderr, "\r%s\033[K", line);
     else spdlog::info("{}", line);
   }
-  void start(double t) { t_start_ = t; }
+  void start(double t) {
+    t_start_ = t;
+    start_ = Clock::now();
+  }
   void finish() {
     if (tty_) std::fprintf(stderr, "\n");
   }
@@ -145,105 +151,6 @@ class Progress {
   bool tty_;
   double every_s_, t_end_, t_start_ = 0;
   Clock::time_point start_ = Clock::now(), last_ = Clock::now() - std::chrono::hours(1);
-};
-
-struct MeshInfo {
-  int nodes = 0, elements = 0;
-  double dx = 0;
-};
-
-/// Where this session's time went: server-side compute vs the whole call (compute +
-/// serialisation + transport), per side (issue 5: the cost of the process split).
-struct CallTiming {
-  double fluid_compute_s = 0, fluid_call_s = 0, wall_compute_s = 0, wall_call_s = 0;
-  double fluid_peak_mb = 0, wall_peak_mb = 0;  ///< servers' peak resident memory (0: unknown)
-};
-
-/// Rewrite DIR/summary.json (best effort: "" on success, else why it could not be written).
-std::string write_summary(const std::string& dir, const std::string& status, const std::string& message, const RunState& st,
-                          double wall_time, double t_end, double dt, int restarts, const MeshInfo& mesh,
-                          const CallTiming& timing = {}) {
-  std::ostringstream o;
-  o.precision(17);
-  o << "{\n  \"status\": \"" << json_escape(status) << "\",\n";
-  o << "  \"nodes\": " << mesh.nodes << ",\n  \"elements\": " << mesh.elements << ",\n  \"dx\": " << mesh.dx << ",\n";
-  o << "  \"timing\": {\"fluid_compute_s\": " << timing.fluid_compute_s << ", \"fluid_call_s\": " << timing.fluid_call_s
-    << ", \"wall_compute_s\": " << timing.wall_compute_s << ", \"wall_call_s\": " << timing.wall_call_s << "},\n";
-  o << "  \"peak_memory_mb\": {\"capsim\": " << protocol::peak_rss_bytes() / 1048576.0 << ", \"fluid\": " << timing.fluid_peak_mb
-    << ", \"shell\": " << timing.wall_peak_mb << "},\n";
-  o << "  \"message\": \"" << json_escape(message) << "\",\n";
-  o << "  \"t\": " << st.t << ",\n  \"t_end\": " << t_end << ",\n  \"steps\": " << st.step << ",\n";
-  o << "  \"dt\": " << dt << ",\n  \"wall_time_s\": " << wall_time << ",\n";
-  o << "  \"fluid_evaluations\": " << st.fluid_evaluations << ",\n  \"wall_evaluations\": " << st.wall_evaluations << ",\n";
-  o << "  \"rejected_steps\": " << st.rejected_steps << ",\n  \"server_restarts\": " << restarts << ",\n";
-  o << "  \"steady_window\": " << std::max(1.0, 0.1 * t_end) << ",\n  \"steady\": {";
-  std::string motion;  // the motion analysis' summary fields (analysis/motion_analysis.hpp)
-  try {
-    const Table t = read_csv((fs::path(dir) / "timeseries.csv").string());
-    const auto means = steady_means(t, std::max(1.0, 0.1 * t_end));
-    bool first = true;
-    for (const auto& c : t.columns) {
-      if (!means.count(c)) continue;
-      const double v = means.at(c);
-      o << (first ? "\n" : ",\n") << "    \"" << json_escape(c) << "\": ";
-      if (std::isfinite(v)) o << v; else o << "null";
-      first = false;
-    }
-    motion = analysis::motion_summary_fields(analysis::analyze_motion(analysis::motion_series(t.columns, t.rows)));
-  } catch (const std::exception&) {
-  }
-  o << "\n  }" << (motion.empty() ? "" : ",\n  " + motion) << "\n}\n";
-  return write_file_best_effort((fs::path(dir) / "summary.json").string(), o.str());
-}
-
-/// Set `status` and `message` in DIR/summary.json and keep its other fields (a resume refused
-/// before any state is loaded); a summary that is absent becomes those two fields. Best effort.
-std::string mark_summary(const std::string& dir, const std::string& status, const std::string& message) {
-  const std::string path = (fs::path(dir) / "summary.json").string();
-  std::string text;
-  try {
-    text = read_file(path);
-  } catch (const std::exception&) {
-  }
-  std::istringstream in(text);
-  std::string line, out;
-  bool has_status = false;
-  while (std::getline(in, line)) {
-    if (line.rfind("  \"status\": ", 0) == 0) line = "  \"status\": \"" + json_escape(status) + "\",", has_status = true;
-    if (line.rfind("  \"message\": ", 0) == 0) line = "  \"message\": \"" + json_escape(message) + "\",";
-    out += line + "\n";
-  }
-  if (!has_status) out = "{\n  \"status\": \"" + json_escape(status) + "\",\n  \"message\": \"" + json_escape(message) + "\"\n}\n";
-  return write_file_best_effort(path, out);
-}
-
-/// The closing log lines: where the calls' time went, and the steady means.
-void log_session_end(const std::string& dir, const std::string& status, const RunState& st, double wall_time, double t_end,
-                     const CallTiming& timing) {
-  if (timing.fluid_call_s > 0)
-    spdlog::info("time in calls: fluid {:.3f} s ({:.1f} % outside its compute: serialisation + transport), wall {:.3f} s ({:.1f} %)",
-                 timing.fluid_call_s, 100 * (1 - timing.fluid_compute_s / timing.fluid_call_s), timing.wall_call_s,
-                 timing.wall_call_s > 0 ? 100 * (1 - timing.wall_compute_s / timing.wall_call_s) : 0.0);
-  std::map<std::string, double> means;
-  try {
-    means = steady_means(read_csv((fs::path(dir) / "timeseries.csv").string()), std::max(1.0, 0.1 * t_end));
-  } catch (const std::exception&) {
-  }
-  spdlog::info("{} at t = {} after {} steps in {:.2f} s; steady Dxy = {:.6f}, theta = {:.3f} deg", status, st.t, st.step,
-               wall_time, means.count("Dxy") ? means.at("Dxy") : NAN, means.count("theta_deg") ? means.at("theta_deg") : NAN);
-}
-
-/// How a session ends. The first failure is kept: a full disk that also refuses the final
-/// checkpoint still reports the write that failed first.
-struct Ending {
-  std::string status = "completed", message;
-  int exit_code = 0;
-  void fail(const std::string& cause, int code) {
-    if (status == "failed") return;
-    message = message.empty() ? cause : message + "; " + cause;
-    status = "failed";
-    exit_code = code;
-  }
 };
 
 /// List in the manifest every fixed-name output of a run before any of them is written
@@ -273,26 +180,358 @@ RunState resume_state(const std::string& dir, uint64_t hash, const geo::Mesh& me
   return std::move(*ck);
 }
 
+/// The scene a run uses: `config` with resume's --t-end and --set applied.
+SceneConfig resolved_config(const SceneConfig& config_in, const RunOptions& opt) {
+  SceneConfig config = config_in;
+  if (opt.resume && !std::isnan(opt.t_end_override)) {
+    std::ostringstream v;
+    v.precision(17);
+    v << "time.t_end=" << opt.t_end_override;
+    config.set(v.str());
+  }
+  for (const std::string& a : opt.resume_sets ? *opt.resume_sets : std::vector<std::string>{}) {
+    if (!opt.resume) throw SceneError("resume_sets given to a run that is not a resume");
+    check_resume_assignment(a);
+    config.set(a);
+  }
+  return config;
+}
+
+RunFolder::Mode folder_mode(const RunOptions& opt) {
+  return opt.resume ? RunFolder::Mode::kResume : opt.force ? RunFolder::Mode::kReplace : RunFolder::Mode::kNew;
+}
+
+/// The manifest's fixed entries, the logs folder and the log; a failure refuses the run (exit 2).
+std::optional<RunOutcome> start_logging(RunFolder& folder, const Scene& scene, bool quiet) {
+  try {
+    record_outputs(folder, scene);
+    create_folders((fs::path(folder.dir()) / "logs").string());
+    setup_logging(folder.dir(), quiet);
+  } catch (const std::exception& e) {  // OutputError, or spdlog's when capsim.log cannot be opened
+    const std::string m = std::string("cannot start the run: ") + e.what();
+    mark_summary(folder.dir(), "failed", m);
+    return RunOutcome{2, "failed", m};
+  }
+  return std::nullopt;
+}
+
+/// The capsule of a run: the wall's reference mesh, the initial positions (capsule_shape.hpp),
+/// both checked to be closed walls, and the observables' context.
+struct Capsule {
+  geo::Mesh reference, initial;
+  ObservableContext obs;
+};
+
+Capsule build_capsule(const Scene& scene) {
+  Capsule c{build_reference_mesh(scene), build_initial_mesh(scene), {}};
+  for (const geo::Mesh* m : {&c.reference, &c.initial})
+    if (const auto chk = geo::check_closed_surface(*m); !chk.ok) {
+      std::string p;
+      for (const auto& q : chk.problems) p += q + "; ";
+      throw SceneError(std::string(m == &c.reference ? "reference" : "initial") + " mesh is not a valid closed wall: " + p);
+    }
+  c.obs = make_observable_context(c.initial, scene.output.shape_measure == "curved",
+                                  geo::spheroid_axis(scene.capsule.orientation_deg));
+  c.obs.X0 = c.reference.X;  // local area dilatation against the stress-free reference
+  return c;
+}
+
+MeshInfo mesh_info(const geo::Mesh& m) {
+  return {m.num_nodes(), m.num_elements(), geo::mean_edge_length(m.X, m.T)};
+}
+
+/// One session of a run or resume: the state, the two sides, the stepper and the outputs that
+/// execute() drives, one step per pass.
+class Session {
+ public:
+  Session(const Scene& scene, const SceneConfig& config, RunFolder& folder, const RunOptions& opt)
+      : scene_(scene),
+        config_(config),
+        folder_(folder),
+        dir_(folder.dir()),
+        ckdir_((fs::path(dir_) / "checkpoints").string()),
+        resume_(opt.resume),
+        hash_(scene_hash(config)),
+        capsule_(build_capsule(scene)),
+        active_(scene),
+        volume_(capsule_.reference.T, capsule_.obs.volume0, scene.time.volume_correction, scene.time.max_volume_error),
+        stepper_(
+            scene, [this](double t, const geo::Points& X, const std::vector<double>& s,
+                          const geo::Points& warm) { return evaluate(t, X, s, warm); },
+            [this](geo::Points& X, double t) { return volume_.check_and_project(X, t); }),
+        schedule_(scene),
+        summary_(dir_, scene.time.t_end, mesh_info(capsule_.initial)),
+        progress_(opt.quiet, scene.output.progress_every_s, scene.time.t_end) {}
+
+  void start(const SceneConfig& config_in);
+  void connect(SideFactory& factory);
+  bool running() const { return summary_.running(); }
+  const Stage& first_stage() { return stepper_.first_stage(st_); }
+  void write_due_outputs(const Stage& first);
+  bool finished(const Stage& first);
+  void write_checkpoint_if_due();
+  bool stop_if_interrupted();
+  bool change_phase_if_due();
+  void step();
+  void fail_or_retry(const SideError& e);
+  void fail(const std::string& cause, int exit_code);
+  RunOutcome finish();
+
+ private:
+  Stage evaluate(double t, const geo::Points& X, const std::vector<double>& state, const geo::Points& warm);
+  void resume_from_checkpoint(const SceneConfig& config_in);
+  void adopt_phase(const Scene& phase, bool numerics_changed);
+  void record(const std::vector<ParameterChange>& changes);
+  std::vector<double> row(const Stage& first) const;
+  void write_row(const Stage& first);
+  void write_snapshot(const Stage& first);
+  void save_checkpoint();
+  double wall_time() const {
+    return wall_time_base_ + std::chrono::duration<double>(Clock::now() - session_start_).count();
+  }
+
+  const Scene& scene_;
+  const SceneConfig& config_;
+  RunFolder& folder_;
+  const std::string dir_, ckdir_;
+  const bool resume_;
+  const Clock::time_point session_start_ = Clock::now();
+  const uint64_t hash_;
+  const Capsule capsule_;
+  RunState st_;
+  Scene active_;  ///< the phase of the schedule in effect (flow.stop_at, flow.capillary_after)
+  VolumeConstraint volume_;
+  TimeStepper stepper_;
+  OutputSchedule schedule_;
+  RunSummary summary_;
+  double wall_time_base_ = 0;
+  std::unique_ptr<FluidSide> fluid_;
+  std::unique_ptr<WallSide> wall_;
+  std::optional<TimeseriesWriter> ts_;
+  std::vector<std::pair<long, double>> snapshots_;  ///< capsule.pvd: (index, time)
+  Progress progress_;
+  long steps_session_ = 0;
+  const size_t dxy_column_ = column_index(timeseries_columns(), "Dxy");  ///< the progress line's column
+  double last_dxy_ = 0.0;
+  bool have_dxy_ = false;  ///< from the first stage when a resumed run starts between rows
+};
+
+/// v(x, t), the seed's coupling (section 3.1): q = wall(x) (Eq. 2.18 or 2.54), v = fluid(x, q)
+/// (Eq. 2.74), then the volume constraint's flux removal.
+Stage Session::evaluate(double t, const geo::Points& X, const std::vector<double>& state, const geo::Points& warm) {
+  Stage s;
+  const auto t0 = Clock::now();
+  s.wall = wall_->evaluate(t, X, state);
+  const auto t1 = Clock::now();
+  ++st_.wall_evaluations;
+  const FluidOutput fo = fluid_->evaluate(t, X, s.wall.load, warm);
+  ++st_.fluid_evaluations;
+  CallTiming& timing = summary_.timing;
+  timing.wall_call_s += std::chrono::duration<double>(t1 - t0).count();
+  timing.fluid_call_s += std::chrono::duration<double>(Clock::now() - t1).count();
+  timing.wall_compute_s += s.wall.compute_seconds;
+  timing.fluid_compute_s += fo.compute_seconds;
+  s.velocity = fo.velocity;
+  s.fluid_iterations = fo.iterations;
+  s.flux_removed = volume_.remove_flux(X, s.velocity);
+  return s;
+}
+
+/// The run's state: the initial positions, or the newest usable checkpoint's.
+void Session::start(const SceneConfig& config_in) {
+  if (resume_) {
+    resume_from_checkpoint(config_in);
+  } else {
+    st_.X = capsule_.initial.X;
+    st_.motion_axis = initial_motion_axis(capsule_.obs, st_.X);
+    adopt_phase(scene_, false);
+    st_.dt = stepper_.dt_nominal();
+  }
+  for (long k = 0; k < st_.vtk_written; ++k) snapshots_.emplace_back(k, k * scene_.output.vtk_every);
+  wall_time_base_ = st_.wall_time_s;
+  spdlog::info("capsim run: {} nodes, {} elements, flow {}, Ca_s = {}, lambda = {}, {} dt = {}, t_end = {}",
+               capsule_.reference.num_nodes(), capsule_.reference.num_elements(), scene_.flow.kind, scene_.flow.capillary,
+               scene_.flow.viscosity_ratio, scene_.time.integrator, st_.dt, scene_.time.t_end);
+}
+
+void Session::resume_from_checkpoint(const SceneConfig& config_in) {
+  try {
+    st_ = resume_state(dir_, hash_, capsule_.reference);
+  } catch (const SceneError& e) {
+    spdlog::error("{}", e.what());
+    if (const std::string err = mark_summary(dir_, "failed", e.what()); !err.empty()) spdlog::error("summary.json: {}", err);
+    throw;
+  }
+  if (scene_.time.t_end < st_.t - 1e-12 * std::max(1.0, st_.t))
+    throw SceneError(fmt::format("--t-end {:.10g} is below the run's current time t = {:.10g}: a run cannot be shortened; "
+                                 "give --t-end >= {:.10g}", scene_.time.t_end, st_.t, st_.t));
+  const auto changes = resume_changes(config_in, config_, st_.t, st_.step);
+  bool numerics = false;  // a new end time alone leaves the steps as they were
+  for (const auto& c : changes) numerics = numerics || c.key != "time.t_end";
+  adopt_phase(phase_before(scene_, st_.t, stepper_.options().grid_tolerance * st_.dt), numerics);
+  record(changes);
+}
+
+/// A phase's nominal step (capsule_shape's initial mesh gives Δx), see TimeStepper::adopt_phase.
+void Session::adopt_phase(const Scene& phase, bool numerics_changed) {
+  active_ = phase;
+  stepper_.adopt_phase(nominal_dt(phase, capsule_.initial, stepper_.options()), numerics_changed, st_);
+}
+
+void Session::record(const std::vector<ParameterChange>& changes) {
+  if (changes.empty()) return;
+  folder_.record("changes.csv");
+  record_changes(dir_, changes);
+  for (const auto& c : changes) spdlog::info("t = {}: {} {} -> {} ({})", c.t, c.key, c.from, c.to, c.by);
+}
+
+/// The sides made and set up, the resolved scene, timeseries.csv and a "running" summary written.
+/// A side that cannot be reached or an output that cannot be written fails the session here
+/// (the final checkpoint lets `capsim resume` go on once the server is back).
+void Session::connect(SideFactory& factory) {
+  const std::string sid = random_session_id();
+  try {
+    write_file_atomic((fs::path(dir_) / "scene.toml").string(), config_.to_toml());
+    fluid_ = factory.make_fluid(scene_, dir_, sid);
+    wall_ = factory.make_wall(scene_, dir_, sid);
+    fluid_->setup(fluid_setup_data(active_, capsule_.initial));
+    wall_->setup(wall_setup_data(active_, capsule_.reference));
+    spdlog::info("fluid: {}; wall: {}", fluid_->describe(), wall_->describe());
+    ts_.emplace((fs::path(dir_) / "timeseries.csv").string(), timeseries_columns(), resume_ ? st_.rows_written : -1);
+    if (const std::string err = summary_.write_running(st_, wall_time()); !err.empty()) throw OutputError(err);
+  } catch (const SideError& e) {
+    fail(e.what(), 3);
+  } catch (const OutputError& e) {
+    fail(e.what(), 2);
+  }
+  progress_.start(st_.t);
+}
+
+std::vector<double> Session::row(const Stage& first) const {
+  return observe(capsule_.obs, st_.t, st_.step, st_.dt, st_.X, first.wall, first.fluid_iterations, first.flux_removed,
+                 st_.motion_axis, first.velocity);
+}
+
+/// The rows and snapshots due at st.t: the first stage at (t_n, x_n) gives the row's wall
+/// energy and tensions, so no evaluation is spent on outputs.
+void Session::write_due_outputs(const Stage& first) {
+  using Grid = OutputSchedule::Grid;
+  if (schedule_.due(Grid::kRows, st_, stepper_.eps())) {
+    write_row(first);
+    schedule_.pass(Grid::kRows, st_, stepper_.eps());
+  }
+  if (!have_dxy_) {  // a resumed run between output rows
+    last_dxy_ = row(first)[dxy_column_];
+    have_dxy_ = true;
+  }
+  if (schedule_.due(Grid::kSnapshots, st_, stepper_.eps())) {
+    write_snapshot(first);
+    schedule_.pass(Grid::kSnapshots, st_, stepper_.eps());
+  }
+}
+
+void Session::write_row(const Stage& first) {
+  const std::vector<double> r = row(first);
+  ts_->append(r);
+  last_dxy_ = r[dxy_column_];
+  have_dxy_ = true;
+  st_.last_row_t = st_.t;
+  st_.rows_written = ts_->rows();
+}
+
+void Session::write_snapshot(const Stage& first) {
+  const VtkFields vf{&first.velocity, &first.wall.load, &first.wall.node_tension_min, &first.wall.node_tension_max};
+  folder_.record(vtk_snapshot_name(st_.vtk_written));
+  write_vtk_snapshot(dir_, st_.vtk_written, st_.t, st_.X, capsule_.reference.T, vf);
+  snapshots_.emplace_back(st_.vtk_written, st_.t);
+  write_pvd(dir_, snapshots_);
+  ++st_.vtk_written;
+}
+
+/// At t_end (a t_end off the output grid still ends with a row): true.
+bool Session::finished(const Stage& first) {
+  if (!schedule_.at_end(st_, stepper_.eps())) return false;
+  if (st_.last_row_t != st_.t) write_row(first);
+  return true;
+}
+
+void Session::write_checkpoint_if_due() {
+  if (!schedule_.due(OutputSchedule::Grid::kCheckpoints, st_, stepper_.eps())) return;
+  schedule_.pass(OutputSchedule::Grid::kCheckpoints, st_, stepper_.eps());
+  save_checkpoint();
+}
+
+void Session::save_checkpoint() {
+  st_.wall_time_s = wall_time();
+  if (ts_) ts_->sync();  // the rows it counts are on disk before the checkpoint is
+  folder_.record("checkpoints/" + checkpoint_name(st_.step));
+  const std::string p = write_checkpoint(ckdir_, st_, hash_);
+  spdlog::debug("checkpoint {}", p);
+}
+
+bool Session::stop_if_interrupted() {
+  if (!g_interrupt) return false;
+  summary_.interrupt("stopped by a signal; resume with: capsim resume " + dir_);
+  return true;
+}
+
+/// A scheduled change takes effect for the steps from its time on (the row there is the old
+/// phase's); the sides get the new parameters and stage 1 is evaluated anew. True: changed.
+bool Session::change_phase_if_due() {
+  const Scene next = phase_from(scene_, st_.t, stepper_.eps());
+  if (next.flow.kind == active_.flow.kind && next.flow.capillary == active_.flow.capillary) return false;
+  record(scheduled_changes(active_, next, st_.t, st_.step));
+  if (next.flow.kind != active_.flow.kind) fluid_->setup(fluid_setup_data(next, capsule_.initial));
+  if (next.flow.capillary != active_.flow.capillary) wall_->setup(wall_setup_data(next, capsule_.reference));
+  adopt_phase(next, true);
+  return true;
+}
+
+/// One step, clipped so that outputs, snapshots, checkpoints and scheduled changes fall exactly
+/// on their grids (and a resumed run takes the very same steps).
+void Session::step() {
+  const double t_event = schedule_.next_stop(st_, next_change_time(scene_, st_.t, stepper_.eps()));
+  if (!stepper_.step(st_, t_event)) return;  // the error test rejected it: retried from the same state
+  st_.motion_axis = track_motion_axis(capsule_.obs, st_.X, st_.motion_axis);  // every step: one physical axis
+  ++steps_session_;
+  progress_.update(st_.t, st_.step, last_dxy_, steps_session_);
+}
+
+/// docs/errors.md: a numerical failure is retried with dt/2 (time.on_failure = "halve") or
+/// stops the run after restoring the state before the step; the others stop it.
+void Session::fail_or_retry(const SideError& e) {
+  if (e.kind() == FailureKind::kNumerical && stepper_.recover(st_, e.what())) return;
+  fail(e.what(), e.kind() == FailureKind::kUnreachable ? 3 : 2);
+}
+
+void Session::fail(const std::string& cause, int exit_code) {
+  spdlog::error("{}", cause);
+  summary_.fail(cause, exit_code);
+}
+
+/// The final checkpoint and summary.json, the closing log lines.
+RunOutcome Session::finish() {
+  progress_.finish();
+  stepper_.log_session(st_);
+  summary_.server_restarts = (fluid_ ? fluid_->restarts() : 0) + (wall_ ? wall_->restarts() : 0);
+  if (fluid_) summary_.timing.fluid_peak_mb = fluid_->peak_memory_bytes() / 1048576.0;
+  if (wall_) summary_.timing.wall_peak_mb = wall_->peak_memory_bytes() / 1048576.0;
+  try {
+    save_checkpoint();
+  } catch (const std::exception& e) {
+    spdlog::error("final checkpoint failed: {}", e.what());
+    summary_.fail(std::string("final checkpoint: ") + e.what(), 2);
+  }
+  summary_.write_final(st_, wall_time());
+  summary_.log_end(st_, wall_time());
+  return {summary_.exit_code(), summary_.status(), summary_.message()};
+}
+
 }  // namespace
 
 void request_interrupt() { g_interrupt = 1; }
 
 std::unique_ptr<SideFactory> default_side_factory() { return std::make_unique<StandardFactory>(); }
-
-double automatic_dt(const Scene& s, const geo::Mesh& mesh) {
-  const double dx = geo::mean_edge_length(mesh.X, mesh.T);  // Δx of Eq. 3.1 / Table 3.1
-  // Eq. 3.1: measured limit dt_max ≈ (0.23–0.40)·Δx·Ca_s for the strain-hardening GH law and
-  // (0.4–0.7)·Δx·Ca_s for NH, Euler and RK2 alike (docs/validation.md, "Stability"); take 0.12,
-  // a factor 2 below the smallest measured.
-  double dt = 0.12 * dx * s.flow.capillary;
-  // RKC2 takes as many stages as the stiffness needs: its dt is an accuracy choice, half an
-  // element of travel at unit shear rate (the adaptive methods start from the stable RK2 dt).
-  if (s.solvers.wall_physics != "finite-element" || s.time.integrator == "rkc2") dt = 0.5 * dx;
-  dt = std::min(dt, s.output.every);
-  // Land exactly on the output grid: an integer number of steps per output interval.
-  const double n = std::ceil(s.output.every / dt - 1e-9);
-  return s.output.every / n;
-}
 
 FluidSetupData fluid_setup_data(const Scene& scene, const geo::Mesh& mesh) {
   return FluidSetupData{mesh, flow_of(scene), scene.flow.viscosity_ratio, scene.solvers.fluid_model,
@@ -316,363 +555,32 @@ WallSetupData wall_setup_data(const Scene& scene, const geo::Mesh& mesh) {
 
 RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFactory& factory) {
   g_interrupt = 0;
-  const std::string dir = opt.out_dir;
-  SceneConfig config = config_in;
-  if (opt.resume && !std::isnan(opt.t_end_override)) {
-    std::ostringstream v;
-    v.precision(17);
-    v << "time.t_end=" << opt.t_end_override;
-    config.set(v.str());
-  }
-  for (const std::string& a : opt.resume_sets ? *opt.resume_sets : std::vector<std::string>{}) {
-    if (!opt.resume) throw SceneError("resume_sets given to a run that is not a resume");
-    check_resume_assignment(a);
-    config.set(a);
-  }
+  const SceneConfig config = resolved_config(config_in, opt);
   const Scene scene = config.scene();
-  using Mode = RunFolder::Mode;
-  RunFolder folder = RunFolder::open(dir, opt.resume ? Mode::kResume : opt.force ? Mode::kReplace : Mode::kNew);
-  try {
-    record_outputs(folder, scene);
-    create_folders((fs::path(dir) / "logs").string());
-    setup_logging(dir, opt.quiet);
-  } catch (const std::exception& e) {  // OutputError, or spdlog's when capsim.log cannot be opened
-    const std::string m = std::string("cannot start the run: ") + e.what();
-    mark_summary(dir, "failed", m);
-    return {2, "failed", m};
-  }
-  const auto session_start = Clock::now();
-  const uint64_t hash = scene_hash(config);
-
-  const geo::Mesh mesh = build_reference_mesh(scene), initial = build_initial_mesh(scene);
-  for (const geo::Mesh* m : {&mesh, &initial})
-    if (const auto chk = geo::check_closed_surface(*m); !chk.ok) {
-      std::string p;
-      for (const auto& q : chk.problems) p += q + "; ";
-      throw SceneError(std::string(m == &mesh ? "reference" : "initial") + " mesh is not a valid closed wall: " + p);
-    }
-  const Integrator method = parse_integrator(scene.time.integrator);
-  const MeshInfo mesh_info{initial.num_nodes(), initial.num_elements(), geo::mean_edge_length(initial.X, initial.T)};
-  ObservableContext obs = make_observable_context(initial, scene.output.shape_measure == "curved",
-                                                  geo::spheroid_axis(scene.capsule.orientation_deg));
-  obs.X0 = mesh.X;  // local area dilatation against the stress-free reference
-
-  RunState st;
-  const bool adaptive = is_adaptive(method);
-  Scene active = scene;  // the phase of the schedule in effect (flow.stop_at, flow.capillary_after)
-  double dt_nominal = 0, eps = 0, dt_min = 0;
-  // A phase's nominal step; after a change of parameters, a fixed step restarts from it and an
-  // adaptive one from at most it, and the RKC spectral radius is estimated anew.
-  auto adopt_phase = [&](const Scene& phase, bool numerics_changed) {
-    active = phase;
-    dt_nominal = phase.time.dt > 0 ? phase.time.dt : automatic_dt(phase, initial);
-    eps = 1e-9 * dt_nominal;
-    dt_min = dt_nominal / 1024.0;
-    if (!numerics_changed) return;
-    st.dt = adaptive ? std::min(st.dt, dt_nominal) : dt_nominal;
-    st.spectral_radius_step = -1;
-    st.good_steps_since_rejection = 0;
-  };
-  auto record = [&](const std::vector<ParameterChange>& changes) {
-    if (changes.empty()) return;
-    folder.record("changes.csv");
-    record_changes(dir, changes);
-    for (const auto& c : changes) spdlog::info("t = {}: {} {} -> {} ({})", c.t, c.key, c.from, c.to, c.by);
-  };
-  const std::string ckdir = (fs::path(dir) / "checkpoints").string();
-  if (opt.resume) {
+  RunFolder folder = RunFolder::open(opt.out_dir, folder_mode(opt));
+  if (const std::optional<RunOutcome> refused = start_logging(folder, scene, opt.quiet)) return *refused;
+  Session run(scene, config, folder, opt);  // the capsule's meshes, the stepper, the outputs
+  run.start(config_in);                     // the initial positions, or the newest checkpoint's
+  run.connect(factory);                     // the wall and fluid sides set up
+  // The seed's algorithm (section 3.1, Fig. 3.1), one time step per pass.
+  while (run.running()) {
     try {
-      st = resume_state(dir, hash, mesh);
-    } catch (const SceneError& e) {
-      spdlog::error("{}", e.what());
-      if (const std::string err = mark_summary(dir, "failed", e.what()); !err.empty()) spdlog::error("summary.json: {}", err);
-      throw;
-    }
-    if (scene.time.t_end < st.t - 1e-12 * std::max(1.0, st.t))
-      throw SceneError(fmt::format("--t-end {:.10g} is below the run's current time t = {:.10g}: a run cannot be shortened; "
-                                   "give --t-end >= {:.10g}", scene.time.t_end, st.t, st.t));
-    const auto changes = resume_changes(config_in, config, st.t, st.step);
-    bool numerics = false;  // a new end time alone leaves the steps as they were
-    for (const auto& c : changes) numerics = numerics || c.key != "time.t_end";
-    adopt_phase(phase_before(scene, st.t, 1e-9 * st.dt), numerics);
-    record(changes);
-  } else {
-    st.X = initial.X;
-    st.motion_axis = initial_motion_axis(obs, st.X);
-    adopt_phase(scene, false);
-    st.dt = dt_nominal;
-  }
-  const double wall_time_base = st.wall_time_s;
-  auto wall_time = [&] { return wall_time_base + std::chrono::duration<double>(Clock::now() - session_start).count(); };
-
-  spdlog::info("capsim run: {} nodes, {} elements, flow {}, Ca_s = {}, lambda = {}, {} dt = {}, t_end = {}", mesh.num_nodes(),
-               mesh.num_elements(), scene.flow.kind, scene.flow.capillary, scene.flow.viscosity_ratio, scene.time.integrator,
-               st.dt, scene.time.t_end);
-
-  const std::string sid = random_session_id();
-  std::unique_ptr<FluidSide> fluid;
-  std::unique_ptr<WallSide> wall;
-  Ending end;
-  int restarts = 0;
-  auto count_restarts = [&] {
-    int r = 0;
-    if (fluid) r += fluid->restarts();
-    if (wall) r += wall->restarts();
-    return r;
-  };
-
-  std::optional<TimeseriesWriter> ts;
-  try {
-    write_file_atomic((fs::path(dir) / "scene.toml").string(), config.to_toml());
-    fluid = factory.make_fluid(scene, dir, sid);
-    wall = factory.make_wall(scene, dir, sid);
-    fluid->setup(fluid_setup_data(active, initial));
-    wall->setup(wall_setup_data(active, mesh));
-    spdlog::info("fluid: {}; wall: {}", fluid->describe(), wall->describe());
-    ts.emplace((fs::path(dir) / "timeseries.csv").string(), timeseries_columns(), opt.resume ? st.rows_written : -1);
-    if (const std::string err = write_summary(dir, "running", "", st, wall_time(), scene.time.t_end, st.dt, 0, mesh_info); !err.empty())
-      throw OutputError(err);
-  } catch (const SideError& e) {
-    spdlog::error("{}", e.what());
-    end.fail(e.what(), 3);  // the final checkpoint below lets `capsim resume` go on once the server is back
-  } catch (const OutputError& e) {
-    spdlog::error("{}", e.what());
-    end.fail(e.what(), 2);
-  }
-
-  CallTiming timing;
-  const StageFunction f = [&](double t, const geo::Points& X, const std::vector<double>& state, const geo::Points& warm) {
-    Stage s;
-    const auto t0 = Clock::now();
-    s.wall = wall->evaluate(t, X, state);
-    const auto t1 = Clock::now();
-    ++st.wall_evaluations;
-    const FluidOutput fo = fluid->evaluate(t, X, s.wall.load, warm);
-    ++st.fluid_evaluations;
-    timing.wall_call_s += std::chrono::duration<double>(t1 - t0).count();
-    timing.fluid_call_s += std::chrono::duration<double>(Clock::now() - t1).count();
-    timing.wall_compute_s += s.wall.compute_seconds;
-    timing.fluid_compute_s += fo.compute_seconds;
-    s.velocity = fo.velocity;
-    s.fluid_iterations = fo.iterations;
-    if (scene.time.volume_correction) {
-      // Remove the discrete normal flux of the fluid's velocities along ∂V/∂X, so the
-      // polyhedral volume is stationary at every stage (dV/dt = Σ v·G = 0). The boundary
-      // integral flux error is O(h²) but grows like 1/(1 − (1−λ)/(1+λ)) as λ → 0; what is
-      // removed is reported (column volume_flux_removed) so the error stays visible.
-      const geo::Points G = geo::volume_gradient(X, mesh.T);
-      const double flux = (s.velocity.array() * G.array()).sum(), gg = G.squaredNorm();
-      s.velocity -= (flux / gg) * G;
-      s.flux_removed = flux / geo::surface_area(X, mesh.T);
-    }
-    return s;
-  };
-
-  const double t_end = scene.time.t_end;
-  auto due = [&](long k, double every) { return every > 0 && k * every <= st.t + eps; };
-  std::vector<std::pair<long, double>> snapshots;
-  for (long k = 0; k < st.vtk_written; ++k) snapshots.emplace_back(k, k * scene.output.vtk_every);
-  Progress progress(opt.quiet, scene.output.progress_every_s, t_end);
-  progress.start(st.t);
-  long steps_session = 0;
-  double last_dxy = 0.0;  // for the progress line
-  bool have_dxy = false;  // from the first stage when a resumed run starts between rows
-  std::optional<RunState> previous;  // state before the last step, for rejection
-  constexpr long kRhoEvery = 25;  // steps between spectral-radius estimates (RKC)
-  int max_rkc_stages = 0;
-
-  auto save_checkpoint = [&] {
-    st.wall_time_s = wall_time();
-    if (ts) ts->sync();  // the rows it counts are on disk before the checkpoint is
-    folder.record("checkpoints/" + checkpoint_name(st.step));
-    const std::string p = write_checkpoint(ckdir, st, hash);
-    spdlog::debug("checkpoint {}", p);
-  };
-
-  std::optional<Stage> cached_first;  // stage 1 at (st.t, st.X), kept across an error-test rejection
-  const double dt_max = scene.output.every;
-  while (end.status == "completed") {
-    try {
-      if (!cached_first) cached_first = f(st.t, st.X, st.wall_state, st.last_velocity);
-      const Stage& first = *cached_first;
-      if (due(st.next_output, scene.output.every)) {
-        const auto row = observe(obs, st.t, st.step, st.dt, st.X, first.wall, first.fluid_iterations, first.flux_removed, st.motion_axis, first.velocity);
-        ts->append(row);
-        last_dxy = row[1];
-        have_dxy = true;
-        st.last_row_t = st.t;
-        while (due(st.next_output, scene.output.every)) ++st.next_output;
-        st.rows_written = ts->rows();
-      }
-      if (!have_dxy) {  // a resumed run between output rows
-        last_dxy = observe(obs, st.t, st.step, st.dt, st.X, first.wall, first.fluid_iterations, first.flux_removed, st.motion_axis, first.velocity)[1];
-        have_dxy = true;
-      }
-      if (due(st.next_vtk, scene.output.vtk_every)) {
-        const VtkFields vf{&first.velocity, &first.wall.load, &first.wall.node_tension_min, &first.wall.node_tension_max};
-        folder.record(vtk_snapshot_name(st.vtk_written));
-        write_vtk_snapshot(dir, st.vtk_written, st.t, st.X, mesh.T, vf);
-        snapshots.emplace_back(st.vtk_written, st.t);
-        write_pvd(dir, snapshots);
-        ++st.vtk_written;
-        while (due(st.next_vtk, scene.output.vtk_every)) ++st.next_vtk;
-      }
-      const bool done = st.t >= t_end - eps;
-      if (done) {
-        if (st.last_row_t != st.t) {  // t_end off the output grid: still end with a row
-          ts->append(observe(obs, st.t, st.step, st.dt, st.X, first.wall, first.fluid_iterations, first.flux_removed, st.motion_axis, first.velocity));
-          st.last_row_t = st.t;
-          st.rows_written = ts->rows();
-        }
-        break;
-      }
-      if (due(st.next_checkpoint, scene.output.checkpoint_every)) {
-        while (due(st.next_checkpoint, scene.output.checkpoint_every)) ++st.next_checkpoint;
-        save_checkpoint();
-      }
-      if (g_interrupt) {
-        end.status = "interrupted";
-        end.message = "stopped by a signal; resume with: capsim resume " + dir;
-        end.exit_code = 130;
-        break;
-      }
-      // A scheduled change takes effect for the steps from its time on (the row there is the
-      // old phase's); the sides get the new parameters and stage 1 is evaluated anew.
-      if (const Scene next = phase_from(scene, st.t, eps); next.flow.kind != active.flow.kind || next.flow.capillary != active.flow.capillary) {
-        record(scheduled_changes(active, next, st.t, st.step));
-        if (next.flow.kind != active.flow.kind) fluid->setup(fluid_setup_data(next, initial));
-        if (next.flow.capillary != active.flow.capillary) wall->setup(wall_setup_data(next, mesh));
-        adopt_phase(next, true);
-        cached_first.reset();
-        continue;
-      }
-      // Next event time: step sizes are clipped so outputs, snapshots, checkpoints and scheduled
-      // changes fall exactly on their grids (and a resumed run takes the very same steps).
-      double t_event = std::min(t_end, next_change_time(scene, st.t, eps));
-      if (scene.output.every > 0) t_event = std::min(t_event, st.next_output * scene.output.every);
-      if (scene.output.vtk_every > 0) t_event = std::min(t_event, st.next_vtk * scene.output.vtk_every);
-      if (scene.output.checkpoint_every > 0) t_event = std::min(t_event, st.next_checkpoint * scene.output.checkpoint_every);
-      const bool hit = t_event - st.t <= st.dt * (1 + 1e-9);
-      const double h = hit ? t_event - st.t : st.dt;
-      previous = st;
-      int rkc_stage_count = 2;
-      if (is_rkc(method)) {
-        // ρ(∂v/∂x) by the power method every kRhoEvery steps (and at the first): it moves
-        // slowly with the deformation. Margin 1.25: the power method approaches ρ from below.
-        if (st.spectral_radius_step < 0 || st.step - st.spectral_radius_step >= kRhoEvery) {
-          int n = 0;
-          st.spectral_radius = spectral_radius(f, st.t, st.X, first, &n);
-          st.spectral_radius_step = st.step;
-          spdlog::debug("spectral radius {} at t = {} ({} evaluations)", st.spectral_radius, st.t, n);
-        }
-        rkc_stage_count = rkc_stages(1.25 * h * st.spectral_radius);
-        max_rkc_stages = std::max(max_rkc_stages, rkc_stage_count);
-      }
-      // Blow-up checks and the volume projection, applied to the new positions before anything
-      // is evaluated there.
-      std::string refusal;
-      const StepFinisher finish = [&](geo::Points& Xn) {
-        if (!Xn.allFinite()) {
-          refusal = "non-finite positions after the step from t = " + std::to_string(st.t) + " (dt = " + std::to_string(h) + "): unstable; reduce time.dt (Eq. 3.1: dt < O(dx Ca_s))";
-          return false;
-        }
-        const double vol = geo::enclosed_volume(Xn, mesh.T);
-        const double verr = std::abs(vol - obs.volume0) / obs.volume0;
-        if (verr > scene.time.max_volume_error) {
-          refusal = "relative volume error " + std::to_string(verr) + " exceeds time.max_volume_error = " + std::to_string(scene.time.max_volume_error) + " at t = " + std::to_string(st.t + h) + ": unstable or under-resolved; reduce time.dt";
-          return false;
-        }
-        if (scene.time.volume_correction) {
-          // The stages' flux removal makes dV/dt = 0 at each stage; what is left is the step's
-          // O(dt²) volume change (the volume is not linear in X). One Newton step along ∂V/∂X
-          // puts it back to O(ΔV²): a displacement ~ΔV/A normal to the wall, far below the
-          // time error (large RKC2 steps: 1e-4 → 1e-8).
-          const geo::Points G = geo::volume_gradient(Xn, mesh.T);
-          const double g2 = G.squaredNorm();
-          if (g2 > 0) Xn += ((obs.volume0 - vol) / g2) * G;
-        }
-        return true;
-      };
-      StepResult r = advance(method, f, st.t, h, st.X, first, rkc_stage_count, finish);
-      if (adaptive) {
-        const StepControl c = is_rkc(method) ? control_step_rkc(h, r.error_estimate, scene.time.tolerance)
-                                             : control_step(h, r.error_estimate, scene.time.tolerance);
-        if (!c.accept) {
-          st.dt = std::max(c.next_dt, dt_min);
-          ++st.rejected_steps;
-          if (st.dt > dt_min) continue;  // retry from the same state; stage 1 is reused
-          throw SideError(FailureKind::kNumerical, "adaptive step size fell below dt_min = " + std::to_string(dt_min));
-        }
-        // Grow from the nominal step, not from a step clipped short by an output time.
-        st.dt = std::min(hit ? std::max(st.dt, c.next_dt) : c.next_dt, dt_max);
-      }
-      if (!r.acceptable) throw SideError(FailureKind::kNumerical, refusal);
-      st.X = std::move(r.X);
-      st.wall_state = std::move(r.wall_state);
-      st.last_velocity = std::move(r.last_velocity);
-      st.motion_axis = track_motion_axis(obs, st.X, st.motion_axis);  // every step: one physical axis
-      st.t = hit ? t_event : st.t + h;
-      ++st.step;
-      cached_first.reset();
-      if (r.next_first) cached_first = std::move(r.next_first);  // RKC: v at the new point is known
-      ++steps_session;
-      // After a rejection, a fixed-step run earns its nominal dt back: double it after 50
-      // good steps, so one transient failure does not slow the rest of the run.
-      if (!adaptive && st.dt < dt_nominal && ++st.good_steps_since_rejection >= 50) {
-        st.dt = std::min(2 * st.dt, dt_nominal);
-        st.good_steps_since_rejection = 0;
-      }
-      progress.update(st.t, st.step, last_dxy, steps_session);
+      const Stage& first = run.first_stage();  // q = wall(x_n), v = fluid(x_n, q), flux removed
+      run.write_due_outputs(first);            // the rows and snapshots at t_n
+      if (run.finished(first)) break;          // t_n = t_end
+      run.write_checkpoint_if_due();
+      if (run.stop_if_interrupted()) break;
+      if (run.change_phase_if_due()) continue;  // flow.stop_at, flow.capillary_after
+      run.step();  // x_{n+1} from v (Eq. 2.75), the volume projection, the step control
     } catch (const SideError& e) {
-      if (e.kind() == FailureKind::kNumerical && scene.time.on_failure == "halve" && previous && st.dt / 2 >= dt_min) {
-        const long fe = st.fluid_evaluations, we = st.wall_evaluations;
-        st = *previous;  // reject: back to the state before the failed step
-        st.fluid_evaluations = fe, st.wall_evaluations = we;
-        cached_first.reset();
-        st.dt /= 2;
-        ++st.rejected_steps;
-        st.good_steps_since_rejection = 0;
-        spdlog::warn("step rejected ({}); retrying from t = {} with dt = {}", e.what(), st.t, st.dt);
-        continue;
-      }
-      if (e.kind() == FailureKind::kNumerical && previous) {
-        const long fe = st.fluid_evaluations, we = st.wall_evaluations;
-        st = *previous;
-        st.fluid_evaluations = fe, st.wall_evaluations = we;
-      }
-      spdlog::error("{}", e.what());
-      end.fail(e.what(), e.kind() == FailureKind::kUnreachable ? 3 : 2);
+      run.fail_or_retry(e);  // docs/errors.md: halve dt and retry, or stop
     } catch (const OutputError& e) {  // full disk, file-size limit, I/O error: the rows so far stay valid
-      spdlog::error("{}", e.what());
-      end.fail(e.what(), 2);
+      run.fail(e.what(), 2);
     } catch (const std::exception& e) {
-      spdlog::error("internal error: {}", e.what());
-      end.fail(std::string("internal error: ") + e.what(), 2);
+      run.fail(std::string("internal error: ") + e.what(), 2);
     }
   }
-  progress.finish();
-  if (is_rkc(method))
-    spdlog::info("RKC2: up to {} stages per step this session; last spectral radius estimate {:.4g} at step {}",
-                 max_rkc_stages, st.spectral_radius, st.spectral_radius_step);
-  restarts = count_restarts();
-  if (fluid) timing.fluid_peak_mb = fluid->peak_memory_bytes() / 1048576.0;
-  if (wall) timing.wall_peak_mb = wall->peak_memory_bytes() / 1048576.0;
-  try {
-    save_checkpoint();
-  } catch (const std::exception& e) {
-    spdlog::error("final checkpoint failed: {}", e.what());
-    end.fail(std::string("final checkpoint: ") + e.what(), 2);
-  }
-  if (const std::string err = write_summary(dir, end.status, end.message, st, wall_time(), t_end, st.dt, restarts, mesh_info, timing);
-      !err.empty()) {
-    // Even the in-place rewrite failed (a full disk): the exit code and stderr carry the status.
-    const std::string cause = "summary.json not written (" + err + ")";
-    if (end.status == "failed") end.message += "; " + cause;
-    else end.fail(cause, 2);
-    spdlog::error("{}", cause);
-  }
-  log_session_end(dir, end.status, st, wall_time(), t_end, timing);
-  return {end.exit_code, end.status, end.message};
+  return run.finish();  // the final checkpoint, summary.json
 }
 
 }  // namespace capsim::orch

@@ -54,11 +54,6 @@ std::unique_ptr<SideFactory> default_side_factory();
 /// DIR as a run folder first (orchestrator/run_folder.hpp: RunFolderError when refused).
 RunOutcome execute(const SceneConfig& config, const RunOptions& options, SideFactory& factory);
 
-/// Automatic time step of a scene (time.dt = 0): a fraction of the membrane stability limit
-/// γ̇Δt < O(Δx Ca_s) of Eq. 3.1 (0.12·Δx·Ca_s, half the smallest measured limit), capped by the output
-/// interval and rounded so an integer number of steps fills it.
-double automatic_dt(const Scene& scene, const geo::Mesh& mesh);
-
 /// Ask a running execute() to stop after the current step with a checkpoint (signal-safe).
 void request_interrupt();
 
