@@ -17,7 +17,9 @@ double OutputSchedule::interval(Grid g) const {
 }
 
 long RunState::*OutputSchedule::counter(Grid g) {
-  return g == Grid::kRows ? &RunState::next_output : g == Grid::kSnapshots ? &RunState::next_vtk : &RunState::next_checkpoint;
+  return g == Grid::kRows        ? &RunState::next_output
+         : g == Grid::kSnapshots ? &RunState::next_vtk
+                                 : &RunState::next_checkpoint;
 }
 
 bool OutputSchedule::due(Grid g, const RunState& st, double eps) const {

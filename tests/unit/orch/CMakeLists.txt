@@ -4,3 +4,6 @@ capsim_add_test(test_orch_integrator SOURCES test_integrator.cpp LIBS capsim::or
 capsim_add_test(test_orch_run SOURCES test_run.cpp LIBS capsim::orch LABELS unit)
 capsim_add_test(test_orch_stub_sides SOURCES test_stub_sides.cpp LIBS capsim::orch LABELS unit)
 capsim_add_test(test_orch_run_folder SOURCES test_run_folder.cpp LIBS capsim::orch LABELS unit)
+capsim_add_test(test_orch_time_stepper SOURCES test_time_stepper.cpp LIBS capsim::orch LABELS unit)
+capsim_add_test(test_orch_volume_constraint SOURCES test_volume_constraint.cpp LIBS capsim::orch LABELS unit)
+capsim_add_test(test_orch_output_schedule SOURCES test_output_schedule.cpp LIBS capsim::orch LABELS unit)

@@ -1,0 +1,240 @@
+// Verify that the TimeStepper clips steps to land exactly on an event time, that its adaptive
+// error test rejects exactly the steps whose estimate exceeds the tolerance and retries them
+// with the first stage reused, that a numerical failure restores the state before the step and
+// halves dt (or stops), that a fixed step doubles back after StepperOptions::regrow_after good
+// steps, that RKC2 renews its spectral radius every rho_every steps and takes
+// rkc_stages(rho_margin·dt·ρ) stages (second order with them), and that automatic_dt lands on
+// the output grid. The model problem is dx/dt = −K x (exact solution e^{−k t}; K = 1 unless stiff).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "geometry/icosphere.hpp"
+#include "geometry/surface.hpp"
+#include "orchestrator/time_stepper.hpp"
+
+using namespace capsim;
+using namespace capsim::orch;
+
+namespace {
+Scene scene_of(const std::string& integrator, double tolerance = 1e-4) {
+  Scene s;
+  s.time.integrator = integrator;
+  s.time.tolerance = tolerance;
+  s.output.every = 10.0;  // the adaptive methods' largest step
+  return s;
+}
+
+/// dx/dt = −k x for the rows' k (one row: the scalar ODE); counts its calls, also in `counted`
+/// (as the run counts its evaluations in the state it steps).
+struct Decay {
+  Eigen::VectorXd k = Eigen::VectorXd::Ones(1);
+  int calls = 0;
+  bool fail_next = false;
+  RunState* counted = nullptr;
+  StageFunction f() {
+    return [this](double, const geo::Points& X, const std::vector<double>&, const geo::Points&) {
+      ++calls;
+      if (counted) ++counted->fluid_evaluations;
+      if (fail_next) fail_next = false, throw SideError(FailureKind::kNumerical, "no convergence (test)");
+      Stage s;
+      s.velocity = -(k.asDiagonal() * X);
+      return s;
+    };
+  }
+};
+
+RunState start(TimeStepper& stepper, double dt_nominal, int rows = 1) {
+  RunState st;
+  st.X = geo::Points::Ones(rows, 3);
+  stepper.adopt_phase(dt_nominal, false, st);
+  st.dt = stepper.dt_nominal();
+  return st;
+}
+}  // namespace
+
+TEST(TimeStepper, FixedStepsLandExactlyOnTheEventAndKeepTheirSize) {
+  Decay d;
+  TimeStepper stepper(scene_of("rk2"), d.f());
+  RunState st = start(stepper, 0.3);
+  int steps = 0;
+  for (; st.t < 1.0; ++steps) ASSERT_TRUE(stepper.step(st, 1.0));
+  EXPECT_EQ(steps, 4);    // 0.3, 0.6, 0.9, then 0.1 to the event
+  EXPECT_EQ(st.t, 1.0);   // exactly on it, not 1.2 nor 0.99999…
+  EXPECT_EQ(st.dt, 0.3);  // a step clipped by an event leaves the nominal one
+  EXPECT_EQ(st.step, 4);
+  // Heun on x' = −x: the step's amplification 1 − h + h²/2.
+  const double g = 1 - 0.3 + 0.045, last = 1 - (1.0 - 0.9) + 0.005;
+  EXPECT_NEAR(st.X(0, 0), g * g * g * last, 1e-15);
+  // An event within dt·(1 + grid_tolerance) of t is reached in one step, exactly.
+  const double t_event = st.t + 0.3 * (1 + 0.5 * stepper.options().grid_tolerance);
+  ASSERT_TRUE(stepper.step(st, t_event));
+  EXPECT_EQ(st.t, t_event);
+}
+
+TEST(TimeStepper, AdaptiveErrorTestRejectsExactlyTheStepsAboveTheToleranceAndReusesStageOne) {
+  // Heun–Euler on x' = −x from x = 1: the estimate |x_Heun − x_Euler| = h²/2 exactly, so a step
+  // h is accepted iff h²/2 ≤ tolerance.
+  const double tolerance = 1e-6;
+  Decay d;
+  TimeStepper stepper(scene_of("adaptive", tolerance), d.f());
+  RunState st = start(stepper, 0.5);
+  int attempts = 0;
+  double rejected_h = 0, h = st.dt;
+  for (;; ++attempts) {
+    h = st.dt;
+    if (stepper.step(st, 10.0)) break;
+    rejected_h = h;
+    EXPECT_EQ(st.t, 0.0);
+    EXPECT_GT(h * h / 2, tolerance);
+    EXPECT_LT(st.dt, h);
+  }
+  ++attempts;
+  EXPECT_GE(st.rejected_steps, 1);
+  EXPECT_EQ(st.rejected_steps, attempts - 1);
+  EXPECT_LE(h * h / 2, tolerance);  // the accepted step meets it
+  EXPECT_GT(rejected_h * rejected_h / 2, tolerance);
+  EXPECT_EQ(st.t, h);
+  EXPECT_EQ(d.calls, 1 + attempts);  // stage 1 once, stage 2 per attempt
+  EXPECT_NEAR(st.X(0, 0), 1 - h + h * h / 2, 1e-15);
+}
+
+TEST(TimeStepper, AdaptiveStepBelowDtMinIsANumericalFailure) {
+  Decay d;  // h²/2 ≤ 1e-14 needs h ≤ 1.4e-7, below dt_min = 0.5/1024
+  TimeStepper stepper(scene_of("adaptive", 1e-14), d.f());
+  RunState st = start(stepper, 0.5);
+  EXPECT_DOUBLE_EQ(stepper.dt_min(), 0.5 / 1024);
+  try {
+    while (!stepper.step(st, 10.0)) {
+    }
+    FAIL() << "accepted a step of " << st.t;
+  } catch (const SideError& e) {
+    EXPECT_EQ(e.kind(), FailureKind::kNumerical);
+    EXPECT_NE(std::string(e.what()).find("fell below dt_min"), std::string::npos) << e.what();
+  }
+}
+
+TEST(TimeStepper, NumericalFailureRestoresTheStateAndHalvesDtWhichDoublesBackAfterGoodSteps) {
+  Decay d;
+  TimeStepper stepper(scene_of("rk2"), d.f());
+  RunState st = start(stepper, 0.1);
+  d.counted = &st;
+  const RunState before = st;
+  ASSERT_TRUE(stepper.step(st, 10.0));
+  // v cannot be evaluated at the new point (its stage 1 fails): the step that led there is
+  // undone, from the state before it.
+  d.fail_next = true;
+  EXPECT_THROW(stepper.step(st, 10.0), SideError);
+  ASSERT_TRUE(stepper.recover(st, "test"));
+  EXPECT_EQ(st.t, before.t);
+  EXPECT_EQ(st.step, before.step);
+  EXPECT_EQ(st.X, before.X);
+  EXPECT_EQ(st.dt, 0.05);
+  EXPECT_EQ(st.rejected_steps, 1);
+  EXPECT_EQ(st.fluid_evaluations, d.calls);  // the evaluations spent are still counted
+  const long regrow = stepper.options().regrow_after;
+  for (long i = 0; i < regrow - 1; ++i) ASSERT_TRUE(stepper.step(st, 10.0));
+  EXPECT_EQ(st.dt, 0.05);
+  ASSERT_TRUE(stepper.step(st, 10.0));
+  EXPECT_EQ(st.dt, 0.1);  // the regrow_after-th good step earns dt back
+}
+
+TEST(TimeStepper, NumericalFailureStopsWithOnFailureStopOrBelowDtMin) {
+  for (const bool stop : {true, false}) {
+    Decay d;
+    Scene s = scene_of("euler");
+    if (stop) s.time.on_failure = "stop";
+    TimeStepper stepper(s, d.f());
+    RunState st = start(stepper, 0.1);
+    if (!stop) st.dt = 1.5 * stepper.dt_min();  // dt/2 would be below dt_min
+    const double t = st.t;
+    ASSERT_TRUE(stepper.step(st, 10.0));
+    d.fail_next = true;
+    EXPECT_THROW(stepper.step(st, 10.0), SideError);
+    EXPECT_FALSE(stepper.recover(st, "test"));
+    EXPECT_EQ(st.t, t);  // restored all the same: the final checkpoint is a usable state
+    EXPECT_EQ(st.rejected_steps, 0);
+  }
+}
+
+TEST(TimeStepper, RefusedOrNonFiniteEndStateIsANumericalFailureAndChangesNothing) {
+  Decay d;
+  const EndCheck check = [](geo::Points&, double t) { return t > 0.25 ? std::string("refused (test)") : ""; };
+  TimeStepper stepper(scene_of("rk2"), d.f(), check);
+  RunState st = start(stepper, 0.1);
+  ASSERT_TRUE(stepper.step(st, 10.0));
+  ASSERT_TRUE(stepper.step(st, 10.0));
+  try {
+    stepper.step(st, 10.0);
+    FAIL();
+  } catch (const SideError& e) {
+    EXPECT_EQ(e.kind(), FailureKind::kNumerical);
+    EXPECT_STREQ(e.what(), "refused (test)");
+  }
+  EXPECT_EQ(st.step, 2);
+  d.k(0) = INFINITY;
+  TimeStepper blowup(scene_of("euler"), d.f());
+  RunState b = start(blowup, 0.1);
+  try {
+    blowup.step(b, 10.0);
+    FAIL();
+  } catch (const SideError& e) {
+    EXPECT_NE(std::string(e.what()).find("non-finite positions after the step from t = 0"), std::string::npos);
+  }
+}
+
+TEST(TimeStepper, Rkc2RenewsTheSpectralRadiusOnScheduleAndTakesTheStagesItNeeds) {
+  Decay d;
+  d.k = Eigen::VectorXd::LinSpaced(20, 1.0, 50.0);
+  d.k(19) = 200.0;  // a gap, as between the membrane's stiff modes and the flow
+  TimeStepper stepper(scene_of("rkc2"), d.f());
+  const double dt = 0.05;  // dt·ρ = 10: RK2 would blow up (limit 2)
+  RunState st = start(stepper, dt, 20);
+  const StepperOptions& o = stepper.options();
+  ASSERT_TRUE(stepper.step(st, 10.0));
+  EXPECT_EQ(st.spectral_radius_step, 0);
+  EXPECT_NEAR(st.spectral_radius, 200.0, 2.0);  // the power method's 1 % agreement
+  const int s = rkc_stages(o.rho_margin * dt * st.spectral_radius);
+  const int calls = d.calls;
+  ASSERT_TRUE(stepper.step(st, 10.0));
+  EXPECT_EQ(d.calls - calls, s);  // s − 1 inner stages and the end stage; stage 1 was known
+  while (st.step < 2 * o.rho_every + 1) ASSERT_TRUE(stepper.step(st, 10.0));
+  EXPECT_EQ(st.spectral_radius_step, 2 * o.rho_every);
+  EXPECT_LT(st.X.cwiseAbs().maxCoeff(), 1.0);  // stable: every mode decays
+  stepper.adopt_phase(dt, true, st);           // a change of parameters: ρ estimated anew
+  EXPECT_EQ(st.spectral_radius_step, -1);
+  ASSERT_TRUE(stepper.step(st, 10.0));
+  EXPECT_EQ(st.spectral_radius_step, st.step - 1);
+}
+
+TEST(TimeStepper, AutomaticDtIsBelowTheStabilityLimitAndFillsTheOutputIntervalExactly) {
+  const geo::Mesh mesh = geo::make_sphere(geo::BaseSolid::kIcosahedron, 2);
+  const double dx = geo::mean_edge_length(mesh.X, mesh.T);
+  Scene s;  // Ca_s = 0.6, output.every = 0.1
+  s.time.integrator = "rk2";
+  const StepperOptions o;
+  const double dt = automatic_dt(s, mesh), bound = o.stability_fraction * dx * s.flow.capillary;
+  const double n = s.output.every / dt;
+  EXPECT_LE(dt, bound);
+  EXPECT_NEAR(n, std::round(n), 1e-9);
+  EXPECT_GT(dt, bound * (std::round(n) - 1) / std::round(n));  // the largest such step
+  s.time.integrator = "rkc2";  // accuracy-bound: accuracy_travel·Δx, capped by the interval
+  EXPECT_LE(automatic_dt(s, mesh), std::min(o.accuracy_travel * dx, s.output.every));
+  s.time.dt = 0.003;
+  EXPECT_EQ(nominal_dt(s, mesh), 0.003);
+}
+
+TEST(TimeStepper, Rkc2WithItsChosenStagesIsSecondOrderOnTheStiffProblem) {
+  // The slow mode's error at t = 2 for dt and dt/2 (the stage counts differ: s follows dt·ρ).
+  double err[2];
+  for (int i = 0; i < 2; ++i) {
+    Decay d;
+    d.k = Eigen::VectorXd::LinSpaced(20, 1.0, 50.0);
+    d.k(19) = 200.0;
+    TimeStepper stepper(scene_of("rkc2"), d.f());
+    RunState st = start(stepper, 0.1 / (1 << i), 20);
+    while (st.t < 2.0) ASSERT_TRUE(stepper.step(st, 2.0));
+    err[i] = std::abs(st.X(0, 0) - std::exp(-2.0));
+  }
+  EXPECT_NEAR(std::log2(err[0] / err[1]), 2.0, 0.2);
+}
