@@ -47,6 +47,7 @@ add_library(capsim::cholmod ALIAS capsim_cholmod)
 
 add_subdirectory(protocol)
 add_subdirectory(geometry)
+add_subdirectory(io)
 add_subdirectory(analysis)
 add_subdirectory(fluid_solver)
 add_subdirectory(shell_solver)

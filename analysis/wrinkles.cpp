@@ -15,6 +15,7 @@
 
 #include "geometry/ellipsoid.hpp"
 #include "geometry/surface.hpp"
+#include "io/surface_files.hpp"
 
 namespace capsim::analysis {
 namespace {
@@ -343,44 +344,11 @@ std::string read_all(const std::string& path) {
   o << f.rdbuf();
   return o.str();
 }
-// Text of the first <DataArray …> whose opening tag contains `key`, after position `from`.
-std::string data_array(const std::string& s, const std::string& key, const std::string& path) {
-  size_t p = s.find(key);
-  if (p == std::string::npos) throw std::runtime_error(path + ": no " + key);
-  const size_t b = s.find('>', p);
-  const size_t e = s.find("</DataArray>", b);
-  if (b == std::string::npos || e == std::string::npos) throw std::runtime_error(path + ": truncated at " + key);
-  return s.substr(b + 1, e - b - 1);
-}
 }  // namespace
 
 SurfaceSnapshot read_vtp_surface(const std::string& path) {
-  const std::string s = read_all(path);
-  auto attr = [&](const std::string& name) {
-    const size_t p = s.find(name + "=\"");
-    if (p == std::string::npos) throw std::runtime_error(path + ": no " + name);
-    return std::stol(s.substr(p + name.size() + 2));
-  };
-  const long n = attr("NumberOfPoints"), ne = attr("NumberOfPolys");
-  SurfaceSnapshot out;
-  out.path = path;
-  {
-    std::istringstream in(data_array(s, "Name=\"TimeValue\"", path));
-    in >> out.t;
-  }
-  const size_t pts = s.find("<Points>");
-  if (pts == std::string::npos) throw std::runtime_error(path + ": no <Points>");
-  std::istringstream px(data_array(s.substr(pts), "<DataArray", path));
-  out.X.resize(n, 3);
-  for (long i = 0; i < n; ++i)
-    for (int k = 0; k < 3; ++k)
-      if (!(px >> out.X(i, k))) throw std::runtime_error(path + ": short Points");
-  std::istringstream pc(data_array(s, "Name=\"connectivity\"", path));
-  out.T.resize(ne, 3);
-  for (long e = 0; e < ne; ++e)
-    for (int k = 0; k < 3; ++k)
-      if (!(pc >> out.T(e, k))) throw std::runtime_error(path + ": short connectivity");
-  return out;
+  io::SurfaceFile f = io::read_vtp(path);
+  return {std::move(f.X), std::move(f.T), f.time, path};
 }
 
 SurfaceSnapshot snapshot_at(const std::string& dir, double t) {

@@ -25,7 +25,7 @@
 //    "Wrinkles" reports both with their scatter;
 //  - "wrinkled" iff at least 4 extrema (two maxima and two minima) lie in the window on one
 //    side: fewer are the smooth departure of the capsule from its ellipsoid (spacing ~ ℓ).
-// The numerics take Eigen arrays and do no I/O; read_vtp_surface is the file reader.
+// The numerics take Eigen arrays and do no I/O; read_vtp_surface reads a snapshot (io::read_vtp).
 #pragma once
 
 #include <string>
@@ -101,7 +101,8 @@ struct SurfaceSnapshot {
   double t = 0;
   std::string path;
 };
-/// Read positions and triangles of a vtk/step_*.vtp snapshot written by write_vtk_snapshot.
+/// Read positions and triangles of a vtk/step_*.vtp snapshot written by write_vtk_snapshot
+/// (io::read_vtp; throws io::MeshFileError, a std::runtime_error).
 SurfaceSnapshot read_vtp_surface(const std::string& path);
 /// The snapshot of run folder `dir` whose time is nearest `t` (t < 0: the last one), from
 /// capsule.pvd. Throws std::runtime_error if the run has no VTK snapshots.

@@ -2,6 +2,7 @@ add_library(capsim_geometry
   mesh.cpp
   icosphere.cpp
   surface.cpp
+  surface_import.cpp
   profile.cpp
   curved_geometry.cpp
   ellipsoid.cpp

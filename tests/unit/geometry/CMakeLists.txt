@@ -6,3 +6,4 @@ capsim_add_test(geo_profile SOURCES test_profile.cpp LIBS capsim::geometry LABEL
 capsim_add_test(geo_ellipsoid SOURCES test_ellipsoid.cpp LIBS capsim::geometry LABELS unit)
 capsim_add_test(geo_quadrature SOURCES test_quadrature.cpp LIBS capsim::geometry LABELS unit)
 capsim_add_test(geo_orientation SOURCES test_orientation.cpp LIBS capsim::geometry LABELS unit)
+capsim_add_test(geo_surface_import SOURCES test_surface_import.cpp LIBS capsim::geometry LABELS unit)
