@@ -7,6 +7,7 @@
 #include <iostream>
 #include <limits>
 
+#include "orchestrator/capsule_shape.hpp"
 #include "orchestrator/post_scripts.hpp"
 #include "orchestrator/run.hpp"
 #include "orchestrator/scene.hpp"
@@ -128,6 +129,7 @@ int main(int argc, char** argv) {
       SceneConfig c = SceneConfig::from_file(scene_path);
       for (const auto& s : sets) c.set(s);
       c.validate();
+      build_reference_mesh(c.scene()), build_initial_mesh(c.scene());  // a bad capsule.mesh_file is a bad scene
       std::cout << c.to_toml();
       return 0;
     }

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <sstream>
@@ -26,10 +27,12 @@ struct KeySpec {
 
 const std::vector<KeySpec>& schema() {
   static const std::vector<KeySpec> s = {
-      {"capsule.shape", Type::kString, std::string("sphere"), {"sphere", "spheroid", "rbc"}, -INFINITY, INFINITY, false, "initial shape, equal-volume radius 1: sphere, spheroid of capsule.aspect_ratio, or rbc (the Evans-Fung biconcave disc)"},
+      {"capsule.shape", Type::kString, std::string("sphere"), {"sphere", "spheroid", "rbc", "file"}, -INFINITY, INFINITY, false, "initial shape, equal-volume radius 1: sphere, spheroid of capsule.aspect_ratio, rbc (the Evans-Fung biconcave disc), or file (the mesh of capsule.mesh_file)"},
+      {"capsule.mesh_file", Type::kString, std::string(""), {}, -INFINITY, INFINITY, false, "the closed P1 triangle surface of capsule.shape = \"file\": .off, .obj (triangles only), .stl (ASCII or binary) or .vtp (ASCII, as capsim writes it); checked closed, manifold, connected, not self-intersecting, and turned outward; a relative path is taken from the scene file's folder (from the working folder in --set)"},
+      {"capsule.mesh_scaling", Type::kString, std::string("equal-volume"), {"equal-volume", "none"}, -INFINITY, INFINITY, false, "capsule.mesh_file's coordinates: equal-volume = volume centroid moved to the origin and scaled to equal-volume radius 1 (flat facets), none = used as written (a mesh already in units of the radius, e.g. a capsim vtk/step_*.vtp)"},
       {"capsule.aspect_ratio", Type::kNumber, 1.0, {}, 0.0, INFINITY, true, "a/b of the spheroid (> 1 prolate, < 1 oblate)"},
-      {"capsule.orientation_deg", Type::kNumber, 0.0, {}, -360, 360, false, "zeta0: tilt of the revolution axis (e_z) about e_x, degrees"},
-      {"capsule.reference", Type::kString, std::string("initial"), {"initial", "sphere", "spheroid"}, -INFINITY, INFINITY, false, "stress-free shape of the wall, equal-volume radius 1: the initial shape, the sphere, or a spheroid of capsule.reference_aspect_ratio tilted like the capsule"},
+      {"capsule.orientation_deg", Type::kNumber, 0.0, {}, -360, 360, false, "zeta0: tilt of the revolution axis (e_z; of a file shape, the file's z axis) about e_x, degrees"},
+      {"capsule.reference", Type::kString, std::string("initial"), {"initial", "sphere", "spheroid"}, -INFINITY, INFINITY, false, "stress-free shape of the wall, equal-volume radius 1: the initial shape, the sphere, or a spheroid of capsule.reference_aspect_ratio tilted like the capsule (of a file shape: its radial projection, for star-shaped meshes only)"},
       {"capsule.reference_aspect_ratio", Type::kNumber, 1.0, {}, 0.0, INFINITY, true, "a/b of the reference spheroid"},
       {"capsule.prestress", Type::kNumber, 0.0, {}, -1.0, INFINITY, true, "alpha_p: the initial positions are (1 + alpha_p) times those of capsule.shape (Lac & Barthes-Biesel 2005)"},
       {"mesh.base", Type::kString, std::string("icosahedron"), {"icosahedron", "octahedron"}, -INFINITY, INFINITY, false, "solid subdivided into the sphere mesh"},
@@ -227,6 +230,12 @@ SceneValue from_node(const KeySpec& k, const toml::node& n, const std::string& w
   return fail();
 }
 
+/// `path` made absolute against the folder `base` (unchanged if it is absolute already).
+std::string absolute_path(const std::string& path, const std::filesystem::path& base) {
+  const std::filesystem::path p(path);
+  return p.is_absolute() ? path : (base / p).lexically_normal().string();
+}
+
 /// flow.capillary_after: pairs (T_i, Ca_i), T_i > 0 increasing, Ca_i > 0.
 void check_capillary_schedule(const std::vector<double>& v) {
   auto fail = [&](const std::string& why) { throw SceneError("scene key 'flow.capillary_after' = " + show(v) + ": " + why); };
@@ -240,6 +249,25 @@ void check_capillary_schedule(const std::vector<double>& v) {
 template <class T>
 T get(const std::map<std::string, SceneValue>& m, const std::string& key) {
   return std::get<T>(m.at(key));
+}
+
+/// capsule.shape = "file" and capsule.mesh_file go together; the file is a P1 mesh of its own,
+/// so the keys that build the icosphere must keep their defaults.
+void check_file_shape(const std::map<std::string, SceneValue>& m) {
+  const bool file = get<std::string>(m, "capsule.shape") == "file";
+  const std::string& path = get<std::string>(m, "capsule.mesh_file");
+  if (file && path.empty()) throw SceneError("scene key 'capsule.mesh_file' is empty: capsule.shape = \"file\" needs the path of a mesh file");
+  if (!file && !path.empty())
+    throw SceneError("scene key 'capsule.mesh_file' = \"" + path + "\": only used with capsule.shape = \"file\"; set the shape or remove the key");
+  if (!file && get<std::string>(m, "capsule.mesh_scaling") != "equal-volume")
+    throw SceneError("scene key 'capsule.mesh_scaling' = " + show(m.at("capsule.mesh_scaling")) + ": only used with capsule.shape = \"file\"");
+  if (!file) return;
+  if (get<std::string>(m, "mesh.element") != "p1")
+    throw SceneError("scene key 'mesh.element' = " + show(m.at("mesh.element")) + ": capsule.shape = \"file\" reads flat P1 triangles; use \"p1\"");
+  for (const char* key : {"mesh.subdivisions", "mesh.base"})
+    if (!(m.at(key) == find_spec(key)->default_value))
+      throw SceneError("scene key '" + std::string(key) + "' = " + show(m.at(key)) +
+                       ": does not apply to capsule.shape = \"file\" (the file is the mesh); remove the key");
 }
 
 }  // namespace
@@ -284,7 +312,12 @@ SceneConfig SceneConfig::from_file(const std::string& path) {
   if (!in) throw SceneError("cannot read scene file '" + path + "'");
   std::stringstream ss;
   ss << in.rdbuf();
-  return from_toml(ss.str(), path);
+  SceneConfig c = from_toml(ss.str(), path);
+  // A relative mesh path is the scene file's neighbour; kept absolute so that the resolved
+  // scene.toml in the run folder (and a resume from it) names the same file.
+  auto& mesh = std::get<std::string>(c.values_.at("capsule.mesh_file"));
+  if (!mesh.empty()) mesh = absolute_path(mesh, std::filesystem::absolute(path).parent_path());
+  return c;
 }
 
 void SceneConfig::set(const std::string& assignment) {
@@ -306,6 +339,8 @@ void SceneConfig::set(const std::string& assignment) {
       throw SceneError("--set " + key + "=" + text + ": scene key '" + key + "' must be " + type_name(k->type));
     }
   }
+  if (key == "capsule.mesh_file" && !std::get<std::string>(v).empty())
+    v = absolute_path(std::get<std::string>(v), std::filesystem::current_path());
   assign(key, v, "--set");
 }
 
@@ -324,6 +359,7 @@ void SceneConfig::validate() const {
   check_capillary_schedule(get<std::vector<double>>(m, "flow.capillary_after"));
   if (get<std::string>(m, "capsule.shape") != "spheroid" && get<double>(m, "capsule.aspect_ratio") != 1.0)
     fail("scene key 'capsule.aspect_ratio' = " + show(m.at("capsule.aspect_ratio")) + ": only used with capsule.shape = \"spheroid\"; set the shape or remove the key");
+  check_file_shape(m);
   if (get<std::string>(m, "capsule.reference") != "spheroid" && get<double>(m, "capsule.reference_aspect_ratio") != 1.0)
     fail("scene key 'capsule.reference_aspect_ratio' = " + show(m.at("capsule.reference_aspect_ratio")) + ": only used with capsule.reference = \"spheroid\"; set the reference or remove the key");
   if (get<std::string>(m, "wall.model") == "shell" && get<double>(m, "wall.poisson") > 0.5)
@@ -363,6 +399,8 @@ Scene SceneConfig::scene() const {
   s.capsule.reference = get<std::string>(m, "capsule.reference");
   s.capsule.reference_aspect_ratio = get<double>(m, "capsule.reference_aspect_ratio");
   s.capsule.prestress = get<double>(m, "capsule.prestress");
+  s.capsule.mesh_file = get<std::string>(m, "capsule.mesh_file");
+  s.capsule.mesh_scaling = get<std::string>(m, "capsule.mesh_scaling");
   s.mesh.base = get<std::string>(m, "mesh.base");
   s.mesh.subdivisions = static_cast<int>(get<double>(m, "mesh.subdivisions"));
   s.mesh.element = get<std::string>(m, "mesh.element");

@@ -22,12 +22,14 @@ using SceneValue = std::variant<std::string, double, bool, std::vector<double>>;
 /// Typed view of a validated scene (what the run uses).
 struct Scene {
   struct {
-    std::string shape = "sphere";  ///< initial shape: "sphere" | "spheroid" | "rbc"
+    std::string shape = "sphere";  ///< initial shape: "sphere" | "spheroid" | "rbc" | "file"
     double aspect_ratio = 1.0;     ///< a/b
     double orientation_deg = 0.0;  ///< ζ0 about e_x
     std::string reference = "initial";   ///< stress-free shape: "initial" | "sphere" | "spheroid"
     double reference_aspect_ratio = 1.0;  ///< a/b of the reference spheroid
     double prestress = 0.0;               ///< α_p: initial = (1 + α_p) × capsule.shape
+    std::string mesh_file;                ///< shape "file": the mesh's path (absolute once loaded from a file)
+    std::string mesh_scaling = "equal-volume";  ///< shape "file": "equal-volume" | "none"
   } capsule;
   struct {
     std::string base = "icosahedron";

@@ -24,3 +24,5 @@ capsim_add_test(test_output_faults SOURCES test_output_faults.cpp LIBS capsim::o
 add_dependencies(test_output_faults capsim)
 capsim_add_test(test_remote_links SOURCES test_remote_links.cpp LIBS capsim::orch LABELS integration TIMEOUT 600)
 add_dependencies(test_remote_links capsim capsim-fluid capsim-shell)
+capsim_add_test(test_file_shape_run SOURCES test_file_shape_run.cpp LIBS capsim::orch capsim::io LABELS integration TIMEOUT 300)
+add_dependencies(test_file_shape_run capsim capsim-fluid capsim-shell)
