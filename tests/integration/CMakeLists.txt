@@ -14,7 +14,9 @@ if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/python.cmake)
 endif()
 capsim_add_test(test_coupled_physics SOURCES test_coupled_physics.cpp LIBS capsim::orch LABELS integration no-asan TIMEOUT 600)
 add_dependencies(test_coupled_physics capsim capsim-fluid capsim-shell)
-capsim_add_test(test_error_table SOURCES test_error_table.cpp LIBS capsim::orch capsim::protocol LABELS integration TIMEOUT 300)
+# no-asan: each case is a whole coupled run of the real solvers waited for 60 s; under the
+# sanitizers on a loaded 2-core machine the signal case took 315 s and two runs outlasted 60 s.
+capsim_add_test(test_error_table SOURCES test_error_table.cpp LIBS capsim::orch capsim::protocol LABELS integration no-asan TIMEOUT 300)
 add_dependencies(test_error_table capsim capsim-fluid capsim-shell)
 capsim_add_test(test_small_deformation SOURCES test_small_deformation.cpp LIBS capsim::orch LABELS integration no-asan TIMEOUT 600)
 add_dependencies(test_small_deformation capsim capsim-fluid capsim-shell)
