@@ -69,7 +69,7 @@ MotionSeries motion_series(const std::vector<std::string>& columns, const std::v
   MotionSeries s;
   const std::vector<std::pair<const char*, std::vector<double>*>> want = {
       {"t", &s.t},         {"marker_angle_deg", &s.marker_angle_deg}, {"zeta_deg", &s.zeta_deg}, {"xi_deg", &s.xi_deg},
-      {"axis_x", &s.axis_x}, {"axis_y", &s.axis_y}, {"energy", &s.energy}, {"D12", &s.D12}, {"D13", &s.D13},
+      {"axis_x", &s.axis_x}, {"axis_y", &s.axis_y}, {"axis_z", &s.axis_z}, {"energy", &s.energy}, {"D12", &s.D12}, {"D13", &s.D13},
       {"D23", &s.D23},     {"Dxy", &s.Dxy},     {"Lz", &s.Lz}};
   for (const auto& [name, out] : want) {
     const auto it = std::find(columns.begin(), columns.end(), name);
@@ -184,6 +184,7 @@ void window_statistics(const MotionSeries& s, MotionAnalysis& a) {
   };
   extremes(s.zeta_deg, a.zeta_min_deg, a.zeta_max_deg);
   extremes(s.xi_deg, a.xi_min_deg, a.xi_max_deg);
+  extremes(s.axis_z, a.axis_z_min, a.axis_z_max);
   for (const auto& q : averaged_quantities()) a.equilibrium[q] = Primitive(s.t, column(s, q)).mean(a.window_start, a.window_end);
   a.zeta_mean_deg = a.equilibrium["zeta_deg"], a.xi_mean_deg = a.equilibrium["xi_deg"], a.energy_mean = a.equilibrium["energy"];
   std::vector<double> ax, ay;
@@ -230,8 +231,9 @@ void classify(const MotionSeries& s, const MotionCriteria& c, MotionAnalysis& a)
     a.regime = turns ? "tumbling" : "swinging";
     a.reason = "axis and apex in the shear plane (zeta, xi >= " + fixed(std::min(a.zeta_min_deg, a.xi_min_deg), 2) + " deg); " + turn_text;
   } else {
-    a.regime = turns ? "wobbling" : "oscillating-swinging";
-    a.reason = "off the shear plane (zeta in [" + fixed(a.zeta_min_deg, 1) + ", " + fixed(a.zeta_max_deg, 1) + "], xi in [" + fixed(a.xi_min_deg, 1) + ", " + fixed(a.xi_max_deg, 1) + "] deg); " + turn_text;
+    const bool crosses = a.axis_z_min < 0 && a.axis_z_max > 0;
+    a.regime = crosses ? "oscillating-swinging" : "wobbling";
+    a.reason = "off the shear plane (zeta in [" + fixed(a.zeta_min_deg, 1) + ", " + fixed(a.zeta_max_deg, 1) + "], xi in [" + fixed(a.xi_min_deg, 1) + ", " + fixed(a.xi_max_deg, 1) + "] deg); the tip " + (crosses ? "crosses the shear plane (axis_z in [" + fixed(a.axis_z_min, 3) + ", " + fixed(a.axis_z_max, 3) + "])" : "stays on one side of the shear plane") + "; " + turn_text;
   }
 }
 
@@ -312,6 +314,7 @@ std::string motion_json(const MotionAnalysis& a, bool with_series) {
     << ", \"zeta_mean_deg\": " << number(a.zeta_mean_deg) << ", \"xi_max_deg\": " << number(a.xi_max_deg)
     << ", \"xi_min_deg\": " << number(a.xi_min_deg) << ", \"xi_mean_deg\": " << number(a.xi_mean_deg)
     << ", \"energy_mean\": " << number(a.energy_mean) << ", \"axis_turn_deg\": " << number(a.axis_turn_deg)
+    << ", \"axis_z_min\": " << number(a.axis_z_min) << ", \"axis_z_max\": " << number(a.axis_z_max)
     << ", \"zeta_drift_deg\": " << number(a.zeta_drift_deg) << ", \"xi_drift_deg\": " << number(a.xi_drift_deg)
     << ", \"tau_zeta\": " << number(a.tau_zeta) << ", \"tau_xi\": " << number(a.tau_xi) << ", \"equilibrium\": {";
   bool first = true;

@@ -16,11 +16,15 @@
 //   rolling              ξ ≤ rolling_xi_deg over W (the initial apex stays on the vorticity axis);
 //   tumbling / swinging  ζ and ξ ≥ in_plane_deg over W (axis and apex in the shear plane):
 //                        tumbling if the axis turns, swinging if it oscillates;
-//   wobbling             off the plane and the axis turns (the capsule precesses as a whole
-//                        about the vorticity axis, seed §6.3.4);
-//   oscillating-swinging off the plane and the axis does not turn (it oscillates about the
-//                        shear plane and about a mean in-plane inclination while the membrane
-//                        takes the rotation, seed §6.3.5).
+//   oscillating-swinging off the plane and the tracked axis crosses the shear plane within W
+//                        (axis_z takes both signs): the seed's ζ_max ≥ 90° of Fig. 6.10a, the tip
+//                        oscillating about the shear plane (seed §6.3.5);
+//   wobbling             off the plane and the tip stays on one side of it (ζ_max < 90°): the
+//                        axis precesses about the vorticity axis or about a tilted mean
+//                        direction (seed §6.3.4, Fig. 6.9).
+// Whether the axis turns does not enter the last two: at Ca_s = 0.9, ζ0 = 45° (P1, s = 3) the
+// tip of a capsule that stays above the shear plane (ζ in [25°, 66°]) loops about a point off
+// e_z, its in-plane direction oscillating by 14° without turning (bench/results/study-c2sk.csv).
 // Chapter 6 tells wobbling from oscillating-swinging; chapter 7 uses the two as synonyms
 // (§7.3.1): this follows chapter 6.
 // τ: on the moving average (the raw ζ of an oscillating regime may never stay in the band),
@@ -51,7 +55,7 @@ struct MotionCriteria {
 
 /// The timeseries columns the analysis reads (docs/outputs.md), one entry per row.
 struct MotionSeries {
-  std::vector<double> t, marker_angle_deg, zeta_deg, xi_deg, axis_x, axis_y;
+  std::vector<double> t, marker_angle_deg, zeta_deg, xi_deg, axis_x, axis_y, axis_z;
   std::vector<double> energy, D12, D13, D23, Dxy, Lz;
 };
 
@@ -74,6 +78,7 @@ struct MotionAnalysis {
   double xi_max_deg = 0, xi_min_deg = 0, xi_mean_deg = 0;
   double energy_mean = 0;
   double axis_turn_deg = 0;          ///< advance of the axis' in-plane direction over W
+  double axis_z_min = 0, axis_z_max = 0;  ///< range of the tracked axis' z over W (both signs: it crosses the shear plane)
   double zeta_drift_deg = 0, xi_drift_deg = 0;
   double tau_zeta = 0, tau_xi = 0;   ///< Eq. 7.8 (NaN when unsettled or no period)
   std::map<std::string, double> equilibrium;  ///< means over W of averaged_quantities()

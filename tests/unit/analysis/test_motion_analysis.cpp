@@ -24,6 +24,8 @@ struct Motion {
   std::function<double(double)> xi = [](double) { return 90.0; };
   std::function<double(double)> marker = [](double t) { return -30.0 * t; };
   std::function<double(double)> Dxy = [](double) { return 0.3; };
+  /// side of the shear plane the axis points to (+1 above, −1 below): axis_z = side · cos ζ
+  std::function<double(double)> side = [](double) { return 1.0; };
   double D13_0 = 1.0 / 3.0;  ///< initial shape: a/b = 2 spheroid
 };
 
@@ -36,6 +38,7 @@ MotionSeries sample(const Motion& m, double t_end, double dt = 0.05) {
     s.zeta_deg.push_back(m.zeta(t));
     s.axis_x.push_back(std::sin(z) * std::cos(p));
     s.axis_y.push_back(std::sin(z) * std::sin(p));
+    s.axis_z.push_back(m.side(t) * std::cos(z));
     s.xi_deg.push_back(m.xi(t));
     s.marker_angle_deg.push_back(std::remainder(m.marker(t), 360.0));  // as atan2 writes it
     s.Dxy.push_back(m.Dxy(t));
@@ -119,7 +122,8 @@ TEST(MotionAnalysis, ConvergenceTimeOfAnExponentialDecayIsTauLnTen) {
 TEST(MotionAnalysis, ConvergenceTimeOfAnOscillatingDecayUsesThePeriodAverage) {
   // ζ = 80 − 35 e^{−t/τ0} + 5 sin(2πt/T), T = 12 (the marker's), τ0 = 20: the raw ζ never stays in
   // the 10 % band (± 3.5°); its moving average is 80 − 35 e^{−t/τ0} sinh(x)/x, x = T/2τ0, so
-  // τ_ζ = τ0 (ln 10 + ln(sinh x / x)). The axis swings (no turn), ζ < 85°: oscillating-swinging.
+  // τ_ζ = τ0 (ln 10 + ln(sinh x / x)). The axis swings (no turn) and stays above the shear plane
+  // (ζ < 85°): wobbling (the seed's ζ_max < 90°).
   const double tau0 = 20, T = 12;
   Motion m;
   m.marker = [T](double t) { return -360.0 * t / T; };
@@ -128,7 +132,7 @@ TEST(MotionAnalysis, ConvergenceTimeOfAnOscillatingDecayUsesThePeriodAverage) {
   m.in_plane = [T](double t) { return 30 + 10 * std::sin(2 * kPi * t / T); };
   const MotionSeries s = sample(m, 400);
   const MotionAnalysis a = analyze_motion(s);
-  EXPECT_EQ(a.regime, "oscillating-swinging") << a.reason;
+  EXPECT_EQ(a.regime, "wobbling") << a.reason;
   EXPECT_NEAR(a.period, T, 1e-9);
   auto expected = [&](double tau) {
     const double x = T / (2 * tau);
@@ -170,10 +174,23 @@ TEST(MotionAnalysis, RegimesOfSyntheticHistories) {
   EXPECT_EQ(regime_of(wobbling, 60), "wobbling");
 
   Motion osc = base;  // axis oscillates about the shear plane and about 30° in it; membrane turns
-  osc.zeta = [T](double t) { return 75 + 15 * std::sin(4 * kPi * t / T); };
+  osc.zeta = [T](double t) { return 75 + 15 * std::sin(4 * kPi * t / T); };  // 90° at t = T/8 + kT/2
+  osc.side = [T](double t) { return std::sin(2 * kPi * (t - T / 8) / T) >= 0 ? 1.0 : -1.0; };  // crosses there
   osc.in_plane = [T](double t) { return 30 + 10 * std::sin(2 * kPi * t / T); };
   osc.xi = [T](double t) { return 50 + 20 * std::sin(2 * kPi * t / T); };
   EXPECT_EQ(regime_of(osc, 60), "oscillating-swinging");
+  Motion touching = osc;  // the same ζ(t), but the tip comes back on the side it came from
+  touching.side = [](double) { return 1.0; };
+  EXPECT_EQ(regime_of(touching, 60), "wobbling");
+
+  // The tip loops about a point off e_z and stays above the shear plane (ζ in [25°, 66°], the
+  // axis' in-plane direction within ±7°): capsim's C2SK at Ca_s = 0.9, ζ0 = 45° (P1, s = 3).
+  // The seed's ζ_max < 90° (Fig. 6.10a): wobbling, although the axis does not turn.
+  Motion offset_loop = base;
+  offset_loop.zeta = [T](double t) { return 45.5 + 20.5 * std::sin(2 * kPi * t / T); };
+  offset_loop.in_plane = [T](double t) { return -160 + 7 * std::cos(2 * kPi * t / T); };
+  offset_loop.xi = [T](double t) { return 41 + 12 * std::sin(2 * kPi * t / T); };
+  EXPECT_EQ(regime_of(offset_loop, 60), "wobbling");
 
   // Seed §7.3.1's oblate "wobbling" at Ca_s = 0.9 (M3 a little off the plane, A3 precessing at
   // 44° ± 12°): chapter 6's oscillating-swinging, the name this analysis uses.
@@ -181,6 +198,7 @@ TEST(MotionAnalysis, RegimesOfSyntheticHistories) {
   ch7.zeta = [T](double t) { return 88 + 2 * std::sin(4 * kPi * t / T); };
   ch7.in_plane = [T](double t) { return 20 + 8 * std::sin(4 * kPi * t / T); };
   ch7.xi = [T](double t) { return 44 + 12 * std::sin(2 * kPi * t / T); };
+  ch7.side = [T](double t) { return std::sin(2 * kPi * (t - T / 8) / T) >= 0 ? 1.0 : -1.0; };  // "oscillates about the shear plane"
   EXPECT_EQ(regime_of(ch7, 60), "oscillating-swinging");
 
   Motion sphere = base;  // tank-treading sphere: steady shape, axis e'_z = e_z
