@@ -72,10 +72,13 @@ int main(int argc, char** argv) {
   // analyze motion DIR: seed 6.2.4 / 7.2.3 on a run's timeseries.csv (analysis/motion_analysis.hpp)
   std::string mo_dir;
   bool mo_json = false, mo_series = false;
+  double mo_from = -std::numeric_limits<double>::infinity(), mo_to = std::numeric_limits<double>::infinity();
   auto* motion = analyze->add_subcommand("motion", "period, moving averages, equilibrium values, regime, tau (seed 6.2.4, 7.2.3, Eq. 7.8)");
   motion->add_option("dir", mo_dir, "output folder of the run")->required()->check(CLI::ExistingDirectory);
   motion->add_flag("--json", mo_json, "JSON output");
   motion->add_flag("--series", mo_series, "with --json: include t and the moving averages");
+  motion->add_option("--from", mo_from, "analyze only the rows with t >= this (a phase of a run, e.g. of flow.capillary_after)");
+  motion->add_option("--to", mo_to, "analyze only the rows with t <= this");
 
   // sweep SPEC --out DIR / plot DIR: post/sweep.py, post/plot.py (docs/sweeps.md)
   std::string sweep_spec, sweep_out, sweep_engine = "local", plot_dir;
@@ -105,7 +108,9 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (analyze->got_subcommand("motion")) {
-      const Table t = read_csv((std::filesystem::path(mo_dir) / "timeseries.csv").string());
+      Table t = read_csv((std::filesystem::path(mo_dir) / "timeseries.csv").string());
+      const size_t tc = t.col("t");
+      std::erase_if(t.rows, [&](const std::vector<double>& r) { return r.size() <= tc || r[tc] < mo_from || r[tc] > mo_to; });
       const MotionAnalysis a = analyze_motion(motion_series(t.columns, t.rows));
       std::cout << (mo_json ? motion_json(a, mo_series) : motion_text(a));
       return 0;
