@@ -37,8 +37,10 @@ def _check_key(key, where):
 
 
 def _check_value(key, value, where):
-    if isinstance(value, (dict, list)):
-        raise SpecError(f"{where}: {key} = {value!r}: a value must be a number, string or boolean")
+    """A scalar, or a flat list of scalars (an array key such as flow.capillary_after)."""
+    items = value if isinstance(value, list) else [value]
+    if isinstance(value, dict) or any(isinstance(v, (dict, list)) for v in items):
+        raise SpecError(f"{where}: {key} = {value!r}: a value must be a number, string, boolean or a flat list of those")
 
 
 def format_value(value):
@@ -47,6 +49,8 @@ def format_value(value):
         return "true" if value else "false"
     if isinstance(value, str):
         return value
+    if isinstance(value, list):
+        return "[" + ", ".join(repr(v) if isinstance(v, str) else format_value(v) for v in value) + "]"
     return repr(value)
 
 

@@ -192,11 +192,15 @@ class LocalSweep(unittest.TestCase):
                          without_wall_time(su.read_csv(os.path.join(direct, "summary.csv"))))
 
     def test_the_example_specs_expand(self):
-        for name, n in (("sweep_c2sk_zeta_max.toml", 30), ("sweep_c2sk_zeta_max_rehearsal.toml", 8)):
+        for name, n in (("sweep_c2sk_zeta_max.toml", 30), ("sweep_c2sk_zeta_max_rehearsal.toml", 8),
+                        ("study_c2sk.toml", 9), ("study_oblate.toml", 4), ("study_oblate_viscous.toml", 1), ("study_c2sk_hysteresis.toml", 1)):
             rc, log = su.sweep(os.path.join(su.SOURCE, "scenes", name), os.path.join(self.tmp, name), "--dry-run")
             self.assertEqual(rc, 0, log)
             self.assertIn(f"{n} points, 0 done, {n} to run", log)
             self.assertEqual(len(su.plan_lines(log)), n)
+        # an array key in [set] (flow.capillary_after, the hysteresis schedule) reaches the point's scene
+        scene = read(os.path.join(self.tmp, "study_c2sk_hysteresis.toml", "scenes", "capillary=1.5.toml"))
+        self.assertIn("capillary_after = [150, 0.9, 350, 0.1]", scene)
 
     def test_bad_spec_is_refused_naming_the_key(self):
         spec = su.write_spec(self.tmp, '[grid]\n"flow.capilary" = [0.1]\n')
@@ -207,6 +211,10 @@ class LocalSweep(unittest.TestCase):
         rc, log = su.sweep(spec, os.path.join(self.tmp, "bad2"))
         self.assertEqual(rc, 1, log)
         self.assertIn("non-empty list", log)
+        spec = su.write_spec(self.tmp, '[grid]\n"flow.capillary" = [0.1]\n[set]\n"flow.capillary_after" = [[1.0, 0.2]]\n')
+        rc, log = su.sweep(spec, os.path.join(self.tmp, "bad3"))
+        self.assertEqual(rc, 1, log)
+        self.assertIn("flat list", log)
         foreign = os.path.join(self.tmp, "foreign")
         os.makedirs(foreign)
         with open(os.path.join(foreign, "notes.txt"), "w") as f:
