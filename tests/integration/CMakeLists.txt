@@ -28,3 +28,7 @@ capsim_add_test(test_remote_links SOURCES test_remote_links.cpp LIBS capsim::orc
 add_dependencies(test_remote_links capsim capsim-fluid capsim-shell)
 capsim_add_test(test_file_shape_run SOURCES test_file_shape_run.cpp LIBS capsim::orch capsim::io LABELS integration TIMEOUT 300)
 add_dependencies(test_file_shape_run capsim capsim-fluid capsim-shell)
+# CI version of the chapter 6-7 study (docs/validation.md "Chapters 6-7"): one off-plane C2SK
+# run at s = 2 heading for rolling (about 15 s); the study itself is the slow test spheroid_study.
+capsim_add_test(test_spheroid_regimes SOURCES test_spheroid_regimes.cpp LIBS capsim::orch capsim::analysis LABELS integration no-asan TIMEOUT 300)
+add_dependencies(test_spheroid_regimes capsim capsim-fluid capsim-shell)

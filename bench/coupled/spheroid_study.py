@@ -1,0 +1,167 @@
+#!/usr/bin/env python3
+"""The chapter 6-7 studies of docs/validation.md ("Chapters 6-7: spheroidal capsules"): collect a
+finished `capsim sweep` of scenes/study_*.toml into bench/results/ and docs/figures/.
+
+  bench/coupled/spheroid_study.py collect SWEEP_DIR --name c2sk
+      bench/results/study-c2sk.csv          summary.csv's id, varied keys, status, t, steps,
+                                            wall_time_s; the motion fields of this build's
+                                            `capsim analyze motion`; the last volume_error
+      bench/results/study-c2sk-series.csv   id, t, zeta_deg, xi_deg, energy, Dxy, volume_error,
+                                            tip_z of every point, thinned to rows every --every
+      docs/figures/study-c2sk-angles.png    zeta(t) and xi(t) of every point (+ .csv: the cells drawn)
+  bench/coupled/spheroid_study.py phases RUN_DIR --at 150 350 --name hysteresis
+      bench/results/study-hysteresis-phases.csv: `capsim analyze motion RUN_DIR --from T1 --to T2
+      --json` of each phase [0, T1], [T1, T2], ..., [Tn, t_end] (a flow.capillary_after schedule)
+Run with Debian's /usr/bin/python3 (python3-matplotlib), from the repository root.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+SERIES = ["t", "zeta_deg", "xi_deg", "energy", "Dxy", "volume_error", "tip_z"]
+MOTION = ["regime", "regime_reason", "period", "zeta_max_deg", "zeta_mean_deg", "xi_mean_deg", "energy_mean",
+          "tau_zeta", "tau_xi"]
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.reader(f))
+    return rows[0], rows[1:]
+
+
+def write_csv(path, header, rows):
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(header)
+        w.writerows(rows)
+    print(path)
+
+
+def thinned_series(run_dir, every):
+    """Rows of SERIES at t = 0, every, 2 every, ... (the rows the run wrote at those times)."""
+    header, rows = read_csv(os.path.join(run_dir, "timeseries.csv"))
+    col = [header.index(c) for c in SERIES]
+    out, next_t = [], 0.0
+    for r in rows:
+        t = float(r[0])
+        if t >= next_t - 1e-9:
+            out.append([r[i] for i in col])
+            next_t = math.floor(t / every + 1e-9) * every + every
+    return out
+
+
+def analyze(run, a=None, b=None):
+    """`capsim analyze motion RUN --json [--from a --to b]` with this build's analysis."""
+    cmd = [os.path.join(ROOT, "build", "bin", "capsim"), "analyze", "motion", run, "--json"]
+    if a is not None:
+        cmd += ["--from", repr(a), "--to", repr(b)]
+    return json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
+
+
+def last_cell(run, column):
+    header, rows = read_csv(os.path.join(run, "timeseries.csv"))
+    return rows[-1][header.index(column)] if rows else ""
+
+
+def collect(args):
+    """summary.csv without the steady_* columns; the motion fields re-read from this build's
+    `capsim analyze motion` (a run's summary.json holds the analysis of the build that ran it)."""
+    header, rows = read_csv(os.path.join(args.sweep, "summary.csv"))
+    keep = [h for h in header if not h.startswith("steady_") and h not in MOTION]
+    extra = ["zeta_min_deg", "xi_min_deg", "xi_max_deg", "axis_z_min", "axis_z_max", "axis_turn_deg", "period_source"]
+    out = []
+    for r in rows:
+        run = os.path.join(args.sweep, "runs", r[0])
+        m = analyze(run) if os.path.isfile(os.path.join(run, "timeseries.csv")) else {}
+        m["regime_reason"] = m.get("reason")
+        out.append([r[header.index(h)] for h in keep] + [m.get(k) for k in MOTION + extra] +
+                   [last_cell(run, "volume_error") if m else ""])
+    write_csv(os.path.join(ROOT, "bench", "results", f"study-{args.name}.csv"), keep + MOTION + extra + ["volume_error_end"], out)
+    series = []
+    for r in rows:
+        run = os.path.join(args.sweep, "runs", r[0])
+        if os.path.isfile(os.path.join(run, "timeseries.csv")):
+            series += [[r[0]] + s for s in thinned_series(run, args.every)]
+    write_csv(os.path.join(ROOT, "bench", "results", f"study-{args.name}-series.csv"), ["id"] + SERIES, series)
+    plot_angles(series, os.path.join(ROOT, "docs", "figures", f"study-{args.name}-angles"), args.title or args.name)
+
+
+LABELS = {"capillary": "Ca_s", "orientation_deg": "ζ0", "viscosity_ratio": "λ", "volume_correction": "volume correction",
+          "element": "", "subdivisions": "s"}
+
+
+def point_label(pid):
+    """'capillary=0.2_orientation_deg=45.0_t_end=200.0' -> ['Ca_s=0.2', 'ζ0=45.0'] (t_end left out)."""
+    parts = [(k.strip("_"), v) for k, v in re.findall(r"([a-z_]+)=([^_]+)", pid)]
+    return [f"{LABELS[k]}={v}" if LABELS[k] else v for k, v in parts if k in LABELS]
+
+
+def plot_angles(series, stem, title):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig = plt.figure(figsize=(7.5, 5.5), dpi=100, layout="constrained")
+    ax_z, ax_x = fig.subplots(2, 1, sharex=True)
+    ids = list(dict.fromkeys(s[0] for s in series))
+    for pid in ids:
+        pts = [s for s in series if s[0] == pid]
+        t = [float(p[1]) for p in pts]
+        label = ", ".join(point_label(pid))
+        ax_z.plot(t, [float(p[2]) for p in pts], lw=0.8, label=label)
+        ax_x.plot(t, [float(p[3]) for p in pts], lw=0.8)
+    ax_z.set_ylabel("ζ (degrees)")
+    ax_x.set_ylabel("ξ (degrees)")
+    ax_x.set_xlabel("γ̇t (time, units of 1/γ̇)")
+    for ax in (ax_z, ax_x):
+        ax.set_ylim(-3, 93)
+        ax.grid(alpha=0.3)
+    ax_z.legend(fontsize=7, ncol=2)
+    fig.suptitle(title, fontsize=10)
+    fig.savefig(stem + ".png")
+    plt.close(fig)
+    write_csv(stem + ".csv", ["id", "t", "zeta_deg", "xi_deg"], [s[:4] for s in series])
+    print(stem + ".png")
+
+
+def phases(args):
+    with open(os.path.join(args.run, "summary.json")) as f:
+        t_end = float(json.load(f)["t"])
+    edges = [0.0] + list(args.at) + [t_end]
+    rows = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        m = analyze(args.run, a, b)
+        m["regime_reason"] = m.get("reason")
+        rows.append([a, b] + [m.get(k) for k in MOTION] + [m["zeta_min_deg"], m["xi_min_deg"], m["xi_max_deg"],
+                                                             m["axis_z_min"], m["axis_z_max"]])
+    write_csv(os.path.join(ROOT, "bench", "results", f"study-{args.name}-phases.csv"),
+              ["from", "to"] + MOTION + ["zeta_min_deg", "xi_min_deg", "xi_max_deg", "axis_z_min", "axis_z_max"], rows)
+
+
+def main(argv):
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = p.add_subparsers(dest="cmd", required=True)
+    c = sub.add_parser("collect")
+    c.add_argument("sweep")
+    c.add_argument("--name", required=True)
+    c.add_argument("--title")
+    c.add_argument("--every", type=float, default=1.0, help="series row interval (gamma_dot t)")
+    h = sub.add_parser("phases")
+    h.add_argument("run")
+    h.add_argument("--at", type=float, nargs="+", required=True)
+    h.add_argument("--name", required=True)
+    args = p.parse_args(argv)
+    (collect if args.cmd == "collect" else phases)(args)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,59 @@
+// CI-sized version of docs/validation.md, "Chapters 6-7: spheroidal capsules" (the full study is
+// the slow test spheroid_study): the C2SK capsule (scenes/c2sk.toml, prolate a/b = 2, Skalak C = 1)
+// started off the shear plane at ζ0 = 45° at Ca_s = 0.2 heads for the rolling state of seed
+// §6.3.3 — its long axis towards the vorticity axis — with its elastic energy falling towards the
+// rolling value (seed Fig. 6.7). 162 nodes (s = 2, P1) to γ̇t = 40, about 15 s here; it turns red
+// if the spheroid's mechanics, its motion diagnostics or the period analysis break.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <numbers>
+
+#include "analysis/motion_analysis.hpp"
+#include "orchestrator/outputs.hpp"
+#include "process_helpers.hpp"
+#include "run_helpers.hpp"
+
+using namespace capsim;
+
+TEST(SpheroidRegimes, OffPlaneC2skAtLowCapillaryNumberHeadsForRolling) {
+  const std::string d = proc::temp_dir("c2sk-rolling");
+  const std::string scene = std::string(std::getenv("CAPSIM_SOURCE_DIR")) + "/scenes/c2sk.toml";
+  ASSERT_EQ(proc::run_capsim({"run", scene, "--out", d, "--quiet", "--set", "mesh.subdivisions=2", "--set", "mesh.element=p1",
+                              "--set", "solvers.threads=1", "--set", "flow.capillary=0.2", "--set", "capsule.orientation_deg=45",
+                              "--set", "time.t_end=40", "--set", "output.checkpoint_every=0"},
+                             std::chrono::seconds(300)),
+            0);
+  const orch::Table t = orch::read_csv(d + "/timeseries.csv");
+  const analysis::MotionAnalysis m = analysis::analyze_motion(analysis::motion_series(t.columns, t.rows));
+  // The membrane tank-treads about the axis: the marker turns, more slowly than a rigid body of
+  // revolution spinning about the vorticity axis at γ̇/2 (period 4π = 12.57, the Ca_s → 0 limit):
+  // 16.37 measured here; the settled rolling periods of the P1 s = 3 study rise with Ca_s from
+  // 14.40 (Ca_s = 0.1) to 20.19 (0.9) (bench/results/study-c2sk.csv, study-hysteresis-phases.csv).
+  ASSERT_EQ(m.period_source, "marker") << m.reason;
+  EXPECT_GT(m.period, 4 * std::numbers::pi);
+  EXPECT_LT(m.period, 20.19);
+  // The period averages of ζ and ξ fall at every row where they are defined (measured: ζ̄ from
+  // 50.2° at γ̇t = 8.5 to 28.0° at 31.5, ξ̄ from 48.7° to 26.5°); towards rolling, ζ̄ ends below
+  // 0.7 ζ0 = 31.5° (measured 28.0°, 0.62 ζ0) and E̅ below its first defined value by 5 %
+  // (measured 9.4 %: 1.505 → 1.364 μγ̇ℓ³; E̅ itself is not monotone, it rises by ≤ 0.02 twice).
+  const auto& zeta = m.moving_average.at("zeta_deg");
+  const auto& xi = m.moving_average.at("xi_deg");
+  const auto& energy = m.moving_average.at("energy");
+  long first = -1, last = -1, rows = 0;
+  for (size_t i = 0; i < m.t.size(); ++i) {
+    if (!std::isfinite(zeta[i])) continue;
+    if (first < 0) first = static_cast<long>(i);
+    if (last >= 0) {
+      EXPECT_LT(zeta[i], zeta[static_cast<size_t>(last)]) << "t = " << m.t[i];
+      EXPECT_LT(xi[i], xi[static_cast<size_t>(last)]) << "t = " << m.t[i];
+    }
+    last = static_cast<long>(i), ++rows;
+  }
+  ASSERT_GT(rows, 30);
+  EXPECT_GT(zeta[static_cast<size_t>(first)], 45.0);  // the first turn tilts the axis up (50.2° measured)
+  EXPECT_LT(zeta[static_cast<size_t>(last)], 0.7 * 45.0);
+  EXPECT_LT(energy[static_cast<size_t>(last)], 0.95 * energy[static_cast<size_t>(first)]);
+  EXPECT_LT(std::abs(t.rows.back()[t.col("volume_error")]), 1e-10);
+}
