@@ -27,7 +27,7 @@ set_tests_properties(plot_figures PROPERTIES
   LABELS "integration;no-asan" TIMEOUT 180 ENVIRONMENT "${_capsim_py_env}")
 
 # The chapter 6-7 study (docs/validation.md "Chapters 6-7"): scenes/study_*.toml rerun through
-# capsim sweep --jobs 2 and checked against the seed (about 75 min of two cores; label slow).
+# capsim sweep --jobs 2 and checked against the seed (about 90 min here; label slow).
 # CAPSIM_STUDY_DIR=DIR keeps the sweeps (a second run then only checks them).
 add_test(NAME spheroid_study
   COMMAND ${CAPSIM_TEST_PYTHON} ${_capsim_py_dir}/test_spheroid_study.py)

@@ -1,6 +1,6 @@
 #!/usr/bin/python3
 """The chapter 6-7 study of docs/validation.md ("Chapters 6-7: spheroidal capsules"), rerun and
-checked against the seed (label slow: about 75 min of two cores here). It runs
+checked against the seed (label slow: about 90 min here: 121 min of runs, two at a time). It runs
 scenes/study_c2sk.toml, scenes/study_oblate.toml and scenes/study_c2sk_hysteresis.toml through
 `capsim sweep --jobs 2` into CAPSIM_STUDY_DIR (default: a temporary folder; a folder that already
 holds the finished sweeps is only checked, `capsim sweep` finding nothing to run), analyses every
