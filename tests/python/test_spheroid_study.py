@@ -1,13 +1,12 @@
 #!/usr/bin/python3
 """The chapter 6-7 study of docs/validation.md ("Chapters 6-7: spheroidal capsules"), rerun and
 checked against the seed (label slow: about 90 min here: 121 min of runs, two at a time). It runs
-scenes/study_c2sk.toml, scenes/study_oblate.toml and scenes/study_c2sk_hysteresis.toml through
+scenes/study_c2sk.toml, study_oblate.toml, study_oblate_viscous.toml and study_c2sk_hysteresis.toml through
 `capsim sweep --jobs 2` into CAPSIM_STUDY_DIR (default: a temporary folder; a folder that already
 holds the finished sweeps is only checked, `capsim sweep` finding nothing to run), analyses every
 point with `capsim analyze motion --json` (each hysteresis phase with --from/--to) and asserts the
 seed's regime of each point and the values against the seed's published ones, each within the
-band stated beside it (about 3x the difference measured on the P1 s = 3 mesh, the cause of most of
-it; docs/validation.md). Where capsim disagrees with the seed the assertion is what capsim measured,
+band stated beside it (3x the difference measured on the P1 s = 3 mesh; docs/validation.md). Where capsim disagrees with the seed the assertion is what capsim measured,
 named as such, so that a change of the answer is seen.
 
 Environment: CAPSIM_BIN_DIR (required), CAPSIM_SOURCE_DIR, CAPSIM_STUDY_DIR (optional).
