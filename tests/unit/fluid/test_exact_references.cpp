@@ -13,8 +13,8 @@
 //     whose first moment is the torque 16π abc (a_x² + a_y²)/(3(a_x² α_x + a_y² α_y)) Ω
 //     (Jeffery 1922). Sphere: κ = 3 (fluid_solver/README.md). And about a transverse axis (any
 //     Ω, any ellipsoid): q = C n with C off-diagonal, the 2 × 2 systems of rotation_traction()
-//     (derivation in fluid_solver/README.md, "Exact solutions off the sphere"), checked three
-//     ways independently of the solver: a smooth quadrature of its single layer at interior
+//     (derivation in fluid_solver/README.md, "Exact solutions off the sphere"), checked
+//     independently of the solver: a smooth quadrature of its single layer at interior
 //     points gives Ω×x0 to round-off, its torque is Jeffery's and the spheroid closed forms
 //     (Chwang & Wu 1974; Kim & Karrila 1991 Table 3.4), and the sphere's is −3 Ω×n.
 //  3. a rigid sphere centred at x0 in a general linear flow v∞ = A·x (A = E + W, traceless,
