@@ -4,8 +4,8 @@
 // and the viscosity ratio λ through the one first-order observable that depends on it, the
 // transient from rest; that λ = 5 deforms less than λ = 1 at Ca_s = 0.3 by the amount
 // docs/validation.md measured; and the same theory in a general linear flow (flow.kind =
-// "linear"), each pair of axes by its own strain gap. Mesh N_E = 320 (s = 2), Ca_s = 0.025
-// unless said.
+// "linear"), each pair of axes by its own strain gap, and in the planar hyperbolic one. Mesh
+// N_E = 320 (s = 2), Ca_s = 0.025 unless said.
 //
 // Linear theory (unit radius, μ = γ̇ = 1, E the rate of strain, n the normal, s = n·E·n). At first
 // order the wall displacement is u = a(t) s n + b(t) P·E·n. Its tension τ = (K_s − G_s)(tr ε) P +
@@ -264,9 +264,9 @@ TEST(SmallDeformation, AGeneralLinearFlowDeformsEachPairOfAxesByItsStrainGap) {
     s[r] = run("linear-flow-" + std::to_string(r), sets);
   }
   const char* names[3] = {"D12", "D13", "D23"};
+  double c[3];
   for (double T : {4.0, 8.0, 16.0}) {
     const double theory = linear_theory(1.0, 3.0, 1.0, T);
-    double c[3];
     for (int k = 0; k < 3; ++k) {
       const double d1 = at(s[0], ca[0], T, k) / ca[0], d2 = at(s[1], ca[1], T, k) / ca[1];
       const double d0 = 2 * d2 - d1, want = theory * gap[k];
@@ -276,5 +276,32 @@ TEST(SmallDeformation, AGeneralLinearFlowDeformsEachPairOfAxesByItsStrainGap) {
       EXPECT_NEAR(d0 / want, 1.0, 0.03) << names[k] << " at T* = " << T;
     }
     EXPECT_NEAR(c[0] / c[2], 1.0, 0.14) << "T* = " << T;
+  }
+  // The preset flow.kind = "hyperbolic" (A = diag(1, −1, 0): e_1 = 1 along x, e_2 = 0 along z,
+  // e_3 = −1 along y): Dxy = D13 has e_1 + e_3 = 0, hence no O(Ca_s) correction, so one run at
+  // Ca_s = 0.0125 gives 2 × the theory (measured −1.23, −0.68, +0.23 % at T* = 4, 8, 16; band 3 %);
+  // θ = 0 (measured ≤ 2.4e-8°); and D12, D23 (e_i + e_j = ±1) carry the general flow's c at
+  // T* = 16 (c belongs to the capsule, its law and λ, in any pure strain): measured −9.95 and
+  // −10.42 against −10.01 and −10.50, 0.6 and 0.8 % apart; band 2.4 %.
+  std::vector<std::string> sets = {"wall.law=neo-hookean", "flow.kind=hyperbolic"};
+  ca_sets(ca[0], 16, sets);
+  const Series h = run("hyperbolic-flow", sets);
+  for (double T : {4.0, 8.0, 16.0}) {
+    const double theory = linear_theory(1.0, 3.0, 1.0, T);
+    for (size_t i = 0; i < h.t.size(); ++i) {
+      if (std::abs(h.t[i] - T * ca[0]) > 1e-9) continue;
+      const double dxy = h.dxy[i] / ca[0];
+      const double c12 = (h.d[i][0] / ca[0] / theory - 1) / ca[0], c23 = -(h.d[i][2] / ca[0] / theory - 1) / ca[0];
+      std::printf(
+          "hyperbolic T* = %g: Dxy/Ca_s %.4f (D13 %.4f), theory %.4f, %+.2f %%; theta %.2e; c from D12 %.2f, D23 "
+          "%.2f\n",
+          T, dxy, h.d[i][1] / ca[0], 2 * theory, 100 * (dxy / (2 * theory) - 1), h.theta[i], c12, c23);
+      EXPECT_NEAR(dxy / (2 * theory), 1.0, 0.03) << "T* = " << T;
+      EXPECT_LT(std::abs(h.theta[i]), 1e-6);
+      if (T == 16.0) {
+        EXPECT_NEAR(c12 / c[0], 1.0, 0.024);
+        EXPECT_NEAR(c23 / c[2], 1.0, 0.024);
+      }
+    }
   }
 }
