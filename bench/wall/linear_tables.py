@@ -9,7 +9,9 @@ clamped plate t/a = 1e-1 … 1e-4, pinched hemisphere t = 0.04 … 0.00004) and 
 MITC3, clamped plate t/a = 1e-4, N = 16 … 128). Seconds depend on the machine's load (the load
 average is in the row). Options: --bin build/bin, --out bench/results.
 """
-import argparse, csv, json, os, subprocess
+import argparse, json, os, subprocess
+
+from sze_tables import write_csv
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 PROBLEMS = ["scordelis-lo", "pinched-cylinder", "pinched-hemisphere", "clamped-plate"]
@@ -49,12 +51,7 @@ def main():
                      "dofs": r["dofs"], "seconds": r["seconds"], "status": r["status"],
                      "load_average_1min": os.getloadavg()[0], "command": "capsim-shell " + " ".join(cmd)})
         print(f"{table} {name} {element} N = {n} t = {r['thickness']}: {r['normalized']:.4f}", flush=True)
-    path = os.path.join(args.out, "mitc3-linear.csv")
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
-        w.writeheader()
-        w.writerows(rows)
-    print(path)
+    write_csv(os.path.join(args.out, "mitc3-linear.csv"), rows)
 
 
 if __name__ == "__main__":

@@ -17,6 +17,15 @@ import argparse, csv, json, os, subprocess
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 
+def write_csv(path, rows):
+    """rows (dicts with the same keys) to path, a header line first; prints the path."""
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(rows)
+    print(path)
+
+
 def run(args, n):
     cmd = [os.path.join(args.bin, "capsim-shell"), "benchmark", args.name, "--n", str(n), "--steps", str(args.steps),
            "--json"]
@@ -59,11 +68,7 @@ def main():
             rows.append(row)
         print(f"{args.name} N = {n}: {r['seconds']:.1f} s, {r['status']}", flush=True)
     rows.sort(key=lambda r: (int(r["n"]), float(r["load_fraction"])))
-    with open(path, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
-        w.writeheader()
-        w.writerows(rows)
-    print(path)
+    write_csv(path, rows)
 
 
 if __name__ == "__main__":
