@@ -256,7 +256,7 @@ class Session {
         active_(scene),
         volume_(capsule_.reference.T, capsule_.obs.volume0, scene.time.volume_correction, scene.time.max_volume_error),
         stepper_(
-            scene, [this](double t, const geo::Points& X, const std::vector<double>& s,
+            with_step_tolerance(scene, capsule_.initial), [this](double t, const geo::Points& X, const std::vector<double>& s,
                           const geo::Points& warm) { return evaluate(t, X, s, warm); },
             [this](geo::Points& X, double t) { return volume_.check_and_project(X, t); }),
         schedule_(scene),
@@ -352,6 +352,9 @@ void Session::start(const SceneConfig& config_in) {
   spdlog::info("capsim run: {} nodes, {} elements, flow {}, Ca_s = {}, lambda = {}, {} dt = {}, t_end = {}",
                capsule_.reference.num_nodes(), capsule_.reference.num_elements(), scene_.flow.kind, scene_.flow.capillary,
                scene_.flow.viscosity_ratio, scene_.time.integrator, st_.dt, scene_.time.t_end);
+  if (scene_.time.tolerance == 0)
+    spdlog::info("time.tolerance = 0: {:.3g}, tied to the mesh (Δx³, Δx = {:.4g})", stepper_.tolerance(),
+                 geo::mean_edge_length(capsule_.initial.X, capsule_.initial.T));
 }
 
 void Session::resume_from_checkpoint(const SceneConfig& config_in) {

@@ -55,7 +55,7 @@ const std::vector<KeySpec>& schema() {
       {"time.integrator", Type::kString, std::string("adaptive-rkc2"), {"euler", "rk2", "adaptive", "rkc2", "adaptive-rkc2"}, -INFINITY, INFINITY, false, "time integrator (adaptive: Heun-Euler pair; rkc2: Runge-Kutta-Chebyshev, stages from the spectral radius)"},
       {"time.dt", Type::kNumber, 0.0, {}, 0.0, INFINITY, false, "time step (0 = automatic from the stability limit)"},
       {"time.t_end", Type::kNumber, 10.0, {}, 0.0, INFINITY, true, "end time (units of 1/gamma_dot)"},
-      {"time.tolerance", Type::kNumber, 1e-4, {}, 0.0, 1.0, true, "adaptive: max local position error per step (units of l)"},
+      {"time.tolerance", Type::kNumber, 0.0, {}, 0.0, 1.0, false, "adaptive: max local position error per step (units of l); 0 = tied to the mesh, dx^3 clamped to [1e-5, 1e-2] (docs/performance.md)"},
       {"time.on_failure", Type::kString, std::string("halve"), {"halve", "stop"}, -INFINITY, INFINITY, false, "on a numerical failure (a server's NUMERICAL_FAILURE, e.g. a shell Newton that does not converge, or non-finite positions / a volume error above time.max_volume_error after a step): retry the step with dt/2, down to dt/1024 (dt grows back after 50 good steps), or stop with a checkpoint"},
       {"time.volume_correction", Type::kBool, true, {}, -INFINITY, INFINITY, false, "remove the discrete normal flux of the velocities so the volume is conserved (the removed flux is the column volume_flux_removed)"},
       {"time.max_volume_error", Type::kNumber, 0.05, {}, 0.0, INFINITY, true, "relative volume error treated as a blow-up"},

@@ -58,7 +58,7 @@ struct Scene {
     std::string integrator = "adaptive-rkc2";
     double dt = 0.0;  ///< 0 = automatic from the stability limit
     double t_end = 10.0;
-    double tolerance = 1e-4;
+    double tolerance = 0.0;  ///< 0: tied to the mesh (orchestrator/time_stepper.hpp, step_tolerance)
     std::string on_failure = "halve";  ///< "stop" | "halve"
     double max_volume_error = 0.05;
     bool volume_correction = true;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <utility>
 
 #include "geometry/surface.hpp"
@@ -20,6 +21,17 @@ double automatic_dt(const Scene& s, const geo::Mesh& mesh, const StepperOptions&
   return s.output.every / n;
 }
 
+double step_tolerance(const Scene& s, const geo::Mesh& mesh, const StepperOptions& o) {
+  if (s.time.tolerance > 0) return s.time.tolerance;
+  const double dx = geo::mean_edge_length(mesh.X, mesh.T);
+  return std::clamp(dx * dx * dx, o.mesh_tolerance_min, o.mesh_tolerance_max);
+}
+
+Scene with_step_tolerance(Scene s, const geo::Mesh& mesh, const StepperOptions& o) {
+  s.time.tolerance = step_tolerance(s, mesh, o);
+  return s;
+}
+
 double nominal_dt(const Scene& phase, const geo::Mesh& mesh, const StepperOptions& o) {
   return phase.time.dt > 0 ? phase.time.dt : automatic_dt(phase, mesh, o);
 }
@@ -32,7 +44,10 @@ TimeStepper::TimeStepper(const Scene& scene, StageFunction f, EndCheck check, St
       dt_max_(scene.output.every),
       f_(std::move(f)),
       check_(std::move(check)),
-      opt_(options) {}
+      opt_(options) {
+  if (adaptive_ && !(tolerance_ > 0))
+    throw std::invalid_argument("TimeStepper: an adaptive integrator needs time.tolerance > 0 (with_step_tolerance)");
+}
 
 void TimeStepper::adopt_phase(double dt_nominal, bool numerics_changed, RunState& st) {
   dt_nominal_ = dt_nominal;

@@ -44,6 +44,14 @@ struct StepperOptions {
   double rho_margin = 1.25;
   /// Fixed-step methods: after a rejection, dt doubles back after this many good steps.
   long regrow_after = 50;
+  /// time.tolerance = 0: the local error per step tied to the mesh, Δx³ clamped to
+  /// [mesh_tolerance_min, mesh_tolerance_max]. Why Δx³: the global time error of RKC2 under
+  /// this control grows as tolerance^(2/3) (measured: exponent 0.62-0.68) and the mesh error as
+  /// Δx², so Δx³ keeps their ratio fixed as the mesh is refined; the coefficient 1 puts the time
+  /// error at 0.4 of the mesh error on ζ(t) and at 0.12 on E(t) of a C2SK capsule
+  /// (docs/performance.md, "Time tolerance tied to the mesh", bench/results/tolerance-mesh.csv).
+  double mesh_tolerance_min = 1e-5;
+  double mesh_tolerance_max = 1e-2;
 };
 
 /// Automatic time step of a scene (time.dt = 0): stability_fraction·Δx·Ca_s (Eq. 3.1, Δx of
@@ -53,13 +61,20 @@ double automatic_dt(const Scene& scene, const geo::Mesh& mesh, const StepperOpti
 /// The nominal step of a phase: time.dt, or automatic_dt when it is 0.
 double nominal_dt(const Scene& phase, const geo::Mesh& mesh, const StepperOptions& options = {});
 
+/// The adaptive methods' local error bound on `mesh`: time.tolerance, or for 0 (the default)
+/// the mesh-tied Δx³ of StepperOptions (Δx the mean edge length, as automatic_dt).
+double step_tolerance(const Scene& scene, const geo::Mesh& mesh, const StepperOptions& options = {});
+/// `scene` with time.tolerance resolved by step_tolerance (what TimeStepper is built from).
+Scene with_step_tolerance(Scene scene, const geo::Mesh& mesh, const StepperOptions& options = {});
+
 /// The step's end positions X (#nodes×3) at time t, already finite: "" accepts them (X may be
 /// corrected in place, e.g. VolumeConstraint::check_and_project), else why they are refused.
 using EndCheck = std::function<std::string(geo::Points& X, double t)>;
 
 class TimeStepper {
  public:
-  /// From `scene`: time.integrator, time.tolerance, time.on_failure; output.every caps an
+  /// From `scene`: time.integrator, time.tolerance (resolved: > 0 for the adaptive methods, else
+  /// std::invalid_argument; see with_step_tolerance), time.on_failure; output.every caps an
   /// adaptive dt. f: v(x, t) (it may count evaluations in the RunState it is stepping);
   /// check: none accepts every finite end state.
   TimeStepper(const Scene& scene, StageFunction f, EndCheck check = {}, StepperOptions options = {});
@@ -87,6 +102,7 @@ class TimeStepper {
   void log_session(const RunState& st) const;
 
   double dt_nominal() const { return dt_nominal_; }
+  double tolerance() const { return tolerance_; }
   double dt_min() const { return dt_min_; }
   /// Tolerance of event times: grid_tolerance·dt_nominal.
   double eps() const { return eps_; }

@@ -186,6 +186,25 @@ TEST_P(AdaptiveRun, MeetsItsToleranceAndResumesExactly) {
 
 INSTANTIATE_TEST_SUITE_P(Run, AdaptiveRun, ::testing::Values("adaptive", "adaptive-rkc2"));
 
+TEST(Run, DefaultToleranceIsTheMeshsDxCubedEndToEnd) {
+  // time.tolerance = 0 reaches the stepper as Δx³ of the run's mesh: the same rows as the
+  // explicit value, other rows than a tighter one.
+  SceneConfig c = stub_scene("hyperbolic", "adaptive-rkc2", 0.1, 1.0);
+  c.set("time.tolerance=0");
+  const geo::Mesh mesh = build_initial_mesh(c.scene());
+  const double dx = geo::mean_edge_length(mesh.X, mesh.T);
+  char tol[40];
+  std::snprintf(tol, sizeof(tol), "time.tolerance=%.17g", dx * dx * dx);
+  const Table by_default = run_scene(c, fresh_dir("tol-default"));
+  c.set(tol);
+  const Table explicit_value = run_scene(c, fresh_dir("tol-explicit"));
+  c.set("time.tolerance=1e-6");
+  const Table tighter = run_scene(c, fresh_dir("tol-tighter"));
+  ASSERT_EQ(by_default.rows.size(), explicit_value.rows.size());
+  for (size_t i = 0; i < by_default.rows.size(); ++i) EXPECT_EQ(by_default.rows[i], explicit_value.rows[i]) << "row " << i;
+  EXPECT_GT(tighter.rows.back()[tighter.col("step")], by_default.rows.back()[by_default.col("step")]);
+}
+
 namespace {
 // A fluid that leaks volume: the free flow plus a uniform outward normal velocity ε.
 class LeakyFluid : public FluidSide {

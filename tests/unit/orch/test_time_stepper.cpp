@@ -238,3 +238,29 @@ TEST(TimeStepper, Rkc2WithItsChosenStagesIsSecondOrderOnTheStiffProblem) {
   }
   EXPECT_NEAR(std::log2(err[0] / err[1]), 2.0, 0.2);
 }
+
+TEST(TimeStepper, ZeroToleranceIsTiedToTheMeshAsDxCubed) {
+  // time.tolerance = 0 (the default) resolves to Δx³ of the mesh, clamped to
+  // [mesh_tolerance_min, mesh_tolerance_max] (the cap from s = 2, the floor from s = 6 of the unit
+  // sphere): a refinement that halves Δx divides it by 8, an
+  // explicit tolerance passes unchanged, and an adaptive stepper refuses an unresolved 0.
+  const StepperOptions o;
+  Scene s = scene_of("adaptive-rkc2", 0.0);
+  double dx[3], tol[3];
+  for (int k = 0; k < 3; ++k) {
+    const geo::Mesh mesh = geo::make_sphere(geo::BaseSolid::kIcosahedron, k + 3);
+    dx[k] = geo::mean_edge_length(mesh.X, mesh.T);
+    tol[k] = step_tolerance(s, mesh);
+    EXPECT_NEAR(tol[k], std::pow(dx[k], 3), 1e-15) << "s = " << k + 3;
+    EXPECT_EQ(with_step_tolerance(s, mesh).time.tolerance, tol[k]);
+  }
+  for (int k = 0; k < 2; ++k) EXPECT_NEAR(tol[k] / tol[k + 1], std::pow(dx[k] / dx[k + 1], 3), 1e-12);
+  EXPECT_NEAR(tol[1] / tol[2], 8.0, 0.2);  // Δx ≈ halves per subdivision
+  EXPECT_EQ(step_tolerance(s, geo::make_sphere(geo::BaseSolid::kIcosahedron, 2)), o.mesh_tolerance_max);
+  EXPECT_EQ(step_tolerance(s, geo::make_sphere(geo::BaseSolid::kIcosahedron, 6)), o.mesh_tolerance_min);
+  s.time.tolerance = 3e-4;
+  EXPECT_EQ(step_tolerance(s, geo::make_sphere(geo::BaseSolid::kIcosahedron, 3)), 3e-4);
+  Decay d;
+  EXPECT_THROW(TimeStepper(scene_of("adaptive", 0.0), d.f()), std::invalid_argument);
+  EXPECT_NO_THROW(TimeStepper(scene_of("rk2", 0.0), d.f()));  // fixed steps have no tolerance
+}
