@@ -29,9 +29,12 @@ def require_snakemake():
 
 
 # Coarse and short: 162 nodes, γ̇t = 6, a checkpoint every 0.5, one thread per server.
+# time.tolerance pinned to the old default 1e-4: the mesh-tied default (1e-2 at s = 2) makes a
+# point 2x shorter, which narrowed the window in which the tests catch a sweep mid-way.
 COARSE = """\
 "mesh.subdivisions" = 2
 "time.t_end" = 6.0
+"time.tolerance" = 1e-4
 "output.checkpoint_every" = 0.5
 "solvers.threads" = 1
 """
