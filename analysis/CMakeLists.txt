@@ -3,5 +3,5 @@
 # May use geometry/ and io/ (read_vtp_surface reads with io::read_vtp); the solvers use neither.
 add_library(capsim_analysis wrinkles.cpp motion_tracking.cpp motion_analysis.cpp)
 target_include_directories(capsim_analysis PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(capsim_analysis PUBLIC capsim::geometry PRIVATE capsim::io nlohmann_json::nlohmann_json)
+target_link_libraries(capsim_analysis PUBLIC capsim::geometry nlohmann_json::nlohmann_json PRIVATE capsim::io)
 add_library(capsim::analysis ALIAS capsim_analysis)

@@ -275,15 +275,6 @@ std::string number(double v) {
   return o.str();
 }
 
-std::string quoted(const std::string& s) {
-  std::string o = "\"";
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') o += '\\';
-    o += ch;
-  }
-  return o + "\"";
-}
-
 }  // namespace
 
 std::string motion_text(const MotionAnalysis& a) {
@@ -300,53 +291,56 @@ std::string motion_text(const MotionAnalysis& a) {
   return o.str();
 }
 
+namespace {
+/// The quantities of averaged_quantities() as one object: value(q) each (NaN when absent).
+template <class Value>
+nlohmann::ordered_json per_quantity(const std::map<std::string, Value>& m, const Value& absent) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for (const auto& q : averaged_quantities()) j[q] = m.count(q) ? m.at(q) : absent;
+  return j;
+}
+}  // namespace
+
 std::string motion_json(const MotionAnalysis& a, bool with_series) {
-  std::ostringstream o;
-  auto arr = [&](const std::vector<double>& v) {
-    o << "[";
-    for (size_t k = 0; k < v.size(); ++k) o << (k ? ", " : "") << number(v[k]);
-    o << "]";
-  };
-  o << "{\"regime\": " << quoted(a.regime) << ", \"reason\": " << quoted(a.reason) << ", \"period\": " << number(a.period)
-    << ", \"period_source\": " << quoted(a.period_source) << ", \"marker_turns\": " << a.marker_turns
-    << ", \"window\": [" << number(a.window_start) << ", " << number(a.window_end) << "]"
-    << ", \"zeta_max_deg\": " << number(a.zeta_max_deg) << ", \"zeta_min_deg\": " << number(a.zeta_min_deg)
-    << ", \"zeta_mean_deg\": " << number(a.zeta_mean_deg) << ", \"xi_max_deg\": " << number(a.xi_max_deg)
-    << ", \"xi_min_deg\": " << number(a.xi_min_deg) << ", \"xi_mean_deg\": " << number(a.xi_mean_deg)
-    << ", \"energy_mean\": " << number(a.energy_mean) << ", \"axis_turn_deg\": " << number(a.axis_turn_deg)
-    << ", \"axis_z_min\": " << number(a.axis_z_min) << ", \"axis_z_max\": " << number(a.axis_z_max)
-    << ", \"zeta_drift_deg\": " << number(a.zeta_drift_deg) << ", \"xi_drift_deg\": " << number(a.xi_drift_deg)
-    << ", \"tau_zeta\": " << number(a.tau_zeta) << ", \"tau_xi\": " << number(a.tau_xi) << ", \"equilibrium\": {";
-  bool first = true;
-  for (const auto& q : averaged_quantities()) {
-    o << (first ? "" : ", ") << quoted(q) << ": " << number(a.equilibrium.count(q) ? a.equilibrium.at(q) : kNaN);
-    first = false;
-  }
-  o << "}";
+  nlohmann::ordered_json j = {{"regime", a.regime},
+                              {"reason", a.reason},
+                              {"period", a.period},
+                              {"period_source", a.period_source},
+                              {"marker_turns", a.marker_turns},
+                              {"window", {a.window_start, a.window_end}},
+                              {"zeta_max_deg", a.zeta_max_deg},
+                              {"zeta_min_deg", a.zeta_min_deg},
+                              {"zeta_mean_deg", a.zeta_mean_deg},
+                              {"xi_max_deg", a.xi_max_deg},
+                              {"xi_min_deg", a.xi_min_deg},
+                              {"xi_mean_deg", a.xi_mean_deg},
+                              {"energy_mean", a.energy_mean},
+                              {"axis_turn_deg", a.axis_turn_deg},
+                              {"axis_z_min", a.axis_z_min},
+                              {"axis_z_max", a.axis_z_max},
+                              {"zeta_drift_deg", a.zeta_drift_deg},
+                              {"xi_drift_deg", a.xi_drift_deg},
+                              {"tau_zeta", a.tau_zeta},
+                              {"tau_xi", a.tau_xi}};
+  j["equilibrium"] = per_quantity(a.equilibrium, kNaN);
   if (with_series) {
-    o << ", \"t\": ";
-    arr(a.t);
-    o << ", \"moving_average\": {";
-    first = true;
-    for (const auto& q : averaged_quantities()) {
-      o << (first ? "" : ", ") << quoted(q) << ": ";
-      arr(a.moving_average.count(q) ? a.moving_average.at(q) : std::vector<double>{});
-      first = false;
-    }
-    o << "}";
+    j["t"] = a.t;
+    j["moving_average"] = per_quantity(a.moving_average, std::vector<double>{});
   }
-  o << "}\n";
-  return o.str();
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
-std::string motion_summary_fields(const MotionAnalysis& a) {
-  std::ostringstream o;
-  o << "\"regime\": " << quoted(a.regime) << ",\n  \"regime_reason\": " << quoted(a.reason)
-    << ",\n  \"period\": " << number(a.period) << ",\n  \"period_source\": " << quoted(a.period_source)
-    << ",\n  \"zeta_max_deg\": " << number(a.zeta_max_deg) << ",\n  \"zeta_mean_deg\": " << number(a.zeta_mean_deg)
-    << ",\n  \"xi_mean_deg\": " << number(a.xi_mean_deg) << ",\n  \"energy_mean\": " << number(a.energy_mean)
-    << ",\n  \"tau_zeta\": " << number(a.tau_zeta) << ",\n  \"tau_xi\": " << number(a.tau_xi);
-  return o.str();
+nlohmann::ordered_json motion_summary(const MotionAnalysis& a) {
+  return {{"regime", a.regime},
+          {"regime_reason", a.reason},
+          {"period", a.period},
+          {"period_source", a.period_source},
+          {"zeta_max_deg", a.zeta_max_deg},
+          {"zeta_mean_deg", a.zeta_mean_deg},
+          {"xi_mean_deg", a.xi_mean_deg},
+          {"energy_mean", a.energy_mean},
+          {"tau_zeta", a.tau_zeta},
+          {"tau_xi", a.tau_xi}};
 }
 
 }  // namespace capsim::analysis

@@ -34,6 +34,7 @@
 #pragma once
 
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -110,13 +111,13 @@ std::vector<double> unwrapped_line_angle_deg(const std::vector<double>& x, const
 
 MotionAnalysis analyze_motion(const MotionSeries& s, const MotionCriteria& c = {});
 
-/// Human-readable and JSON reports (JSON: the scalars and equilibrium values; `with_series`
-/// adds t and the moving averages). Non-finite numbers are written as null.
+/// Human-readable and JSON reports (JSON, through nlohmann::json: the scalars and equilibrium
+/// values; `with_series` adds t and the moving averages). Non-finite numbers are written as null.
 std::string motion_text(const MotionAnalysis& a);
 std::string motion_json(const MotionAnalysis& a, bool with_series);
-/// The fields a run's summary.json carries, as `"key": value` pairs joined by ",\n  ": regime,
-/// regime_reason, period, period_source, zeta_max_deg, zeta_mean_deg, xi_mean_deg,
-/// energy_mean, tau_zeta, tau_xi.
-std::string motion_summary_fields(const MotionAnalysis& a);
+/// The fields a run's summary.json carries, in this order: regime, regime_reason, period,
+/// period_source, zeta_max_deg, zeta_mean_deg, xi_mean_deg, energy_mean, tau_zeta, tau_xi
+/// (non-finite numbers are written as null).
+nlohmann::ordered_json motion_summary(const MotionAnalysis& a);
 
 }  // namespace capsim::analysis

@@ -191,23 +191,4 @@ void write_pvd(const std::string& dir, const std::vector<std::pair<long, double>
   write_file_atomic((fs::path(dir) / "capsule.pvd").string(), o.str());
 }
 
-std::string json_escape(const std::string& s) {
-  std::string o;
-  for (char c : s) {
-    switch (c) {
-      case '"': o += "\\\""; break;
-      case '\\': o += "\\\\"; break;
-      case '\n': o += "\\n"; break;
-      case '\t': o += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char b[8];
-          std::snprintf(b, sizeof(b), "\\u%04x", c);
-          o += b;
-        } else o += c;
-    }
-  }
-  return o;
-}
-
 }  // namespace capsim::orch

@@ -72,7 +72,4 @@ void write_vtk_snapshot(const std::string& dir, long index, double t, const geo:
 std::string vtk_snapshot_name(long index);
 void write_pvd(const std::string& dir, const std::vector<std::pair<long, double>>& snapshots);
 
-/// Minimal JSON emission for summary.json (strings escaped).
-std::string json_escape(const std::string& s);
-
 }  // namespace capsim::orch

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <sstream>
+#include <nlohmann/json.hpp>
 
 #include "analysis/motion_analysis.hpp"
 #include "orchestrator/atomic_file.hpp"
@@ -46,44 +46,45 @@ void RunSummary::write_final(const RunState& st, double wall_time) {
   spdlog::error("{}", cause);
 }
 
+namespace {
+/// summary.json's text: two-space indents; bytes that are not UTF-8 (a server's message) are
+/// replaced, never a reason to lose the summary.
+std::string summary_text(const nlohmann::ordered_json& j) {
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
+}  // namespace
+
 std::string RunSummary::write(const std::string& status, const RunState& st, double wall_time) const {
-  const std::string message = status == "running" ? "" : message_;
-  std::ostringstream o;
-  o.precision(17);
-  o << "{\n  \"status\": \"" << json_escape(status) << "\",\n";
-  o << "  \"nodes\": " << mesh_.nodes << ",\n  \"elements\": " << mesh_.elements << ",\n  \"dx\": " << mesh_.dx
-    << ",\n";
-  o << "  \"timing\": {\"fluid_compute_s\": " << timing.fluid_compute_s << ", \"fluid_call_s\": " << timing.fluid_call_s
-    << ", \"wall_compute_s\": " << timing.wall_compute_s << ", \"wall_call_s\": " << timing.wall_call_s << "},\n";
-  o << "  \"peak_memory_mb\": {\"capsim\": " << protocol::peak_rss_bytes() / 1048576.0
-    << ", \"fluid\": " << timing.fluid_peak_mb << ", \"shell\": " << timing.wall_peak_mb << "},\n";
-  o << "  \"message\": \"" << json_escape(message) << "\",\n";
-  o << "  \"t\": " << st.t << ",\n  \"t_end\": " << t_end_ << ",\n  \"steps\": " << st.step << ",\n";
-  o << "  \"dt\": " << st.dt << ",\n  \"wall_time_s\": " << wall_time << ",\n";
-  o << "  \"fluid_evaluations\": " << st.fluid_evaluations << ",\n  \"wall_evaluations\": " << st.wall_evaluations
-    << ",\n";
-  o << "  \"rejected_steps\": " << st.rejected_steps << ",\n  \"server_restarts\": " << server_restarts << ",\n";
-  o << "  \"steady_window\": " << steady_window(t_end_) << ",\n  \"steady\": {";
-  std::string motion;  // the motion analysis' summary fields (analysis/motion_analysis.hpp)
+  using Json = nlohmann::ordered_json;
+  Json j = {{"status", status}, {"nodes", mesh_.nodes}, {"elements", mesh_.elements}, {"dx", mesh_.dx}};
+  j["timing"] = {{"fluid_compute_s", timing.fluid_compute_s},
+                 {"fluid_call_s", timing.fluid_call_s},
+                 {"wall_compute_s", timing.wall_compute_s},
+                 {"wall_call_s", timing.wall_call_s}};
+  j["peak_memory_mb"] = {{"capsim", protocol::peak_rss_bytes() / 1048576.0},
+                         {"fluid", timing.fluid_peak_mb},
+                         {"shell", timing.wall_peak_mb}};
+  j["message"] = status == "running" ? "" : message_;
+  j["t"] = st.t;
+  j["t_end"] = t_end_;
+  j["steps"] = st.step;
+  j["dt"] = st.dt;
+  j["wall_time_s"] = wall_time;
+  j["fluid_evaluations"] = st.fluid_evaluations;
+  j["wall_evaluations"] = st.wall_evaluations;
+  j["rejected_steps"] = st.rejected_steps;
+  j["server_restarts"] = server_restarts;
+  j["steady_window"] = steady_window(t_end_);
+  j["steady"] = Json::object();  // non-finite means are written as null
   try {
     const Table t = read_csv((fs::path(dir_) / "timeseries.csv").string());
     const auto means = steady_means(t, steady_window(t_end_));
-    bool first = true;
-    for (const auto& c : t.columns) {
-      if (!means.count(c)) continue;
-      const double v = means.at(c);
-      o << (first ? "\n" : ",\n") << "    \"" << json_escape(c) << "\": ";
-      if (std::isfinite(v))
-        o << v;
-      else
-        o << "null";
-      first = false;
-    }
-    motion = analysis::motion_summary_fields(analysis::analyze_motion(analysis::motion_series(t.columns, t.rows)));
+    for (const auto& c : t.columns)
+      if (means.count(c)) j["steady"][c] = means.at(c);
+    j.update(analysis::motion_summary(analysis::analyze_motion(analysis::motion_series(t.columns, t.rows))));
   } catch (const std::exception&) {
   }
-  o << "\n  }" << (motion.empty() ? "" : ",\n  " + motion) << "\n}\n";
-  return write_file_best_effort((fs::path(dir_) / "summary.json").string(), o.str());
+  return write_file_best_effort((fs::path(dir_) / "summary.json").string(), summary_text(j));
 }
 
 void RunSummary::log_end(const RunState& st, double wall_time) const {
@@ -105,23 +106,15 @@ void RunSummary::log_end(const RunState& st, double wall_time) const {
 
 std::string mark_summary(const std::string& dir, const std::string& status, const std::string& message) {
   const std::string path = (fs::path(dir) / "summary.json").string();
-  std::string text;
+  nlohmann::ordered_json j;
   try {
-    text = read_file(path);
-  } catch (const std::exception&) {
+    j = nlohmann::ordered_json::parse(read_file(path));
+  } catch (const std::exception&) {  // absent or unreadable: the two fields alone
   }
-  std::istringstream in(text);
-  std::string line, out;
-  bool has_status = false;
-  while (std::getline(in, line)) {
-    if (line.rfind("  \"status\": ", 0) == 0)
-      line = "  \"status\": \"" + json_escape(status) + "\",", has_status = true;
-    if (line.rfind("  \"message\": ", 0) == 0) line = "  \"message\": \"" + json_escape(message) + "\",";
-    out += line + "\n";
-  }
-  if (!has_status)
-    out = "{\n  \"status\": \"" + json_escape(status) + "\",\n  \"message\": \"" + json_escape(message) + "\"\n}\n";
-  return write_file_best_effort(path, out);
+  if (!j.is_object() || !j.contains("status")) j = {{"status", ""}, {"message", ""}};
+  j["status"] = status;
+  j["message"] = message;
+  return write_file_best_effort(path, summary_text(j));
 }
 
 }  // namespace capsim::orch

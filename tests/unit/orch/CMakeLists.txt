@@ -8,3 +8,4 @@ capsim_add_test(test_orch_run_folder SOURCES test_run_folder.cpp LIBS capsim::or
 capsim_add_test(test_orch_time_stepper SOURCES test_time_stepper.cpp LIBS capsim::orch LABELS unit)
 capsim_add_test(test_orch_volume_constraint SOURCES test_volume_constraint.cpp LIBS capsim::orch LABELS unit)
 capsim_add_test(test_orch_output_schedule SOURCES test_output_schedule.cpp LIBS capsim::orch LABELS unit)
+capsim_add_test(test_orch_run_summary SOURCES test_run_summary.cpp LIBS capsim::orch LABELS unit)

@@ -1,0 +1,73 @@
+// Verify that summary.json, written through nlohmann::json, is valid JSON whatever the failure
+// message holds (quotes, newlines, control bytes, bytes that are not UTF-8), keeps the first
+// failure, writes non-finite steady means as null, and that mark_summary keeps the other fields
+// of a summary and turns an unreadable one into status and message alone.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "orchestrator/atomic_file.hpp"
+#include "orchestrator/run_summary.hpp"
+
+using namespace capsim;
+using namespace capsim::orch;
+namespace fs = std::filesystem;
+
+namespace {
+std::string fresh_dir(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("capsim-summary-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d.string();
+}
+nlohmann::ordered_json read_summary(const std::string& dir) {
+  return nlohmann::ordered_json::parse(read_file(dir + "/summary.json"));
+}
+}  // namespace
+
+TEST(RunSummary, IsValidJsonWhateverTheMessageHoldsAndKeepsTheFirstFailure) {
+  const std::string d = fresh_dir("message");
+  std::ofstream(d + "/timeseries.csv") << "t,Dxy,energy\n0,0.1,nan\n1,0.3,nan\n";
+  RunSummary s(d, 1.0, {42, 80, 0.5});
+  RunState st;
+  st.t = 1.0, st.step = 7, st.rejected_steps = 2;
+  ASSERT_EQ(s.write_running(st, 0.25), "");
+  EXPECT_EQ(read_summary(d)["status"], "running");
+  const std::string cause = "server said \"no\"\n\x01 and \xff\xfe (not UTF-8)";
+  s.fail(cause, 3);
+  s.fail("a later failure", 2);
+  s.write_final(st, 0.5);
+  EXPECT_EQ(s.exit_code(), 3);
+  const nlohmann::ordered_json j = read_summary(d);
+  EXPECT_EQ(j["status"], "failed");
+  const std::string m = j["message"];
+  EXPECT_EQ(m.rfind("server said \"no\"\n\x01 and ", 0), 0u);  // as it was, escaped in the file
+  EXPECT_NE(m.find("\xEF\xBF\xBD"), std::string::npos) << m;   // the stray bytes: U+FFFD
+  EXPECT_EQ(j["steps"], 7);
+  EXPECT_EQ(j["rejected_steps"], 2);
+  EXPECT_EQ(j["nodes"], 42);
+  EXPECT_EQ(j["steady_window"], 1.0);
+  EXPECT_EQ(j["steady"]["Dxy"], 0.2);  // both rows within the window
+  EXPECT_TRUE(j["steady"]["energy"].is_null());
+}
+
+TEST(RunSummary, MarkSummaryKeepsTheOtherFieldsOrWritesTheTwoAlone) {
+  const std::string d = fresh_dir("mark");
+  RunSummary s(d, 1.0, {});
+  RunState st;
+  st.step = 20;
+  s.write_final(st, 0.0);
+  ASSERT_EQ(mark_summary(d, "failed", "no valid checkpoint"), "");
+  nlohmann::ordered_json j = read_summary(d);
+  EXPECT_EQ(j["status"], "failed");
+  EXPECT_EQ(j["message"], "no valid checkpoint");
+  EXPECT_EQ(j["steps"], 20);
+  EXPECT_EQ(j.begin().key(), "status");  // the order kept
+  std::ofstream(d + "/summary.json") << "{ torn";
+  ASSERT_EQ(mark_summary(d, "failed", "again"), "");
+  j = read_summary(d);
+  EXPECT_EQ(j.size(), 2u);
+  EXPECT_EQ(j["message"], "again");
+}
