@@ -65,3 +65,7 @@ if(CAPSIM_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# "Services have no sockets": the solvers and their services link the wire format only.
+capsim_require_no_sockets(capsim_geometry capsim_wire capsim_fluid capsim_fluid_service capsim_wall
+                          capsim_wall_service)

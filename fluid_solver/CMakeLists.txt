@@ -7,6 +7,6 @@ target_link_libraries(capsim_fluid PUBLIC capsim::geometry Eigen3::Eigen OpenMP:
 target_compile_options(capsim_fluid PRIVATE $<$<CXX_COMPILER_ID:GNU,Clang>:-fno-math-errno>)
 add_library(capsim::fluid ALIAS capsim_fluid)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/server.cmake AND TARGET capsim::protocol)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/server.cmake AND TARGET capsim::wire)
   include(${CMAKE_CURRENT_SOURCE_DIR}/server.cmake)
 endif()

@@ -18,7 +18,7 @@ add_library(capsim_orch
   post_scripts.cpp
 )
 target_include_directories(capsim_orch PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(capsim_orch PUBLIC capsim::geometry capsim::io capsim::analysis capsim::protocol tomlplusplus::tomlplusplus spdlog::spdlog)
+target_link_libraries(capsim_orch PUBLIC capsim::geometry capsim::io capsim::analysis capsim::transport tomlplusplus::tomlplusplus spdlog::spdlog)
 add_library(capsim::orch ALIAS capsim_orch)
 # capsim sweep / plot run the Python scripts of post/ from the source tree when not installed
 set_source_files_properties(post_scripts.cpp PROPERTIES COMPILE_DEFINITIONS "CAPSIM_SOURCE_POST_DIR=\"${PROJECT_SOURCE_DIR}/post\"")

@@ -13,7 +13,7 @@ namespace capsim::orch {
 using protocol::Envelope;
 using E = capsim::v1::Error;
 
-Connection::Connection(zmq::context_t& context, ConnectionOptions options)
+Connection::Connection(protocol::Context& context, ConnectionOptions options)
     : context_(context), options_(std::move(options)) {
   client_options_.timeout = std::chrono::milliseconds(static_cast<long>(options_.timeout_s * 1000));
   client_options_.curve_server_key = options_.curve_server_key;

@@ -10,7 +10,6 @@
 #include <memory>
 #include <optional>
 #include <string>
-#include <zmq.hpp>
 
 #include "orchestrator/process.hpp"
 #include "orchestrator/sides.hpp"
@@ -34,7 +33,7 @@ struct ConnectionOptions {
 
 class Connection {
  public:
-  Connection(zmq::context_t& context, ConnectionOptions options);
+  Connection(protocol::Context& context, ConnectionOptions options);
   ~Connection();
   /// Send the setup, remember it for replays. Throws SideError.
   void setup(protocol::Envelope setup_request);
@@ -52,7 +51,7 @@ class Connection {
   void start_server();
   void remove_socket_file() const;
   protocol::Envelope exchange(protocol::Envelope request, bool allow_replay);
-  zmq::context_t& context_;
+  protocol::Context& context_;
   ConnectionOptions options_;
   protocol::ClientOptions client_options_;
   std::unique_ptr<protocol::PrivateSocketDir> socket_dir_;  ///< spawn: outlives the process
@@ -76,7 +75,7 @@ WallOutput wall_output_of(const protocol::Envelope& reply, int num_nodes, const 
 
 class RemoteFluid : public FluidSide {
  public:
-  RemoteFluid(zmq::context_t& context, ConnectionOptions options) : conn_(context, std::move(options)) {}
+  RemoteFluid(protocol::Context& context, ConnectionOptions options) : conn_(context, std::move(options)) {}
   void setup(const FluidSetupData& data) override;
   FluidOutput evaluate(double t, const geo::Points& X, const geo::Points& q, const geo::Points& warm) override;
   std::string describe() const override { return conn_.describe(); }
@@ -91,7 +90,7 @@ class RemoteFluid : public FluidSide {
 
 class RemoteWall : public WallSide {
  public:
-  RemoteWall(zmq::context_t& context, ConnectionOptions options) : conn_(context, std::move(options)) {}
+  RemoteWall(protocol::Context& context, ConnectionOptions options) : conn_(context, std::move(options)) {}
   void setup(const WallSetupData& data) override;
   WallOutput evaluate(double t, const geo::Points& X, const std::vector<double>& state) override;
   std::string describe() const override { return conn_.describe(); }

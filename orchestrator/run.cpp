@@ -12,7 +12,6 @@
 #include <optional>
 #include <random>
 #include <sstream>
-#include <zmq.hpp>
 
 #include "geometry/icosphere.hpp"
 #include "geometry/surface.hpp"
@@ -108,7 +107,7 @@ class StandardFactory : public SideFactory {
     o.session_id = sid;
     return o;
   }
-  zmq::context_t ctx_{1};
+  protocol::Context ctx_;
 };
 
 void setup_logging(const std::string& dir, bool quiet) {

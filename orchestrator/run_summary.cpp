@@ -10,7 +10,7 @@
 #include "analysis/motion_analysis.hpp"
 #include "orchestrator/atomic_file.hpp"
 #include "orchestrator/outputs.hpp"
-#include "protocol/transport.hpp"
+#include "protocol/peak_memory.hpp"
 
 namespace capsim::orch {
 namespace fs = std::filesystem;

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "protocol/zmq_transport.hpp"
+
 namespace capsim::protocol {
 namespace {
 
@@ -117,7 +119,7 @@ std::vector<std::string> read_allowed_keys(const std::string& path) {
   return keys;
 }
 
-ZapHandler::ZapHandler(zmq::context_t& context, const std::vector<std::string>& allowed_keys, Notify on_refused)
+ZapHandler::ZapHandler(zmq::context_t& context, const std::vector<std::string>& allowed_keys, RefusalNotify on_refused)
     : socket_(context, zmq::socket_type::rep), on_refused_(std::move(on_refused)) {
   for (const auto& k : allowed_keys) {
     const std::string raw = decode_z85(k);

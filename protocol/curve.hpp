@@ -1,17 +1,12 @@
 // CURVE security of remote links (ZeroMQ's CurveZMQ: Curve25519 keys, every frame encrypted and
 // authenticated): key pairs, key files, and the ZAP handler (ZeroMQ RFC 27) through which a
 // server admits only the client public keys it lists. Keys are Z85 text, 40 characters for 32
-// bytes. Convention that causes bugs: without a ZAP handler bound on "inproc://zeromq.zap.01"
-// libzmq lets every CURVE client in, so the handler must exist before the server socket binds.
+// bytes. The ZAP handler itself is the transport's (protocol/zmq_transport.hpp).
 #pragma once
 
-#include <atomic>
 #include <functional>
-#include <set>
 #include <string>
-#include <thread>
 #include <vector>
-#include <zmq.hpp>
 
 namespace capsim::protocol {
 
@@ -39,28 +34,7 @@ std::string read_key_file(const std::string& path, bool secret);
 /// std::invalid_argument naming the file and line, or when the file lists no key at all.
 std::vector<std::string> read_allowed_keys(const std::string& path);
 
-/// ZAP handler in its own thread: a REP socket on inproc://zeromq.zap.01 of `context` that
-/// answers 200 (user id = the client's Z85 key) for a CURVE client whose public key is in
-/// `allowed_keys`, and 400 for every other key and every other mechanism. Handshakes are
-/// therefore answered even while the server thread is busy with a long evaluation.
-class ZapHandler {
- public:
-  using Notify = std::function<void(const std::string&)>;
-  ZapHandler(zmq::context_t& context, const std::vector<std::string>& allowed_keys, Notify on_refused = {});
-  ~ZapHandler();
-  ZapHandler(const ZapHandler&) = delete;
-  ZapHandler& operator=(const ZapHandler&) = delete;
-  long refused() const { return refused_.load(); }
-
- private:
-  void serve();
-  void answer(std::vector<zmq::message_t>& request);
-  zmq::socket_t socket_;
-  std::set<std::string> allowed_;  ///< raw 32-byte keys
-  Notify on_refused_;
-  std::atomic<bool> stop_{false};
-  std::atomic<long> refused_{0};
-  std::thread thread_;
-};
+/// Told of every handshake the server's ZAP handler (protocol/zmq_transport.hpp) refuses.
+using RefusalNotify = std::function<void(const std::string&)>;
 
 }  // namespace capsim::protocol

@@ -5,6 +5,9 @@
 // socket with per-request timeout and bounded retries, closing and reconnecting the socket
 // between tries (zguide "lazy pirate"), matching replies by request_id; ZMTP heartbeats and a
 // socket monitor tell a dead link (seconds) from a slow evaluation (timeout).
+// No ZeroMQ type in this header (the way gz-transport hides ZeroMQ behind its own classes):
+// the sockets live behind Server::Impl and Client::Impl, and a Context is an opaque handle;
+// only the transport's own sources include protocol/zmq_transport.hpp.
 #pragma once
 
 #include <chrono>
@@ -14,19 +17,26 @@
 #include <string>
 #include <string_view>
 #include <vector>
-#include <zmq.hpp>
 
 #include "protocol/curve.hpp"
 #include "protocol/envelope.hpp"
 
 namespace capsim::protocol {
 
-/// This process's peak resident memory (VmHWM of /proc/self/status), 0 if unknown.
-uint64_t peak_rss_bytes();
+/// The ZeroMQ context (one I/O thread) that the Clients of one process share, as an opaque
+/// handle. Outlives every Client made with it.
+class Context {
+ public:
+  Context();
+  ~Context();
+  Context(const Context&) = delete;
+  Context& operator=(const Context&) = delete;
+  struct Impl;  ///< defined in protocol/zmq_transport.hpp
+  Impl& impl() { return *impl_; }
 
-/// One frame holding `envelope` serialised straight into the message buffer: the bytes of
-/// SerializeAsString() without the intermediate string and the copy into the frame.
-zmq::message_t to_frame(const Envelope& envelope);
+ private:
+  std::unique_ptr<Impl> impl_;
+};
 
 /// Keep freed heap memory for the next message instead of giving it back to the kernel after
 /// every request (glibc: trim and mmap thresholds raised, see transport.cpp). Called by the
@@ -42,7 +52,7 @@ struct ServerOptions {
   std::string name = "capsim-server";  ///< Pong.server
   std::string curve_secret_key;        ///< Z85; non-empty makes this a CURVE server
   std::vector<std::string> curve_allowed_keys;  ///< Z85 client public keys the ZAP handler admits
-  ZapHandler::Notify on_refused;       ///< told of every refused handshake (logging)
+  RefusalNotify on_refused;            ///< told of every refused handshake (logging)
   /// Frames above this are not buffered: ZMQ_MAXMSGSIZE drops the connection instead
   /// (2 × max_message_bytes + 1 MiB, so frames just above the limit still get BAD_MESSAGE).
   size_t hard_message_cap() const { return 2 * max_message_bytes + (1u << 20); }
@@ -64,6 +74,8 @@ class Server {
  public:
   explicit Server(const ServerOptions& options);
   ~Server();
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
   /// The endpoint actually bound (resolves tcp://…:* to the chosen port).
   std::string bound_endpoint() const;
   /// Serve until a Shutdown request is answered or `stop()` is called from a signal handler.
@@ -73,11 +85,8 @@ class Server {
   static void request_stop();
 
  private:
-  bool peer_may_shut_down(const zmq::message_t& frame) const;
-  ServerOptions options_;
-  zmq::context_t context_;
-  std::unique_ptr<ZapHandler> zap_;  ///< CURVE only; bound before socket_ binds
-  zmq::socket_t socket_;
+  struct Impl;  ///< its own context, the ROUTER socket and the ZAP handler (server.cpp)
+  std::unique_ptr<Impl> impl_;
 };
 
 /// Pure function behind Server::serve for one received frame list, testable without sockets:
@@ -125,7 +134,7 @@ struct ClientReply {
 
 class Client {
  public:
-  Client(zmq::context_t& context, std::string endpoint, ClientOptions options = {});
+  Client(Context& context, std::string endpoint, ClientOptions options = {});
   ~Client();
   Client(const Client&) = delete;
   Client& operator=(const Client&) = delete;
@@ -134,24 +143,13 @@ class Client {
   ClientReply request(Envelope request);
   /// One try with a custom timeout and no retry (liveness checks).
   ClientReply request_once(Envelope request, std::chrono::milliseconds timeout);
-  const std::string& endpoint() const { return endpoint_; }
+  const std::string& endpoint() const;
   /// Drop the socket and open a new one (after a server restart).
   void reconnect();
 
  private:
-  ClientReply attempt(const Envelope& request, std::chrono::milliseconds timeout);
-  /// Stop the monitor, then close its reading end, then the socket (see transport.cpp).
-  void close_link();
-  /// Read the monitor's pending events; returns a failed reply when one ends the try.
-  std::optional<ClientReply> read_link_events(bool request_pending);
-  zmq::context_t& context_;
-  std::string endpoint_;
-  ClientOptions options_;
-  std::unique_ptr<zmq::socket_t> socket_;
-  std::unique_ptr<zmq::socket_t> monitor_;  ///< PAIR reading socket_'s monitor events
-  bool link_up_ = false;                    ///< handshake done, not disconnected since
-  std::string link_problem_;                ///< last handshake failure, for messages
-  uint64_t next_request_id_ = 1;
+  struct Impl;  ///< the DEALER socket, its monitor and the link state (client.cpp)
+  std::unique_ptr<Impl> impl_;
 };
 
 }  // namespace capsim::protocol

@@ -40,6 +40,7 @@
 #include "protocol/endpoint.hpp"
 #include "protocol/envelope.hpp"
 #include "protocol/transport.hpp"
+#include "protocol/zmq_transport.hpp"  // to_frame
 
 namespace {
 
@@ -224,7 +225,7 @@ void RoundTrip(benchmark::State& state) {
     ep = server->bound_endpoint();
     thread = std::thread([&] { server->serve(handler, {}); });
   }
-  zmq::context_t context(1);
+  protocol::Context context;
   protocol::ClientOptions co;
   co.timeout = std::chrono::milliseconds(10000);
   co.retries = 1;

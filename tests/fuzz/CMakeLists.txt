@@ -4,7 +4,7 @@
 #   fuzz_scene  scene TOML (+ --set assignments) → validated Scene
 # Seed corpus in corpus/<target>/; make_corpus writes the server ones.
 add_library(capsim_fuzz_server STATIC fuzz_server.cpp)
-target_link_libraries(capsim_fuzz_server PUBLIC capsim::protocol)
+target_link_libraries(capsim_fuzz_server PUBLIC capsim::transport)
 target_include_directories(capsim_fuzz_server PUBLIC ${PROJECT_SOURCE_DIR})
 
 function(capsim_add_fuzzer name)
@@ -20,6 +20,6 @@ capsim_add_fuzzer(fuzz_shell capsim_fuzz_server capsim_wall_service)
 capsim_add_fuzzer(fuzz_scene capsim::orch)
 
 add_executable(make_corpus make_corpus.cpp)
-target_link_libraries(make_corpus PRIVATE capsim::protocol)
+target_link_libraries(make_corpus PRIVATE capsim::wire)
 target_include_directories(make_corpus PRIVATE ${PROJECT_SOURCE_DIR})
 set_target_properties(make_corpus PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/fuzz)

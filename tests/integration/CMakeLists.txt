@@ -1,11 +1,11 @@
 # Integration tests: the real executables as separate processes.
-capsim_add_test(test_server_sockets SOURCES test_server_sockets.cpp LIBS capsim::protocol LABELS integration TIMEOUT 120)
+capsim_add_test(test_server_sockets SOURCES test_server_sockets.cpp LIBS capsim::transport cppzmq LABELS integration TIMEOUT 120)
 # no-asan (docs/testing.md): whole coupled runs of the real solvers; under the sanitizers they
 # outlast the tests' own waits (test_fault_tolerance: 120 s per run) or ran past 600 s
 # (test_coupled_physics, test_small_deformation; test_default_scene_guard runs the default scene).
 capsim_add_test(test_fault_tolerance SOURCES test_fault_tolerance.cpp LIBS capsim::orch LABELS integration no-asan TIMEOUT 600)
 add_dependencies(test_server_sockets capsim-fluid capsim-shell)
-capsim_add_test(test_hostile_requests_tcp SOURCES test_hostile_requests.cpp LIBS capsim::protocol LABELS integration TIMEOUT 120)
+capsim_add_test(test_hostile_requests_tcp SOURCES test_hostile_requests.cpp LIBS capsim::wire cppzmq LABELS integration TIMEOUT 120)
 add_dependencies(test_hostile_requests_tcp capsim-fluid capsim-shell)
 add_dependencies(test_fault_tolerance capsim capsim-fluid capsim-shell)
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/python.cmake)
@@ -16,7 +16,7 @@ capsim_add_test(test_coupled_physics SOURCES test_coupled_physics.cpp LIBS capsi
 add_dependencies(test_coupled_physics capsim capsim-fluid capsim-shell)
 # no-asan: each case is a whole coupled run of the real solvers waited for 60 s; under the
 # sanitizers on a loaded 2-core machine the signal case took 315 s and two runs outlasted 60 s.
-capsim_add_test(test_error_table SOURCES test_error_table.cpp LIBS capsim::orch capsim::protocol LABELS integration no-asan TIMEOUT 300)
+capsim_add_test(test_error_table SOURCES test_error_table.cpp LIBS capsim::orch cppzmq LABELS integration no-asan TIMEOUT 300)
 add_dependencies(test_error_table capsim capsim-fluid capsim-shell)
 capsim_add_test(test_small_deformation SOURCES test_small_deformation.cpp LIBS capsim::orch LABELS integration no-asan TIMEOUT 600)
 add_dependencies(test_small_deformation capsim capsim-fluid capsim-shell)
@@ -24,7 +24,7 @@ capsim_add_test(test_default_scene_guard SOURCES test_default_scene_guard.cpp LI
 add_dependencies(test_default_scene_guard capsim capsim-fluid capsim-shell)
 capsim_add_test(test_output_faults SOURCES test_output_faults.cpp LIBS capsim::orch LABELS integration TIMEOUT 300)
 add_dependencies(test_output_faults capsim)
-capsim_add_test(test_remote_links SOURCES test_remote_links.cpp LIBS capsim::orch LABELS integration TIMEOUT 600)
+capsim_add_test(test_remote_links SOURCES test_remote_links.cpp LIBS capsim::orch cppzmq LABELS integration TIMEOUT 600)
 add_dependencies(test_remote_links capsim capsim-fluid capsim-shell)
 capsim_add_test(test_file_shape_run SOURCES test_file_shape_run.cpp LIBS capsim::orch capsim::io LABELS integration TIMEOUT 300)
 add_dependencies(test_file_shape_run capsim capsim-fluid capsim-shell)

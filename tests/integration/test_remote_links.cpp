@@ -77,15 +77,16 @@ TEST(RemoteLinks, SpawnedServerSocketIsPrivateAndSquattersGetNothing) {
   fs::create_directories(runtime);
   ScopedEnv xdg("XDG_RUNTIME_DIR", runtime);
   // Another local process listens where the ipc socket used to be: $XDG_RUNTIME_DIR/capsim-PID-EXE-N.sock.
-  zmq::context_t ctx(1);
+  zmq::context_t squat_ctx(1);
   std::vector<zmq::socket_t> squatters;
   for (int n = 0; n < 4; ++n) {
-    squatters.emplace_back(ctx, zmq::socket_type::router);
+    squatters.emplace_back(squat_ctx, zmq::socket_type::router);
     squatters.back().set(zmq::sockopt::linger, 0);
     squatters.back().bind("ipc://" + runtime + "/capsim-" + std::to_string(::getpid()) + "-capsim-fluid-" +
                           std::to_string(n) + ".sock");
   }
   const geo::Mesh m = geo::make_sphere(geo::BaseSolid::kIcosahedron, 1);
+  protocol::Context ctx;
   {
     orch::RemoteFluid fluid(ctx, spawn_options(proc::bin("capsim-fluid"), d));
     fluid.setup(free_flow(m));
@@ -117,7 +118,7 @@ TEST(RemoteLinks, ServerThatNeverReportsItsEndpointIsNotUsed) {
   const std::string fake = d + "/silent-fluid";
   std::ofstream(fake) << "#!/bin/sh\nexec " << proc::bin("capsim-fluid") << " --bind \"$2\" --log-level error 3>&-\n";
   fs::permissions(fake, fs::perms(0755));
-  zmq::context_t ctx(1);
+  protocol::Context ctx;
   try {
     orch::RemoteFluid fluid(ctx, spawn_options(fake, d));
     FAIL() << "connected to a server that did not report its endpoint";

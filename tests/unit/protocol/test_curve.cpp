@@ -159,7 +159,7 @@ TEST(Curve, KeyFilesAreCheckedBeforeUse) {
 TEST(Curve, OnlyListedClientKeysGetService) {
   const KeyPair server = generate_keypair(), client = generate_keypair(), stranger = generate_keypair();
   ServerThread s(curve_server(server, client));
-  zmq::context_t ctx(1);
+  Context ctx;
 
   ClientOptions good = curve_client(server, client);
   Client authorised(ctx, s.endpoint, good);
@@ -195,7 +195,7 @@ TEST(Curve, ShutdownFromANonLoopbackPeerIsRefusedWithoutCurve) {
   o.insecure = true;
   ServerThread s(o);
   const std::string port = s.endpoint.substr(s.endpoint.rfind(':'));
-  zmq::context_t ctx(1);
+  Context ctx;
   Client remote(ctx, "tcp://" + ip + port, quick());
   const ClientReply r = remote.request(shutdown_request());
   ASSERT_EQ(r.status, ClientStatus::kOk) << r.message;
@@ -213,7 +213,7 @@ TEST(Curve, AnonymousThenUnknownKeyClientsDoNotWedgeTheServer) {
   const KeyPair server = generate_keypair(), client = generate_keypair(), stranger = generate_keypair();
   ServerThread s(curve_server(server, client));
   for (int round = 0; round < 3; ++round) {
-    zmq::context_t anonymous_ctx(1), stranger_ctx(1), ctx(1);
+    Context anonymous_ctx, stranger_ctx, ctx;
     const ClientReply anon = Client(anonymous_ctx, s.endpoint, quick(milliseconds(1500))).request(ping());
     EXPECT_NE(anon.status, ClientStatus::kOk);
     EXPECT_FALSE(anon.envelope.has_pong());
@@ -234,7 +234,7 @@ TEST(Curve, AnonymousThenUnknownKeyClientsDoNotWedgeTheServer) {
 TEST(Curve, RefusedClientsClosedAtOnceDoNotStallTheirContext) {
   const KeyPair server = generate_keypair(), client = generate_keypair(), stranger = generate_keypair();
   ServerThread s(curve_server(server, client));
-  zmq::context_t ctx(1);
+  Context ctx;
   // A stalled context never recovers, so a generous timeout for the live link costs nothing.
   Client authorised(ctx, s.endpoint, curve_client(server, client));
   ASSERT_EQ(authorised.request(ping()).status, ClientStatus::kOk);

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "protocol/transport.hpp"
+#include "protocol/zmq_transport.hpp"  // to_frame
 
 using namespace capsim::protocol;
 
@@ -89,8 +90,8 @@ TEST(Frames, ServerRepliesWithTheCanonicalBytes) {
   Server server(o);
   const std::string ep = server.bound_endpoint();
   std::thread t([&] { server.serve(echo_positions, {}); });
-  zmq::context_t ctx(1);
-  zmq::socket_t dealer(ctx, zmq::socket_type::dealer);
+  zmq::context_t raw(1);
+  zmq::socket_t dealer(raw, zmq::socket_type::dealer);
   dealer.set(zmq::sockopt::linger, 0);
   dealer.set(zmq::sockopt::rcvtimeo, 5000);
   dealer.connect(ep);
@@ -105,6 +106,7 @@ TEST(Frames, ServerRepliesWithTheCanonicalBytes) {
   ClientOptions co;
   co.timeout = std::chrono::milliseconds(5000);
   co.retries = 1;
+  Context ctx;
   Client client(ctx, ep, co);
   const ClientReply r = client.request(request);
   ASSERT_EQ(r.status, ClientStatus::kOk);

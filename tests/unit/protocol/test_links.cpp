@@ -83,7 +83,7 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 TEST(Links, StoppedServerIsALostLinkWithinSeconds) {
   SlowServer server(milliseconds(0));
   ASSERT_FALSE(server.endpoint.empty());
-  zmq::context_t ctx(1);
+  Context ctx;
   Client c(ctx, server.endpoint, options(milliseconds(60000)));
   ASSERT_EQ(c.request(request(false)).status, ClientStatus::kOk);
   ASSERT_EQ(::kill(server.pid, SIGSTOP), 0);
@@ -99,7 +99,7 @@ TEST(Links, StoppedServerIsALostLinkWithinSeconds) {
 TEST(Links, SlowServerIsWaitedForPastTheHeartbeatTimeout) {
   SlowServer server(milliseconds(3000));
   ASSERT_FALSE(server.endpoint.empty());
-  zmq::context_t ctx(1);
+  Context ctx;
   Client c(ctx, server.endpoint, options(milliseconds(20000)));
   const auto t0 = Clock::now();
   const ClientReply r = c.request(request(true));
@@ -111,7 +111,7 @@ TEST(Links, SlowServerIsWaitedForPastTheHeartbeatTimeout) {
 TEST(Links, ServerSlowerThanTheTimeoutIsATimeoutOnALiveLink) {
   SlowServer server(milliseconds(4000));
   ASSERT_FALSE(server.endpoint.empty());
-  zmq::context_t ctx(1);
+  Context ctx;
   Client c(ctx, server.endpoint, options(milliseconds(2500)));
   const ClientReply r = c.request(request(true));
   EXPECT_EQ(r.status, ClientStatus::kTimeout) << r.message;
@@ -129,7 +129,7 @@ TEST(Links, ClientClosedAsItsServerDiesDoesNotStallTheContext) {
   for (int i = 0; i < kRounds; ++i) doomed.push_back(std::make_unique<SlowServer>(milliseconds(0)));
   SlowServer survivor(milliseconds(0));
   ASSERT_FALSE(survivor.endpoint.empty());
-  zmq::context_t ctx(1);
+  Context ctx;
   Client other(ctx, survivor.endpoint, options(milliseconds(10000)));  // a stall never recovers
   for (int i = 0; i < kRounds; ++i) {
     ASSERT_FALSE(doomed[i]->endpoint.empty());

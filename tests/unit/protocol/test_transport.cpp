@@ -133,7 +133,7 @@ TEST(Transport, NonLoopbackBindNeedsExplicitPermission) {
 }
 
 TEST(Transport, ClientTimesOutAndReportsItApartFromErrors) {
-  zmq::context_t ctx(1);
+  Context ctx;
   // Nobody listens here: the request must time out after every try, not hang.
   ClientOptions co;
   co.timeout = std::chrono::milliseconds(50);
@@ -153,7 +153,7 @@ TEST(Transport, ClientAndServerTalkOverInproc) {
   Server server(o);
   const std::string ep = server.bound_endpoint();
   std::thread t([&] { server.serve(echo_handler, {}); });
-  zmq::context_t ctx(1);
+  Context ctx;
   ClientOptions co;
   co.timeout = std::chrono::milliseconds(2000);
   co.retries = 1;
