@@ -13,6 +13,8 @@ namespace capsim::protocol {
 namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
+/// How long the close after a Shutdown may take to write the reply out to the asking peer.
+constexpr int kShutdownReplyLingerMs = 1000;
 
 Envelope bare_error(ErrorCode code, const std::string& msg) {
   Envelope e;
@@ -210,7 +212,12 @@ void Server::Impl::serve(const Handler& handler, const std::vector<std::string>&
     parts.clear();
     socket_.send(identity, zmq::send_flags::sndmore);
     socket_.send(to_frame(reply), zmq::send_flags::none);
-    if (shutdown) break;
+    if (shutdown) {
+      // The reply is only queued: with linger 0 the close in ~Server could drop it before the
+      // I/O thread wrote it, and the client that asked would wait for nothing.
+      socket_.set(zmq::sockopt::linger, kShutdownReplyLingerMs);
+      break;
+    }
   }
 }
 

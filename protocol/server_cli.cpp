@@ -3,15 +3,33 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <thread>
 
 #include "protocol/endpoint.hpp"
 
 namespace capsim::protocol {
 namespace {
 extern "C" void on_signal(int) { Server::request_stop(); }
+
+/// How long the Server's teardown (sockets closed, ZeroMQ context terminated) may take once
+/// serve() has returned. libzmq's zmq_ctx_term can block for ever on a CURVE socket on a slow
+/// machine (libzmq issue 2733, open); a server asked to stop must stop.
+constexpr std::chrono::seconds kTeardownLimit{5};
 }  // namespace
+
+void exit_unless_done_within(std::chrono::milliseconds limit, const std::string& what) {
+  std::thread([limit, what] {
+    std::this_thread::sleep_for(limit);
+    std::fprintf(stderr, "%s did not finish within %lld ms; exiting without it\n", what.c_str(),
+                 static_cast<long long>(limit.count()));
+    std::fflush(stderr);
+    std::_Exit(0);
+  }).detach();
+}
 
 void ServerCli::add_options(CLI::App& app) {
   app.add_option("--bind", server.endpoint, "endpoint to bind: tcp://127.0.0.1:PORT (PORT may be *), ipc://PATH")
@@ -79,6 +97,7 @@ int ServerCli::run(const Handler& handler, const std::vector<std::string>& capab
         },
         capabilities);
     spdlog::info("shutting down");
+    exit_unless_done_within(kTeardownLimit, server.name + ": the ZeroMQ teardown");
     return 0;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());

@@ -5,12 +5,18 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <string>
 #include <vector>
 
 #include "protocol/transport.hpp"
 
 namespace capsim::protocol {
+
+/// End the process with exit code 0 (and a line on stderr naming `what`) unless it has ended by
+/// itself within `limit`: armed by run() once serve() has returned, so that a teardown stuck in
+/// libzmq cannot keep a server that was asked to stop alive. Its reply is out by then.
+void exit_unless_done_within(std::chrono::milliseconds limit, const std::string& what);
 
 struct ServerCli {
   ServerOptions server;

@@ -131,10 +131,10 @@ KEYS="$WORK/keys"
 mkdir -p "$KEYS"
 for k in fluid client; do timeout $T "$BIN/capsim" keygen "$KEYS/$k" >/dev/null || fail "capsim keygen $k"; done
 cp "$KEYS/client.public" "$KEYS/allow"
-timeout 100 ip netns exec "$NSF" "$BIN/capsim-fluid" --bind "$EPF" --allow-remote --threads 1 \
+timeout -k 5 100 ip netns exec "$NSF" "$BIN/capsim-fluid" --bind "$EPF" --allow-remote --threads 1 \
   --curve-secret "$KEYS/fluid.secret" --curve-allow "$KEYS/allow" >"$WORK/fluid.log" 2>&1 &
 PIDS+=($!); PID_F=$!
-timeout 100 ip netns exec "$NSS" "$BIN/capsim-shell" --bind "$EPS" --allow-remote --insecure --threads 1 \
+timeout -k 5 100 ip netns exec "$NSS" "$BIN/capsim-shell" --bind "$EPS" --allow-remote --insecure --threads 1 \
   >"$WORK/shell.log" 2>&1 &
 PIDS+=($!); PID_S=$!
 CURVE_ARGS=(--curve-server-key "$KEYS/fluid.public" --curve-secret "$KEYS/client.secret")
@@ -227,10 +227,17 @@ wait_ping "$EPS" capsim-shell
 timeout 10 "$PY" "$CLIENT" --gen-dir "$GEN" --endpoint "$EPF" "${CURVE_ARGS[@]}" shutdown >/dev/null ||
   fail "Shutdown to $EPF with CURVE"
 kill -TERM "$PID_S"
-for p in "$PID_F" "$PID_S"; do
+# A server asked to stop must be gone within seconds (its teardown is bounded: docs/errors.md);
+# waited for with a deadline so that a hang names the server instead of running into CTest's limit.
+wait_exit() {  # pid name
+  local p=$1 name=$2
+  for _ in $(seq 1 100); do kill -0 "$p" 2>/dev/null || break; sleep 0.2; done
+  kill -0 "$p" 2>/dev/null && fail "$name (pid $p) still running 20 s after Shutdown/SIGTERM"
   wait "$p"; rc=$?
-  [ "$rc" -eq 0 ] || fail "server (pid $p) exited $rc after Shutdown/SIGTERM"
-done
+  [ "$rc" -eq 0 ] || fail "$name (pid $p) exited $rc after Shutdown/SIGTERM"
+}
+wait_exit "$PID_F" capsim-fluid
+wait_exit "$PID_S" capsim-shell
 PIDS=()
 log "PASS"
 exit 0
