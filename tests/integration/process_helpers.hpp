@@ -16,6 +16,8 @@
 #include <thread>
 #include <vector>
 
+#include "tests/support/files.hpp"
+
 namespace capsim::proc {
 
 inline std::string bin(const std::string& name) {
@@ -102,18 +104,8 @@ inline long count_lines(const std::string& path) {
   return n;
 }
 
-inline std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using capsim::test::slurp;
 
-inline std::string temp_dir(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("capsim-it-" + name + "-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(d);
-  std::filesystem::create_directories(d);
-  return d.string();
-}
+inline std::string temp_dir(const std::string& name) { return capsim::test::fresh_dir("it-" + name); }
 
 }  // namespace capsim::proc

@@ -12,16 +12,14 @@
 #include "geometry/icosphere.hpp"
 #include "io/surface_files.hpp"
 #include "orchestrator/outputs.hpp"
+#include "tests/support/error_message.hpp"
+#include "tests/support/files.hpp"
 
 namespace capsim::io {
 namespace {
 namespace fs = std::filesystem;
 
-std::string temp_dir() {
-  const fs::path d = fs::temp_directory_path() / ("capsim-io-" + std::to_string(::getpid()));
-  fs::create_directories(d);
-  return d.string();
-}
+std::string temp_dir() { return test::fresh_dir("io"); }
 
 geo::Mesh sphere() {
   geo::Mesh m = geo::make_sphere(geo::BaseSolid::kIcosahedron, 2);
@@ -81,14 +79,7 @@ void expect_same_triangles(const SurfaceFile& f, const geo::Mesh& m, double tol)
   EXPECT_LE(err, tol) << f.path;
 }
 
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const MeshFileError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+std::string error_of(const std::function<void()>& f) { return test::error_of<MeshFileError>(f); }
 
 TEST(SurfaceFiles, EveryReaderGivesBackTheSphere) {
   const geo::Mesh m = sphere();

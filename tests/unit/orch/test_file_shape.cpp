@@ -17,27 +17,16 @@
 #include "orchestrator/outputs.hpp"
 #include "orchestrator/run.hpp"
 #include "orchestrator/stub_sides.hpp"
+#include "tests/support/error_message.hpp"
+#include "tests/support/files.hpp"
 
 using namespace capsim;
 using namespace capsim::orch;
 namespace fs = std::filesystem;
 
 namespace {
-std::string fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("capsim-file-shape-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
-}
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const SceneError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+std::string fresh_dir(const std::string& name) { return test::fresh_dir("file-shape-" + name); }
+std::string error_of(const std::function<void()>& f) { return test::error_of<SceneError>(f); }
 
 geo::Mesh sphere() { return geo::make_sphere(geo::BaseSolid::kIcosahedron, 2); }
 

@@ -18,22 +18,16 @@
 #include "orchestrator/run.hpp"
 #include "orchestrator/run_folder.hpp"
 #include "orchestrator/stub_sides.hpp"
+#include "tests/support/files.hpp"
 
 using namespace capsim;
 using namespace capsim::orch;
 namespace fs = std::filesystem;
 
 namespace {
-std::string fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("capsim-run-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  return d.string();
-}
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+/// The run creates its --out folder itself.
+std::string fresh_dir(const std::string& name) { return test::fresh_path("run-" + name); }
+using test::slurp;
 
 SceneConfig stub_scene(const std::string& flow, const std::string& integrator, double dt, double t_end) {
   SceneConfig c;

@@ -10,18 +10,14 @@
 
 #include "orchestrator/atomic_file.hpp"
 #include "orchestrator/run_summary.hpp"
+#include "tests/support/files.hpp"
 
 using namespace capsim;
 using namespace capsim::orch;
 namespace fs = std::filesystem;
 
 namespace {
-std::string fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("capsim-summary-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d.string();
-}
+std::string fresh_dir(const std::string& name) { return test::fresh_dir("summary-" + name); }
 nlohmann::ordered_json read_summary(const std::string& dir) {
   return nlohmann::ordered_json::parse(read_file(dir + "/summary.json"));
 }

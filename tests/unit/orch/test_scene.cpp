@@ -7,18 +7,12 @@
 #include <fstream>
 
 #include "orchestrator/scene.hpp"
+#include "tests/support/error_message.hpp"
 
 using namespace capsim::orch;
 
 namespace {
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const SceneError& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string error_of(const std::function<void()>& f) { return capsim::test::error_of<SceneError>(f); }
 }  // namespace
 
 TEST(Scene, DefaultsAreValid) {

@@ -14,6 +14,7 @@
 
 #include "protocol/curve.hpp"
 #include "protocol/transport.hpp"
+#include "tests/support/files.hpp"
 
 using namespace capsim::protocol;
 using capsim::v1::Error;
@@ -22,17 +23,8 @@ using std::chrono::milliseconds;
 
 namespace {
 
-fs::path scratch(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("capsim-curve-" + name + "-" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
+fs::path scratch(const std::string& name) { return capsim::test::fresh_dir("curve-" + name); }
+using capsim::test::slurp;
 
 Envelope ack_handler(const Envelope& r) {
   Envelope out = reply_to(r);
