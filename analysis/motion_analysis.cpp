@@ -301,35 +301,6 @@ nlohmann::ordered_json per_quantity(const std::map<std::string, Value>& m, const
 }
 }  // namespace
 
-std::string motion_json(const MotionAnalysis& a, bool with_series) {
-  nlohmann::ordered_json j = {{"regime", a.regime},
-                              {"reason", a.reason},
-                              {"period", a.period},
-                              {"period_source", a.period_source},
-                              {"marker_turns", a.marker_turns},
-                              {"window", {a.window_start, a.window_end}},
-                              {"zeta_max_deg", a.zeta_max_deg},
-                              {"zeta_min_deg", a.zeta_min_deg},
-                              {"zeta_mean_deg", a.zeta_mean_deg},
-                              {"xi_max_deg", a.xi_max_deg},
-                              {"xi_min_deg", a.xi_min_deg},
-                              {"xi_mean_deg", a.xi_mean_deg},
-                              {"energy_mean", a.energy_mean},
-                              {"axis_turn_deg", a.axis_turn_deg},
-                              {"axis_z_min", a.axis_z_min},
-                              {"axis_z_max", a.axis_z_max},
-                              {"zeta_drift_deg", a.zeta_drift_deg},
-                              {"xi_drift_deg", a.xi_drift_deg},
-                              {"tau_zeta", a.tau_zeta},
-                              {"tau_xi", a.tau_xi}};
-  j["equilibrium"] = per_quantity(a.equilibrium, kNaN);
-  if (with_series) {
-    j["t"] = a.t;
-    j["moving_average"] = per_quantity(a.moving_average, std::vector<double>{});
-  }
-  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
-}
-
 nlohmann::ordered_json motion_summary(const MotionAnalysis& a) {
   return {{"regime", a.regime},
           {"regime_reason", a.reason},
@@ -341,6 +312,26 @@ nlohmann::ordered_json motion_summary(const MotionAnalysis& a) {
           {"energy_mean", a.energy_mean},
           {"tau_zeta", a.tau_zeta},
           {"tau_xi", a.tau_xi}};
+}
+
+std::string motion_json(const MotionAnalysis& a, bool with_series) {
+  nlohmann::ordered_json j = motion_summary(a);  // summary.json's fields first, under the same keys
+  j.update(nlohmann::ordered_json{{"marker_turns", a.marker_turns},
+                                  {"window", {a.window_start, a.window_end}},
+                                  {"zeta_min_deg", a.zeta_min_deg},
+                                  {"xi_max_deg", a.xi_max_deg},
+                                  {"xi_min_deg", a.xi_min_deg},
+                                  {"axis_turn_deg", a.axis_turn_deg},
+                                  {"axis_z_min", a.axis_z_min},
+                                  {"axis_z_max", a.axis_z_max},
+                                  {"zeta_drift_deg", a.zeta_drift_deg},
+                                  {"xi_drift_deg", a.xi_drift_deg}});
+  j["equilibrium"] = per_quantity(a.equilibrium, kNaN);
+  if (with_series) {
+    j["t"] = a.t;
+    j["moving_average"] = per_quantity(a.moving_average, std::vector<double>{});
+  }
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace capsim::analysis

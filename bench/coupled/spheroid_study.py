@@ -80,7 +80,6 @@ def collect(args):
     for r in rows:
         run = os.path.join(args.sweep, "runs", r[0])
         m = analyze(run) if os.path.isfile(os.path.join(run, "timeseries.csv")) else {}
-        m["regime_reason"] = m.get("reason")
         out.append([r[header.index(h)] for h in keep] + [m.get(k) for k in MOTION + extra] +
                    [last_cell(run, "volume_error") if m else ""])
     write_csv(os.path.join(ROOT, "bench", "results", f"study-{args.name}.csv"), keep + MOTION + extra + ["volume_error_end"], out)
@@ -139,7 +138,6 @@ def phases(args):
     rows = []
     for a, b in zip(edges[:-1], edges[1:]):
         m = analyze(args.run, a, b)
-        m["regime_reason"] = m.get("reason")
         rows.append([a, b] + [m.get(k) for k in MOTION] + [m["zeta_min_deg"], m["xi_min_deg"], m["xi_max_deg"],
                                                              m["axis_z_min"], m["axis_z_max"]])
     write_csv(os.path.join(ROOT, "bench", "results", f"study-{args.name}-phases.csv"),

@@ -80,26 +80,26 @@ class SpheroidStudy(unittest.TestCase):
     def test_c2sk_off_plane_regimes_follow_ca(self):
         """Seed §6.3.3-6.3.5, Fig. 6.10a, zeta0 = 45 deg."""
         m = self.point("c2sk", "capillary=0.2_orientation_deg=45.0_t_end=200.0")
-        self.assertEqual(m["regime"], "rolling", m["reason"])  # seed: rolling for Ca_s <= 0.6
+        self.assertEqual(m["regime"], "rolling", m["regime_reason"])  # seed: rolling for Ca_s <= 0.6
         self.assertLess(m["zeta_max_deg"], ZETA_MAX_ROLLING, m)  # seed: zeta_max = 0
         m = self.point("c2sk", "capillary=0.9_orientation_deg=45.0_t_end=250.0")
-        self.assertEqual(m["regime"], "wobbling", m["reason"])  # seed: wobbling for 0.7-0.9
+        self.assertEqual(m["regime"], "wobbling", m["regime_reason"])  # seed: wobbling for 0.7-0.9
         self.assertGreater(m["zeta_max_deg"], 0.0)
         self.assertLess(m["zeta_max_deg"], 90.0)
         self.assertAlmostEqual(m["period"], 21.55, delta=PERIOD_WOBBLING_BAND)  # seed Fig. 6.2
         m = self.point("c2sk", "capillary=1.5_orientation_deg=45.0_t_end=250.0")
-        self.assertEqual(m["regime"], C2SK_15_REGIME, m["reason"])
+        self.assertEqual(m["regime"], C2SK_15_REGIME, m["regime_reason"])
         m = self.point("c2sk", "capillary=2.0_orientation_deg=45.0_t_end=250.0")
-        self.assertEqual(m["regime"], C2SK_20_REGIME, m["reason"])
+        self.assertEqual(m["regime"], C2SK_20_REGIME, m["regime_reason"])
         self.assertGreater(m["zeta_min_deg"], C2SK_20_ZETA_MIN, m)  # seed: zeta_max = 90 (axis in the plane)
 
     def test_c2sk_symmetric_starts(self):
         """Seed §6.3.1-6.3.2 at Ca_s = 0.5: zeta0 = 0 rolls, zeta0 = 90 swings; E(90) > E(0) (§6.3.6)."""
         r = self.point("c2sk", "capillary=0.5_orientation_deg=0.0_t_end=60.0")
-        self.assertEqual(r["regime"], "rolling", r["reason"])
+        self.assertEqual(r["regime"], "rolling", r["regime_reason"])
         self.assertLess(r["zeta_max_deg"], 3 * 7.2e-5)  # symmetry: the axis stays on e_z (7.2e-5 deg measured)
         s = self.point("c2sk", "capillary=0.5_orientation_deg=90.0_t_end=100.0")
-        self.assertEqual(s["regime"], "swinging", s["reason"])
+        self.assertEqual(s["regime"], "swinging", s["regime_reason"])
         self.assertGreater(s["energy_mean"], r["energy_mean"])
 
     def test_volume_drift_without_correction(self):
@@ -117,7 +117,7 @@ class SpheroidStudy(unittest.TestCase):
         run = self.run_of("hysteresis", "capillary=1.5")
         self.assertEqual(summary(run)["status"], "completed")
         phases = [motion(run, 0.0, 150.0), motion(run, 150.0, 350.0), motion(run, 350.0, 450.0)]
-        self.assertEqual([p["regime"] for p in phases], HYSTERESIS_REGIMES, [p["reason"] for p in phases])
+        self.assertEqual([p["regime"] for p in phases], HYSTERESIS_REGIMES, [p["regime_reason"] for p in phases])
 
     # --- chapter 7: oblate a/b = 0.5, Skalak C = 1 --------------------------------------------
 
@@ -127,7 +127,7 @@ class SpheroidStudy(unittest.TestCase):
         # gamma_dot t = 100; capsim's period-averaged zeta rises from 69.8 deg (t = 7.5) to 74.8
         # (t = 92.5), 0.06 deg per gamma_dot t, too slowly for the drift test over W (2 periods)
         m = self.point("oblate", "capillary=0.01_orientation_deg=75.0_t_end=100.0")
-        self.assertIn(m["regime"], ("wobbling", "unsettled"), m["reason"])
+        self.assertIn(m["regime"], ("wobbling", "unsettled"), m["regime_reason"])
         self.assertAlmostEqual(m["period"], JEFFERY_OBLATE, delta=3 * 0.048 * JEFFERY_OBLATE)  # -4.8 % measured
         s = motion(self.run_of("oblate", "capillary=0.01_orientation_deg=75.0_t_end=100.0"), series=True)
         zbar = [z for z in s["moving_average"]["zeta_deg"] if z is not None]
@@ -136,18 +136,18 @@ class SpheroidStudy(unittest.TestCase):
         # in on 90 deg (the seed's swinging); at t = 200 zeta >= 88.4, xi >= 84.6 deg over W, xi just
         # under the analysis' 85 deg of "in the plane": oscillating-swinging
         m = self.point("oblate", "capillary=0.2_orientation_deg=45.0_t_end=200.0_subdivisions=2_element=p2")
-        self.assertIn(m["regime"], ("swinging", "oscillating-swinging"), m["reason"])
+        self.assertIn(m["regime"], ("swinging", "oscillating-swinging"), m["regime_reason"])
         self.assertGreater(m["zeta_min_deg"], 90 - 3 * 1.6)
         self.assertGreater(m["xi_min_deg"], 90 - 3 * 5.4)
         # Ca_s = 1.2: the seed's "wobbling (or oscillating-swinging)": v3 oscillates about the shear
         # plane (zeta in [84.7, 90]) while A3 precesses at a mean xi of 23.7 deg (below the 44 deg
         # of Ca_s = 0.9, Fig. 7.5, as the seed's xi falls with Ca_s)
         m = self.point("oblate", "capillary=1.2_orientation_deg=45.0_t_end=200.0")
-        self.assertEqual(m["regime"], "oscillating-swinging", m["reason"])
+        self.assertEqual(m["regime"], "oscillating-swinging", m["regime_reason"])
         self.assertLess(m["xi_mean_deg"], 44.0)
         self.assertGreater(m["xi_mean_deg"], 10.0)  # not rolling yet
         m = self.point("oblate", "capillary=2.0_orientation_deg=15.0_t_end=300.0")
-        self.assertEqual(m["regime"], OBLATE_20_REGIME, m["reason"])
+        self.assertEqual(m["regime"], OBLATE_20_REGIME, m["regime_reason"])
 
     def test_oblate_viscous_capsule_rolls(self):
         """Seed §7.3.2, Fig. 7.7: lambda = 4 at Ca_s = 0.2 rolls (xi -> 0)."""
@@ -156,7 +156,7 @@ class SpheroidStudy(unittest.TestCase):
         run = self.run_of("viscous", "viscosity_ratio=4.0")
         self.assertEqual(summary(run)["status"], "completed")
         s = motion(run, series=True)
-        self.assertIn(s["regime"], ("unsettled", "rolling"), s["reason"])
+        self.assertIn(s["regime"], ("unsettled", "rolling"), s["regime_reason"])
         xbar = [x for x in s["moving_average"]["xi_deg"] if x is not None]
         self.assertGreater(xbar[0] - xbar[-1], 20.2 / 3)  # 20.2 deg measured
         self.assertLess(xbar[-1], 45.0 / 2)  # below half of xi(0)

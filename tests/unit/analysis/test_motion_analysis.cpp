@@ -232,3 +232,18 @@ TEST(MotionAnalysis, JsonWritesNullForMissingNumbers) {
   EXPECT_NE(j.find("\"tau_zeta\": null"), std::string::npos) << j;
   EXPECT_EQ(j.find("nan"), std::string::npos) << j;
 }
+
+TEST(MotionAnalysis, JsonReportStartsWithTheSummaryFieldsUnderTheSameKeys) {
+  const MotionAnalysis a = analyze_motion(sample(tumbling(2), 20));
+  const nlohmann::ordered_json summary = nlohmann::ordered_json::parse(motion_summary(a).dump());  // NaN → null
+  const nlohmann::ordered_json report = nlohmann::ordered_json::parse(motion_json(a, false));
+  auto key = report.begin();
+  for (const auto& [name, value] : summary.items()) {
+    ASSERT_NE(key, report.end());
+    EXPECT_EQ(key.key(), name);
+    EXPECT_EQ(key.value(), value) << name;
+    ++key;
+  }
+  EXPECT_TRUE(report.contains("equilibrium"));
+  EXPECT_FALSE(report.contains("reason"));
+}
