@@ -23,17 +23,13 @@ std::uint64_t spread_bits(std::uint64_t v) {  // 21 bits → every third bit
 
 }  // namespace
 
-PatchLayout::PatchLayout(const geo::Points& X, const geo::Triangles& T) {
-  const int ne = static_cast<int>(T.rows());
-  std::vector<Eigen::Vector3d> c(ne);
+std::vector<int> morton_order(const std::vector<Eigen::Vector3d>& c) {
+  const int n = static_cast<int>(c.size());
   Eigen::Vector3d lo = Eigen::Vector3d::Constant(1e300), hi = -lo;
-  for (int e = 0; e < ne; ++e) {
-    c[e] = (X.row(T(e, 0)) + X.row(T(e, 1)) + X.row(T(e, 2))).transpose() / 3.0;
-    lo = lo.cwiseMin(c[e]), hi = hi.cwiseMax(c[e]);
-  }
+  for (const Eigen::Vector3d& p : c) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   const double span = std::max((hi - lo).maxCoeff(), 1e-300);
-  std::vector<std::uint64_t> key(ne);
-  for (int e = 0; e < ne; ++e) {
+  std::vector<std::uint64_t> key(n);
+  for (int e = 0; e < n; ++e) {
     std::uint64_t k = 0;
     for (int a = 0; a < 3; ++a) {
       const auto q = static_cast<std::uint64_t>((c[e](a) - lo(a)) / span * 1048575.0);
@@ -41,10 +37,18 @@ PatchLayout::PatchLayout(const geo::Points& X, const geo::Triangles& T) {
     }
     key[e] = k;
   }
-  element_order.resize(ne);
-  std::iota(element_order.begin(), element_order.end(), 0);
-  std::stable_sort(element_order.begin(), element_order.end(),
-                   [&](int a, int b) { return key[a] < key[b]; });
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] < key[b]; });
+  return order;
+}
+
+PatchLayout::PatchLayout(const geo::Points& X, const geo::Triangles& T) {
+  const int ne = static_cast<int>(T.rows());
+  std::vector<Eigen::Vector3d> c(ne);
+  for (int e = 0; e < ne; ++e)
+    c[e] = (X.row(T(e, 0)) + X.row(T(e, 1)) + X.row(T(e, 2))).transpose() / 3.0;
+  element_order = morton_order(c);
   num_patches = (ne + kPatchSize - 1) / kPatchSize;
 }
 
@@ -105,7 +109,12 @@ void AdaptiveQuadrature::arrays(SourceArrays out[3]) const {
 long AdaptiveQuadrature::runs_for(int nt, const double* tx, const double* ty, const double* tz,
                                   std::vector<SourceRun>& runs) const {
   runs.clear();
-  const int np = layout_.num_patches;
+  return append_patch_runs(0, layout_.num_patches, nt, tx, ty, tz, runs);
+}
+
+long AdaptiveQuadrature::append_patch_runs(int first, int last, int nt, const double* tx,
+                                           const double* ty, const double* tz,
+                                           std::vector<SourceRun>& runs) const {
   const double* cx = cx_.data();
   const double* cy = cy_.data();
   const double* cz = cz_.data();
@@ -116,8 +125,8 @@ long AdaptiveQuadrature::runs_for(int nt, const double* tx, const double* ty, co
   // Levels of a chunk of patches in one vectorised pass, then the runs.
   constexpr int kChunk = 256;
   int level[kChunk];
-  for (int P0 = 0; P0 < np; P0 += kChunk) {
-    const int n = std::min(kChunk, np - P0);
+  for (int P0 = first; P0 < last; P0 += kChunk) {
+    const int n = std::min(kChunk, last - P0);
     // min over the targets of the distance = sqrt of the min of the squares (sqrt is monotone
     // and correctly rounded, so this is bitwise the same)
     const double x0 = tx[0], y0 = ty[0], z0 = tz[0];

@@ -20,6 +20,10 @@
 
 namespace capsim::fluid {
 
+/// Indices of the points c sorted by the Morton (Z-order) key of their coordinates in the
+/// bounding cube (21 bits per axis; ties keep the index order).
+std::vector<int> morton_order(const std::vector<Eigen::Vector3d>& c);
+
 /// Patches of consecutive slots, fixed per topology.
 struct PatchLayout {
   static constexpr int kPatchSize = 16;
@@ -46,6 +50,15 @@ class AdaptiveQuadrature {
   /// Returns the number of source points.
   long runs_for(int nt, const double* tx, const double* ty, const double* tz,
                 std::vector<SourceRun>& runs) const;
+  /// The runs of patches [first, last) for the same targets APPENDED to `runs` (merged with
+  /// its last run where contiguous). Returns the number of source points appended.
+  long append_patch_runs(int first, int last, int nt, const double* tx, const double* ty,
+                         const double* tz, std::vector<SourceRun>& runs) const;
+  int num_patches() const { return layout_.num_patches; }
+  /// Patch P's centre, bounding radius and largest element radius (current positions).
+  const Eigen::Vector3d& patch_centre(int P) const { return centre_[P]; }
+  double patch_radius(int P) const { return radius_[P]; }
+  double patch_rho(int P) const { return rho_[P]; }
   /// Cache the runs of every target pair of X (#targets×3): pair p = targets (2p, 2p+1), the
   /// pairs the target blocks form (target_blocks.hpp). The runs only depend on the geometry,
   /// so the double layer, applied once per GMRES/relaxation iteration of one evaluation,

@@ -22,6 +22,7 @@
 #include "fluid_solver/relaxation.hpp"
 #include "fluid_solver/single_layer.hpp"
 #include "fluid_solver/surface_quadrature.hpp"
+#include "fluid_solver/tree_quadrature.hpp"
 
 namespace capsim::fluid {
 
@@ -83,6 +84,9 @@ void BimOptions::validate() const {
   require(max_subdivision >= 0 && max_subdivision <= 10, "max_subdivision must be in [0, 10]");
   require(adaptive_tolerance > 0.0 && adaptive_tolerance < 1.0,
           "adaptive_tolerance must be in (0, 1)");
+  require(tree_degree >= 1 && tree_degree <= 16, "tree_degree must be in [1, 16]");
+  require(tree_theta > 0.0 && tree_theta < 1.0, "tree_theta must be in (0, 1)");
+  require(tree_min_nodes >= 0, "tree_min_nodes must be >= 0 (0 = never)");
 }
 
 struct BoundaryIntegralSolver::Impl {
@@ -94,11 +98,13 @@ struct BoundaryIntegralSolver::Impl {
   NodeIncidence incidence;
   geo::EdgeTopology edges;  ///< P1 walls with curved geometry
   PatchLayout patches; ///< adaptive quadrature
+  std::vector<int> target_order;  ///< kTree: Morton order of the reference nodes
   // Work arrays kept between evaluations (no allocation, no page faults after the first);
   // evaluate() is const and may be called from several threads: the mutex serialises it.
   mutable std::mutex work_mutex;
   mutable std::optional<SurfaceQuadrature> sq, sq_dl;
   mutable std::optional<AdaptiveQuadrature> aq, aq_dl;
+  mutable std::optional<TreeQuadrature> tq;
   mutable NearField nf, nf_dl;
   ReferenceRule regular = reference_dunavant(6);
 };
@@ -123,11 +129,19 @@ BoundaryIntegralSolver::BoundaryIntegralSolver(const geo::Mesh& reference,
   impl_->num_nodes = reference.num_nodes();
   impl_->flow = flow;
   impl_->options = options;
+  if (options.quadrature == QuadratureMode::kAdaptive && options.tree_min_nodes > 0 &&
+      reference.num_nodes() >= options.tree_min_nodes)
+    impl_->options.quadrature = QuadratureMode::kTree;
   impl_->incidence = NodeIncidence(reference.T, reference.num_nodes());
   if (reference.order == 1 && options.geometry == WallGeometry::kCurved)
     impl_->edges = geo::EdgeTopology(reference.T);
-  if (options.quadrature == QuadratureMode::kAdaptive)
+  if (options.quadrature != QuadratureMode::kFull)
     impl_->patches = PatchLayout(reference.X, reference.T);
+  if (impl_->options.quadrature == QuadratureMode::kTree) {
+    std::vector<Eigen::Vector3d> nodes(reference.num_nodes());
+    for (int i = 0; i < reference.num_nodes(); ++i) nodes[i] = reference.X.row(i).transpose();
+    impl_->target_order = morton_order(nodes);
+  }
 }
 
 BoundaryIntegralSolver::~BoundaryIntegralSolver() = default;
@@ -163,7 +177,8 @@ BimResult BoundaryIntegralSolver::evaluate(double /*t: the flows are steady*/,
   if (lift) Xg = geo::lift_to_p2(X, m.T, m.edges, Tg);
   const Discretization d = lift ? Discretization{Xg, Tg, 2, m.T, 1}
                                 : Discretization{X, m.T, m.order, m.T, m.order};
-  const bool adaptive = o.quadrature == QuadratureMode::kAdaptive;
+  const bool tree = o.quadrature == QuadratureMode::kTree;
+  const bool adaptive = o.quadrature != QuadratureMode::kFull;
   NearFieldOptions nfo;
   nfo.near_ratio = o.near_ratio;
   nfo.max_depth = o.max_subdivision;
@@ -193,11 +208,18 @@ BimResult BoundaryIntegralSolver::evaluate(double /*t: the flows are steady*/,
     else slot.emplace(dz, args...);
   };
   geo::Points S;
-  if (adaptive) {
+  if (tree) {
+    prepare(m.tq, d, m.patches, o.adaptive_tolerance, ProxyOptions{o.tree_degree, o.tree_theta},
+            m.target_order);
+    if (double_layer && !separate_dl) m.tq->adaptive().cache_runs(X);
+    S = apply_single_layer(*m.tq, nf, X, q);
+  } else if (adaptive) {
     prepare(m.aq, d, m.patches, o.adaptive_tolerance);
     // λ ≠ 1: the double layer's runs serve every iteration; computed once per evaluation.
     if (double_layer && !separate_dl) m.aq->cache_runs(X);
     S = apply_single_layer(*m.aq, nf, X, q);
+  }
+  if (adaptive) {
     if (separate_dl) {
       prepare(m.aq_dl, ddl, m.patches, o.adaptive_tolerance);
       m.aq_dl->cache_runs(X);
@@ -208,7 +230,10 @@ BimResult BoundaryIntegralSolver::evaluate(double /*t: the flows are steady*/,
     if (separate_dl) prepare(m.sq_dl, ddl, m.regular);
   }
   auto double_layer_of = [&](const geo::Points& v) {
-    if (adaptive) return apply_double_layer(separate_dl ? *m.aq_dl : *m.aq, nfd, X, v);
+    if (adaptive) {
+      AdaptiveQuadrature& a = separate_dl ? *m.aq_dl : tree ? m.tq->adaptive() : *m.aq;
+      return apply_double_layer(a, nfd, X, v);
+    }
     return apply_double_layer(separate_dl ? *m.sq_dl : *m.sq, nfd, X, v);
   };
   BimResult res;

@@ -15,7 +15,9 @@
 namespace capsim::fluid {
 
 enum class IterativeMethod { kGmres, kRelaxation };
-enum class QuadratureMode { kFull, kAdaptive };
+/// kTree: kAdaptive near the targets, a treecode (tree_quadrature.hpp) for far clusters in
+/// the single layer; kAdaptive switches to it at BimOptions::tree_min_nodes nodes.
+enum class QuadratureMode { kFull, kAdaptive, kTree };
 /// Integration surface of a P1 wall: the flat facets, or curved P2 triangles through the nodes
 /// and normal-lifted mid-edge points (curved_geometry.hpp). P2 walls are always curved.
 enum class WallGeometry { kFlat, kCurved };
@@ -39,6 +41,14 @@ struct BimOptions {
   int max_subdivision = 6;        ///< levels of 4-way subdivision of nearly singular elements
   /// kAdaptive: per-element relative error allowed to the far-field rules (12/6/3 points).
   double adaptive_tolerance = 1e-4;
+  /// kTree: largest Chebyshev degree per axis of the proxy grids, in [1, 16]; the
+  /// interpolation error falls as ρ^−degree (ρ ≥ 3.7 at θ = 0.5).
+  int tree_degree = 7;
+  /// kTree: a cluster is replaced by its proxies when its centre is ≥ R/θ from the targets.
+  double tree_theta = 0.5;
+  /// kAdaptive on walls of at least this many nodes runs as kTree (the measured crossover,
+  /// docs/performance.md "Treecode far field"); 0 = never.
+  int tree_min_nodes = 5000;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };

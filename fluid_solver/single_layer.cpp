@@ -60,4 +60,31 @@ geo::Points apply_single_layer(SurfaceQuadrature& sq, const NearField& nf, const
   return out;
 }
 
+geo::Points apply_single_layer(TreeQuadrature& tq, const NearField& nf, const geo::Points& X,
+                               const geo::Points& q) {
+  tq.load_single_layer(q);
+  SourceArrays L[4];
+  tq.arrays(L);
+  const SourceArrays& P = L[3];
+  const int nn = static_cast<int>(X.rows());
+  const std::vector<int>& order = tq.target_order();
+  const TargetArrays t(X(order, Eigen::all));  // blocks of nearby targets
+  geo::Points sums = geo::Points::Zero(nn, 3), out(nn, 3);
+  std::ptrdiff_t tile[3];
+  tq.adaptive().tile_points(tile);
+  for_each_target_block<TreeBlockRuns>(nn, [&](TreeBlockRuns& runs, int i0, int i1) {
+    tq.block_runs(i0, i1, t.x.data(), t.y.data(), t.z.data(), runs);
+    double* o = sums.data() + 3 * i0;
+    sum_single_layer_runs_tiled(i1 - i0, &t.x[i0], &t.y[i0], &t.z[i0], L, runs.pairs.data(), tile, o);
+    for (const SourceRun& r : runs.proxies)
+      sum_single_layer(i1 - i0, &t.x[i0], &t.y[i0], &t.z[i0], r.end - r.begin, P.x + r.begin, P.y + r.begin,
+                       P.z + r.begin, P.ax + r.begin, P.ay + r.begin, P.az + r.begin, o);
+    for (int j = i0; j < i1; ++j) {
+      out.row(order[j]) = sums.row(j);
+      add_near_single_layer(nf, q, order[j], out);
+    }
+  });
+  return out;
+}
+
 }  // namespace capsim::fluid

@@ -7,6 +7,7 @@
 #include "fluid_solver/adaptive_quadrature.hpp"
 #include "fluid_solver/near_field.hpp"
 #include "fluid_solver/surface_quadrature.hpp"
+#include "fluid_solver/tree_quadrature.hpp"
 #include "geometry/mesh.hpp"
 
 namespace capsim::fluid {
@@ -18,6 +19,10 @@ geo::Points apply_single_layer(SurfaceQuadrature& sq, const NearField& nf, const
 
 /// The same with the distance-adaptive regular rule (adaptive_quadrature.hpp).
 geo::Points apply_single_layer(AdaptiveQuadrature& aq, const NearField& nf, const geo::Points& X,
+                               const geo::Points& q);
+
+/// The same with the treecode far field (tree_quadrature.hpp).
+geo::Points apply_single_layer(TreeQuadrature& tq, const NearField& nf, const geo::Points& X,
                                const geo::Points& q);
 
 }  // namespace capsim::fluid

@@ -5,6 +5,10 @@ set(CAPSIM_FLUID_SOURCES
   surface_quadrature.cpp
   near_field.cpp
   adaptive_quadrature.cpp
+  tree_quadrature.cpp
+  treecode/chebyshev.cpp
+  treecode/cluster_tree.cpp
+  treecode/proxy_sources.cpp
   single_layer.cpp
   double_layer.cpp
   gmres.cpp

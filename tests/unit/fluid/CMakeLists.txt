@@ -15,3 +15,5 @@ capsim_add_test(fluid_curved_geometry SOURCES test_curved_geometry.cpp LIBS caps
   LABELS unit convergence)
 capsim_add_test(fluid_exact_references SOURCES test_exact_references.cpp LIBS capsim::fluid
   LABELS unit convergence TIMEOUT 120)
+capsim_add_test(fluid_treecode SOURCES test_treecode.cpp LIBS capsim::fluid LABELS unit convergence
+  TIMEOUT 120)
