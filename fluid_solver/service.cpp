@@ -73,6 +73,7 @@ Envelope FluidService::setup(const Envelope& request) {
     if (opt.method() == capsim::v1::FluidOptions::RELAXATION) o.method = IterativeMethod::kRelaxation;
     if (opt.quadrature() == capsim::v1::FluidOptions::FULL) o.quadrature = QuadratureMode::kFull;
     if (opt.quadrature() == capsim::v1::FluidOptions::ADAPTIVE) o.quadrature = QuadratureMode::kAdaptive;
+    if (opt.quadrature() == capsim::v1::FluidOptions::TREE) o.quadrature = QuadratureMode::kTree;
     if (opt.geometry() == capsim::v1::FluidOptions::FLAT) o.geometry = WallGeometry::kFlat;
     if (opt.geometry() == capsim::v1::FluidOptions::CURVED) o.geometry = WallGeometry::kCurved;
     if (opt.tolerance() != 0.0) o.tolerance = opt.tolerance();

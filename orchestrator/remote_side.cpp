@@ -139,7 +139,7 @@ Envelope fluid_setup_request(const FluidSetupData& d) {
   auto* o = s->mutable_options();
   using O = capsim::v1::FluidOptions;
   o->set_method(d.method == "gmres" ? O::GMRES : d.method == "relaxation" ? O::RELAXATION : O::DEFAULT_METHOD);
-  o->set_quadrature(d.quadrature == "full" ? O::FULL : d.quadrature == "adaptive" ? O::ADAPTIVE : O::DEFAULT_QUADRATURE);
+  o->set_quadrature(d.quadrature == "full" ? O::FULL : d.quadrature == "adaptive" ? O::ADAPTIVE : d.quadrature == "tree" ? O::TREE : O::DEFAULT_QUADRATURE);
   o->set_geometry(d.geometry == "flat" ? O::FLAT : d.geometry == "curved" ? O::CURVED : O::DEFAULT_GEOMETRY);
   o->set_tolerance(d.tolerance);
   return e;

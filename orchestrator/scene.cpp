@@ -69,7 +69,7 @@ const std::vector<KeySpec>& schema() {
       {"solvers.fluid_model", Type::kString, std::string("boundary-integral"), {"boundary-integral", "free-flow"}, -INFINITY, INFINITY, false, "physics the fluid server runs (free-flow: v = v_inf, a test stub)"},
       {"solvers.wall_physics", Type::kString, std::string("finite-element"), {"finite-element", "springs", "zero-load"}, -INFINITY, INFINITY, false, "physics the shell server runs (springs/zero-load: test stubs)"},
       {"solvers.fluid_method", Type::kString, std::string("default"), {"default", "gmres", "relaxation"}, -INFINITY, INFINITY, false, "iterative method for lambda != 1"},
-      {"solvers.fluid_quadrature", Type::kString, std::string("adaptive"), {"default", "full", "adaptive"}, -INFINITY, INFINITY, false, "quadrature on regular elements: distance-adaptive, or full = the seed's 12 points everywhere (default = the server's: full)"},
+      {"solvers.fluid_quadrature", Type::kString, std::string("adaptive"), {"default", "full", "adaptive", "tree"}, -INFINITY, INFINITY, false, "quadrature on regular elements: distance-adaptive (its far field by the treecode from 5000 nodes on), tree = the treecode at any size, or full = the seed's 12 points everywhere (default = the server's: full)"},
       {"solvers.fluid_geometry", Type::kString, std::string("curved"), {"default", "curved", "flat"}, -INFINITY, INFINITY, false, "integration surface of P1 walls: curved through the nodes, or the flat facets (the seed's)"},
       {"solvers.fluid_tolerance", Type::kNumber, 0.0, {}, 0.0, 1.0, false, "relative residual for lambda != 1 (0 = server default)"},
       {"solvers.threads", Type::kInteger, 0.0, {}, 0, 1024, false, "threads per spawned server (0 = all cores)"},

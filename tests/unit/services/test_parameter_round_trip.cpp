@@ -312,11 +312,13 @@ TEST(ParameterRoundTrip, EveryViscosityRatioMethodAndQuadratureReachesTheKernel)
   using fluid::QuadratureMode;
   for (double lambda : {0.2, 5.0})
     for (const std::string method : {"gmres", "relaxation"})
-      for (const std::string quad : {"full", "adaptive"}) {
+      for (const std::string quad : {"full", "adaptive", "tree"}) {
         FluidMeaning m;
         m.lambda = lambda;
         m.method = method == "gmres" ? IterativeMethod::kGmres : IterativeMethod::kRelaxation;
-        m.quadrature = quad == "full" ? QuadratureMode::kFull : QuadratureMode::kAdaptive;
+        m.quadrature = quad == "full"       ? QuadratureMode::kFull
+                       : quad == "adaptive" ? QuadratureMode::kAdaptive
+                                            : QuadratureMode::kTree;
         std::ostringstream l;
         l << "flow.viscosity_ratio=" << lambda;
         check_fluid_round_trip({l.str(), "solvers.fluid_method=" + method, "solvers.fluid_quadrature=" + quad}, m);
