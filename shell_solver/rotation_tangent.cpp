@@ -36,20 +36,18 @@ RotationTangent::RotationTangent(const geo::Triangles& T, int n) : T_(T) {
   }
 }
 
-void RotationTangent::assemble(const std::vector<Mitc3NonlinearResponse>& el, Eigen::VectorXd& R,
+void RotationTangent::assemble(const std::vector<Mitc3RotationResponse>& el, Eigen::VectorXd& R,
                                bool with_tangent) {
   R.setZero(K_.rows());
   double* value = K_.valuePtr();
   if (with_tangent) std::fill(value, value + K_.nonZeros(), 0.0);
   for (size_t e = 0; e < el.size(); ++e) {
-    const Mitc3NonlinearResponse& r = el[e];
+    const Mitc3RotationResponse& r = el[e];
     for (int a = 0; a < 3; ++a) R.segment<2>(2 * T_(e, a)) += r.gradient.segment<2>(5 * a + 3);
     if (!with_tangent) continue;
     const int* s = slot_.data() + 36 * e;
-    for (int a = 0; a < 3; ++a)
-      for (int i = 0; i < 2; ++i)
-        for (int b = 0; b < 3; ++b)
-          for (int j = 0; j < 2; ++j) value[*s++] += r.hessian(5 * a + 3 + i, 5 * b + 3 + j);
+    for (int row = 0; row < 6; ++row)
+      for (int col = 0; col < 6; ++col) value[*s++] += r.hessian(row, col);
   }
 }
 

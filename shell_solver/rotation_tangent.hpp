@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "geometry/mesh.hpp"
-#include "shell_solver/elements/mitc3.hpp"
+#include "shell_solver/elements/mitc3_rotations.hpp"
 #include "shell_solver/sparse/cholmod_solver.hpp"
 
 namespace capsim::wall {
@@ -23,8 +23,8 @@ class RotationTangent {
   RotationTangent(const geo::Triangles& T, int n);
 
   /// R_θ (2n, node i at 2i, 2i+1) from the gradients of `el` (element order of T); with
-  /// `with_tangent`, also the tangent from their rotation–rotation hessian blocks.
-  void assemble(const std::vector<Mitc3NonlinearResponse>& el, Eigen::VectorXd& R, bool with_tangent);
+  /// `with_tangent`, also the tangent from their rotation–rotation hessians.
+  void assemble(const std::vector<Mitc3RotationResponse>& el, Eigen::VectorXd& R, bool with_tangent);
 
   /// max |K_kk| of the last assembled tangent.
   double max_diagonal() const;

@@ -1,5 +1,6 @@
 // Shell wall: membrane-law forces from the MembraneSolver elements (its lumped mode, used only
-// for ∂W_m/∂x and the tensions), bending + transverse shear from mitc3_bending_shear, Newton
+// for ∂W_m/∂x and the tensions), bending + transverse shear from mitc3_rotation_response (the
+// closed form of mitc3_bending_shear: energy, force, rotation tangent), Newton
 // on the 2 rotations per node (rotation_tangent.hpp: pattern once per mesh, CG increments,
 // Cholesky fallback), then M q = R_s with the consistent mass (analysis once, as in MembraneSolver).
 #include "shell_solver/shell_wall_solver.hpp"
@@ -16,6 +17,7 @@
 
 #include "geometry/curved_geometry.hpp"
 #include "shell_solver/elements/mitc3.hpp"
+#include "shell_solver/elements/mitc3_rotations.hpp"
 #include "shell_solver/mass_matrix.hpp"
 #include "shell_solver/rotation_tangent.hpp"
 #include "shell_solver/sparse/cholmod_solver.hpp"
@@ -57,7 +59,7 @@ struct ShellWallSolver::Impl {
   mutable std::mutex mutex;
   mutable CholmodSolver mass_solver;
   mutable std::optional<RotationTangent> rotations;
-  mutable std::vector<Mitc3NonlinearResponse> responses;  // per element, reused by every call
+  mutable std::vector<Mitc3RotationResponse> responses;  // per element, reused by every call
 };
 
 ShellWallSolver::ShellWallSolver(const geo::Mesh& reference, const ShellWallOptions& options)
@@ -143,9 +145,8 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
   }
 
   const int ne = static_cast<int>(m.T.rows());
-  std::vector<Mitc3NonlinearResponse>& el = m.responses;  // used under the lock below only
-  std::vector<char> thrown(ne, 0);
-  auto assemble = [&](Mitc3Tangent tangent) -> std::string {
+  std::vector<Mitc3RotationResponse>& el = m.responses;  // used under the lock below only
+  auto assemble = [&](bool with_tangent) -> std::string {
 #pragma omp parallel for schedule(static) if (ne >= kParallelMin)
     for (int e = 0; e < ne; ++e) {
       Mitc3Geometry g;
@@ -153,15 +154,10 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
         g.X[a] = x.row(m.T(e, a)).transpose();
         g.frame[a] = frames[m.T(e, a)];
       }
-      try {  // no exception may leave an OpenMP region
-        mitc3_bending_shear(m.ref[e], g, m.material, tangent, el[e]);
-      } catch (const std::exception&) {
-        thrown[e] = 1;
-      }
+      mitc3_rotation_response(m.ref[e], g, m.material, with_tangent, el[e]);  // throws nothing
     }
     for (int e = 0; e < ne; ++e)
-      if (thrown[e] || !std::isfinite(el[e].energy) || !el[e].gradient.allFinite() ||
-          (tangent != Mitc3Tangent::kNone && !el[e].hessian.allFinite()))
+      if (!std::isfinite(el[e].energy) || !el[e].gradient.allFinite() || (with_tangent && !el[e].hessian.allFinite()))
         return "degenerate or non-finite shell element " + std::to_string(e);
     return {};
   };
@@ -187,7 +183,7 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
     // After a full step below the tolerance the loop ends here: that last assembly needs the
     // energy and gradient only (bitwise those of a tangent assembly).
     const bool converged = last_increment <= m.options.tolerance;
-    if (const std::string err = assemble(converged ? Mitc3Tangent::kNone : Mitc3Tangent::kRotations); !err.empty())
+    if (const std::string err = assemble(!converged); !err.empty())
       return fail(err);
     double energy = 0.0;
     for (int e = 0; e < ne; ++e) energy += el[e].energy;

@@ -2,7 +2,8 @@
 //   W(x, θ) = W_m(x) + W_bs(x, θ)                                       (Eq. 2.53–2.54)
 // with W_m the membrane-law energy of the P1 mid-surface (the MembraneSolver elements,
 // independent of the rotations) and W_bs the bending + transverse-shear energy of the
-// geometrically nonlinear plain MITC3 element with Hooke C0, D0 (mitc3_bending_shear).
+// geometrically nonlinear plain MITC3 element with Hooke C0, D0 (mitc3_bending_shear,
+// evaluated in its closed form mitc3_rotation_response).
 // Given the mid-surface positions x, the rotations solve R_θ = ∂W_bs/∂θ = 0 by Newton
 // (Eq. 3.19–3.22, warm-started from the directors passed in; increments by block-Jacobi CG,
 // rotation_tangent.hpp), then the load solves

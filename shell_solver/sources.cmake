@@ -8,6 +8,7 @@ set(CAPSIM_WALL_SOURCES
   sparse/block_jacobi_cg.cpp
   membrane_solver.cpp
   elements/mitc3.cpp
+  elements/mitc3_rotations.cpp
   rotation_tangent.cpp
   shell_wall_solver.cpp
 )

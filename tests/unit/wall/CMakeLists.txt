@@ -14,6 +14,7 @@ capsim_add_test(wall_mitc3_nonlinear SOURCES test_mitc3_nonlinear.cpp LIBS capsi
 capsim_add_test(wall_mitc3_rollup SOURCES test_mitc3_rollup.cpp LIBS capsim::wall_verification LABELS unit convergence)
 capsim_add_test(wall_benchmark_cli SOURCES test_benchmark_cli.cpp LIBS nlohmann_json::nlohmann_json LABELS integration)
 capsim_add_test(wall_shell_wall_element SOURCES test_shell_wall_element.cpp LIBS capsim::wall LABELS unit)
+capsim_add_test(wall_mitc3_rotations SOURCES test_mitc3_rotations.cpp LIBS capsim::wall LABELS unit)
 # no-asan (docs/testing.md): nonlinear shell solves, ran past 300 s (wall_shell_wall_solver,
 # wall_mitc3_sze) or past the test's own 120 s wait for a coupled run (wall_shell_coupled) under
 # the sanitizers.
