@@ -29,6 +29,9 @@ constexpr int kParallelMin = 512;  // elements; below, a loop costs less than a 
 // Largest rotation increment per Newton step (radians): keeps a poor first guess (reference
 // directors against a strongly deformed surface) inside the basin of quadratic convergence.
 constexpr double kMaxStep = 0.5;
+// A full step this small leaves an error ~C·kProbeStep² (C ≈ 0.01 rad⁻¹ measured at s = 5,
+// α = 0.01: increments 2.9e-4 → 9.1e-10, 2.0e-3 → 2.0e-8), at round-off.
+constexpr double kProbeStep = 1e-6;
 }  // namespace
 
 void ShellWallOptions::validate() const {
@@ -183,7 +186,11 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
     // After a full step below the tolerance the loop ends here: that last assembly needs the
     // energy and gradient only (bitwise those of a tangent assembly).
     const bool converged = last_increment <= m.options.tolerance;
-    if (const std::string err = assemble(!converged); !err.empty())
+    // After a full step of at most kProbeStep (deep in the quadratic regime) the new state is
+    // most likely at round-off: probe it without the tangent, which is added only if the
+    // residual test below fails.
+    const bool probe = !converged && last_increment <= kProbeStep;
+    if (const std::string err = assemble(!converged && !probe); !err.empty())
       return fail(err);
     double energy = 0.0;
     for (int e = 0; e < ne; ++e) energy += el[e].energy;
@@ -200,12 +207,18 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
       continue;
     }
     RotationTangent& tangent = *m.rotations;
-    tangent.assemble(el, R, !converged);
+    tangent.assemble(el, R, !converged && !probe);
     r.rotation_residual = R.lpNorm<Eigen::Infinity>();
     r.newton_iterations = static_cast<int>(r.newton_increments.size());
     // Converged: the last full Newton step was below the tolerance (Eq. 3.22), or the residual
-    // is at round-off (an increment of 1e-13 rad would cancel it; e.g. a wall at rest).
+    // is at round-off (an increment of 1e-13 rad would cancel it; e.g. a wall at rest). A
+    // probe measures against the previous tangent's diagonal, then against its own.
     if (converged || r.rotation_residual <= 1e-13 * tangent.max_diagonal()) break;
+    if (probe) {
+      if (const std::string err = assemble(true); !err.empty()) return fail(err);
+      tangent.assemble(el, R, true);  // R bitwise as before
+      if (r.rotation_residual <= 1e-13 * tangent.max_diagonal()) break;
+    }
     if (r.newton_iterations >= m.options.max_iterations) {
       std::ostringstream os;
       os << "rotation Newton did not converge in " << r.newton_iterations << " iterations (last |dtheta| = "
