@@ -22,12 +22,14 @@ enum class QuadratureMode { kFull, kAdaptive, kTree };
 /// and normal-lifted mid-edge points (curved_geometry.hpp). P2 walls are always curved.
 enum class WallGeometry { kFlat, kCurved };
 
-/// Options of the boundary integral solver; defaults are the production choice.
+/// Options of the boundary integral solver; defaults are the production choice but for quadrature.
 struct BimOptions {
   double viscosity_ratio = 1.0;  ///< λ; the double layer is skipped entirely when λ = 1
   IterativeMethod method = IterativeMethod::kGmres;  ///< for λ ≠ 1
   double tolerance = 1e-8;        ///< relative residual of the second-kind equation (λ ≠ 1)
   int max_iterations = 200;       ///< λ ≠ 1
+  /// kFull, the seed's scheme, stays the reference that a request without options gets; scenes ask for
+  /// kAdaptive (protocol/choices.hpp): ≤ 1.1e-6 relative off it for 1.2-2.2x less (docs/performance.md).
   QuadratureMode quadrature = QuadratureMode::kFull;
   WallGeometry geometry = WallGeometry::kCurved;
   int threads = 0;                ///< OpenMP threads; 0 = runtime default

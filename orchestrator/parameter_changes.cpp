@@ -14,7 +14,7 @@ Scene with_changes(Scene s, Pred applies) {
   const std::vector<double>& ca = s.flow.capillary_after;
   for (size_t i = 0; i + 1 < ca.size(); i += 2)
     if (applies(ca[i])) s.flow.capillary = ca[i + 1];
-  if (s.flow.stop_at > 0 && applies(s.flow.stop_at)) s.flow.kind = "quiescent";
+  if (s.flow.stop_at > 0 && applies(s.flow.stop_at)) s.flow.kind = geo::FlowKind::kQuiescent;
   return s;
 }
 
@@ -47,7 +47,10 @@ double next_change_time(const Scene& scene, double t, double eps) {
 
 std::vector<ParameterChange> scheduled_changes(const Scene& a, const Scene& b, double t, long step) {
   std::vector<ParameterChange> out;
-  if (a.flow.kind != b.flow.kind) out.push_back({t, step, "flow.kind", "\"" + a.flow.kind + "\"", "\"" + b.flow.kind + "\"", "schedule"});
+  const auto& kinds = protocol::kFlowKinds;
+  if (a.flow.kind != b.flow.kind)
+    out.push_back({t, step, kinds.key, "\"" + std::string(kinds.spelling(a.flow.kind)) + "\"",
+                   "\"" + std::string(kinds.spelling(b.flow.kind)) + "\"", "schedule"});
   if (a.flow.capillary != b.flow.capillary)
     out.push_back({t, step, "flow.capillary", scene_number_text(a.flow.capillary), scene_number_text(b.flow.capillary), "schedule"});
   return out;

@@ -135,12 +135,11 @@ Envelope fluid_setup_request(const FluidSetupData& d) {
   auto* s = e.mutable_fluid_setup();
   *s->mutable_mesh() = protocol::to_wire(d.mesh);
   *s->mutable_flow() = protocol::to_wire(d.flow, d.viscosity_ratio);
-  s->set_model(d.model == "free-flow" ? capsim::v1::FREE_FLOW : capsim::v1::BOUNDARY_INTEGRAL);
+  s->set_model(protocol::kFluidModels.wire(d.model));
   auto* o = s->mutable_options();
-  using O = capsim::v1::FluidOptions;
-  o->set_method(d.method == "gmres" ? O::GMRES : d.method == "relaxation" ? O::RELAXATION : O::DEFAULT_METHOD);
-  o->set_quadrature(d.quadrature == "full" ? O::FULL : d.quadrature == "adaptive" ? O::ADAPTIVE : d.quadrature == "tree" ? O::TREE : O::DEFAULT_QUADRATURE);
-  o->set_geometry(d.geometry == "flat" ? O::FLAT : d.geometry == "curved" ? O::CURVED : O::DEFAULT_GEOMETRY);
+  o->set_method(protocol::kFluidMethods.wire(d.method));
+  o->set_quadrature(protocol::kFluidQuadratures.wire(d.quadrature));
+  o->set_geometry(protocol::kFluidGeometries.wire(d.geometry));
   o->set_tolerance(d.tolerance);
   return e;
 }
@@ -182,16 +181,15 @@ Envelope wall_setup_request(const WallSetupData& d) {
   Envelope e = protocol::make_request("", 0);
   auto* s = e.mutable_shell_setup();
   *s->mutable_mesh() = protocol::to_wire(d.mesh);
-  using W = capsim::v1::WallSpec;
   auto* w = s->mutable_wall();
-  w->set_model(d.model == "shell" ? W::SHELL : W::MEMBRANE);
-  w->set_law(d.law == "skalak" ? W::SKALAK : d.law == "hooke" ? W::HOOKE : W::NEO_HOOKEAN);
+  w->set_model(protocol::kWallModels.wire(d.model));
+  w->set_law(protocol::kWallLaws.wire(d.law));
   w->set_capillary(d.capillary);
   w->set_skalak_c(d.skalak_c);
   w->set_poisson(d.poisson);
   w->set_thickness(d.thickness);
-  s->set_physics(d.physics == "springs" ? capsim::v1::SPRINGS : d.physics == "zero-load" ? capsim::v1::ZERO_LOAD : capsim::v1::FINITE_ELEMENT);
-  s->set_mass(d.mass_matrix == "row-sum" ? capsim::v1::ROW_SUM : d.mass_matrix == "voronoi" ? capsim::v1::VORONOI : capsim::v1::CONSISTENT);
+  s->set_physics(protocol::kWallPhysics.wire(d.physics));
+  s->set_mass(protocol::kMassMatrices.wire(d.mass_matrix));
   return e;
 }
 

@@ -57,10 +57,7 @@ uint64_t scene_hash(const SceneConfig& c) {
 
 geo::BackgroundFlow flow_of(const Scene& s) {
   geo::BackgroundFlow f;
-  const std::string& k = s.flow.kind;
-  f.kind = k == "shear" ? geo::FlowKind::kShear : k == "hyperbolic" ? geo::FlowKind::kHyperbolic
-         : k == "quiescent" ? geo::FlowKind::kQuiescent : k == "linear" ? geo::FlowKind::kLinear
-                                                                        : geo::FlowKind::kPoiseuille;
+  f.kind = s.flow.kind;
   if (s.flow.gradient.size() == 9)
     for (int i = 0; i < 9; ++i) f.gradient(i / 3, i % 3) = s.flow.gradient[i];
   f.centerline_velocity = s.flow.centerline_velocity;
@@ -348,8 +345,9 @@ void Session::start(const SceneConfig& config_in) {
   }
   for (long k = 0; k < st_.vtk_written; ++k) snapshots_.emplace_back(k, k * scene_.output.vtk_every);
   wall_time_base_ = st_.wall_time_s;
+  const char* flow = protocol::kFlowKinds.spelling(scene_.flow.kind);
   spdlog::info("capsim run: {} nodes, {} elements, flow {}, Ca_s = {}, lambda = {}, {} dt = {}, t_end = {}",
-               capsule_.reference.num_nodes(), capsule_.reference.num_elements(), scene_.flow.kind, scene_.flow.capillary,
+               capsule_.reference.num_nodes(), capsule_.reference.num_elements(), flow, scene_.flow.capillary,
                scene_.flow.viscosity_ratio, scene_.time.integrator, st_.dt, scene_.time.t_end);
   if (scene_.time.tolerance == 0)
     spdlog::info("time.tolerance = 0: {:.3g}, tied to the mesh (Δx³, Δx = {:.4g})", stepper_.tolerance(),

@@ -25,6 +25,12 @@ struct KeySpec {
   const char* doc;
 };
 
+/// The schema row of a choice: its spellings and default from the choice's table (protocol/choices.hpp).
+template <class Table>
+KeySpec choice_key(const Table& table, const char* doc) {
+  return {table.key, Type::kString, std::string(table.default_spelling()), table.spellings(), -INFINITY, INFINITY, false, doc};
+}
+
 const std::vector<KeySpec>& schema() {
   static const std::vector<KeySpec> s = {
       {"capsule.shape", Type::kString, std::string("sphere"), {"sphere", "spheroid", "rbc", "file"}, -INFINITY, INFINITY, false, "initial shape, equal-volume radius 1: sphere, spheroid of capsule.aspect_ratio, rbc (the Evans-Fung biconcave disc), or file (the mesh of capsule.mesh_file)"},
@@ -38,13 +44,13 @@ const std::vector<KeySpec>& schema() {
       {"mesh.base", Type::kString, std::string("icosahedron"), {"icosahedron", "octahedron"}, -INFINITY, INFINITY, false, "solid subdivided into the sphere mesh"},
       {"mesh.subdivisions", Type::kInteger, 3.0, {}, 0, 7, false, "s: N_E = 20*4^s (icosahedron) or 8*4^s (octahedron)"},
       {"mesh.element", Type::kString, std::string("p1"), {"p1", "p2"}, -INFINITY, INFINITY, false, "p1 flat or p2 curved triangles"},
-      {"wall.model", Type::kString, std::string("membrane"), {"membrane", "shell"}, -INFINITY, INFINITY, false, "2D membrane or MITC3 thin shell"},
-      {"wall.law", Type::kString, std::string("neo-hookean"), {"neo-hookean", "skalak", "hooke"}, -INFINITY, INFINITY, false, "membrane constitutive law"},
+      choice_key(protocol::kWallModels, "2D membrane or MITC3 thin shell"),
+      choice_key(protocol::kWallLaws, "membrane constitutive law"),
       {"wall.skalak_c", Type::kNumber, 1.0, {}, -0.5, INFINITY, true, "C of the Skalak law (> -1/2)"},
       {"wall.poisson", Type::kNumber, 0.5, {}, -1.0, 1.0, true, "nu_s (membrane Hooke, < 1) or nu (shell, <= 0.5)"},
       {"wall.thickness", Type::kNumber, 0.01, {}, 0.0, 0.5, true, "alpha = h/l (shell)"},
-      {"wall.mass_matrix", Type::kString, std::string("default"), {"default", "consistent", "row-sum", "voronoi"}, -INFINITY, INFINITY, false, "membrane: mass matrix of M q = dW/dx (default: row-sum on p1, consistent on p2; consistent is the seed's Eq. 3.7; row-sum and voronoi: diagonal, p1 only)"},
-      {"flow.kind", Type::kString, std::string("shear"), {"shear", "hyperbolic", "quiescent", "linear", "poiseuille"}, -INFINITY, INFINITY, false, "background flow"},
+      choice_key(protocol::kMassMatrices, "membrane: mass matrix of M q = dW/dx (default: row-sum on p1, consistent on p2; consistent is the seed's Eq. 3.7; row-sum and voronoi: diagonal, p1 only)"),
+      choice_key(protocol::kFlowKinds, "background flow"),
       {"flow.capillary", Type::kNumber, 0.6, {}, 0.0, INFINITY, true, "Ca_s = mu*gamma_dot*l/G_s"},
       {"flow.viscosity_ratio", Type::kNumber, 1.0, {}, 0.0, INFINITY, true, "lambda = inner/outer viscosity"},
       {"flow.gradient", Type::kNumberList, std::vector<double>{}, {}, -INFINITY, INFINITY, false, "9 values, row-major traceless A (linear flow)"},
@@ -66,11 +72,11 @@ const std::vector<KeySpec>& schema() {
       {"output.progress_every_s", Type::kNumber, 10.0, {}, 0.0, INFINITY, true, "wall seconds between log progress lines (non-terminal)"},
       {"solvers.fluid", Type::kString, std::string("spawn"), {}, -INFINITY, INFINITY, false, "\"spawn\", \"stub\" (in-process free flow) or an endpoint tcp://host:port, ipc://path"},
       {"solvers.shell", Type::kString, std::string("spawn"), {}, -INFINITY, INFINITY, false, "\"spawn\", \"stub\" (in-process zero load) or an endpoint"},
-      {"solvers.fluid_model", Type::kString, std::string("boundary-integral"), {"boundary-integral", "free-flow"}, -INFINITY, INFINITY, false, "physics the fluid server runs (free-flow: v = v_inf, a test stub)"},
-      {"solvers.wall_physics", Type::kString, std::string("finite-element"), {"finite-element", "springs", "zero-load"}, -INFINITY, INFINITY, false, "physics the shell server runs (springs/zero-load: test stubs)"},
-      {"solvers.fluid_method", Type::kString, std::string("default"), {"default", "gmres", "relaxation"}, -INFINITY, INFINITY, false, "iterative method for lambda != 1"},
-      {"solvers.fluid_quadrature", Type::kString, std::string("adaptive"), {"default", "full", "adaptive", "tree"}, -INFINITY, INFINITY, false, "quadrature on regular elements: distance-adaptive (its far field by the treecode from 5000 nodes on), tree = the treecode at any size, or full = the seed's 12 points everywhere (default = the server's: full)"},
-      {"solvers.fluid_geometry", Type::kString, std::string("curved"), {"default", "curved", "flat"}, -INFINITY, INFINITY, false, "integration surface of P1 walls: curved through the nodes, or the flat facets (the seed's)"},
+      choice_key(protocol::kFluidModels, "physics the fluid server runs (free-flow: v = v_inf, a test stub)"),
+      choice_key(protocol::kWallPhysics, "physics the shell server runs (springs/zero-load: test stubs)"),
+      choice_key(protocol::kFluidMethods, "iterative method for lambda != 1"),
+      choice_key(protocol::kFluidQuadratures, "quadrature on regular elements: distance-adaptive (its far field by the treecode from 5000 nodes on), tree = the treecode at any size, or full = the seed's 12 points everywhere (default = the server's: full)"),
+      choice_key(protocol::kFluidGeometries, "integration surface of P1 walls: curved through the nodes, or the flat facets (the seed's)"),
       {"solvers.fluid_tolerance", Type::kNumber, 0.0, {}, 0.0, 1.0, false, "relative residual for lambda != 1 (0 = server default)"},
       {"solvers.threads", Type::kInteger, 0.0, {}, 0, 1024, false, "threads per spawned server (0 = all cores)"},
       {"solvers.timeout_s", Type::kNumber, 120.0, {}, 0.0, INFINITY, true, "seconds to wait for one reply"},
@@ -389,6 +395,12 @@ void SceneConfig::validate() const {
     fail("scene key 'wall.mass_matrix' = " + show(m.at("wall.mass_matrix")) + ": diagonal mass matrices are P1 only; use \"consistent\" with mesh.element = \"p2\"");
 }
 
+/// The typed value of a validated choice key.
+template <class Table>
+auto choice(const std::map<std::string, SceneValue>& m, const Table& table) {
+  return table.value_of(get<std::string>(m, table.key));
+}
+
 Scene SceneConfig::scene() const {
   validate();
   const auto& m = values_;
@@ -404,16 +416,17 @@ Scene SceneConfig::scene() const {
   s.mesh.base = get<std::string>(m, "mesh.base");
   s.mesh.subdivisions = static_cast<int>(get<double>(m, "mesh.subdivisions"));
   s.mesh.element = get<std::string>(m, "mesh.element");
-  s.wall.model = get<std::string>(m, "wall.model");
-  s.wall.law = get<std::string>(m, "wall.law");
+  s.wall.model = choice(m, protocol::kWallModels);
+  s.wall.law = choice(m, protocol::kWallLaws);
   s.wall.skalak_c = get<double>(m, "wall.skalak_c");
   s.wall.poisson = get<double>(m, "wall.poisson");
   s.wall.thickness = get<double>(m, "wall.thickness");
-  s.wall.mass_matrix = get<std::string>(m, "wall.mass_matrix");
+  s.wall.mass_matrix = choice(m, protocol::kMassMatrices);
   // Row-sum lumping is 5–8× more accurate than the consistent mass in coupled P1 runs and 3.6×
   // less stiff (docs/validation.md, "Mass matrix and shape measure"); P2 needs the consistent one.
-  if (s.wall.mass_matrix == "default") s.wall.mass_matrix = s.mesh.element == "p2" ? "consistent" : "row-sum";
-  s.flow.kind = get<std::string>(m, "flow.kind");
+  if (s.wall.mass_matrix == protocol::MassMatrix::kDefault)
+    s.wall.mass_matrix = s.mesh.element == "p2" ? protocol::MassMatrix::kConsistent : protocol::MassMatrix::kRowSum;
+  s.flow.kind = choice(m, protocol::kFlowKinds);
   s.flow.capillary = get<double>(m, "flow.capillary");
   s.flow.viscosity_ratio = get<double>(m, "flow.viscosity_ratio");
   s.flow.gradient = get<std::vector<double>>(m, "flow.gradient");
@@ -435,11 +448,11 @@ Scene SceneConfig::scene() const {
   s.output.shape_measure = get<std::string>(m, "output.shape_measure");
   s.solvers.fluid = get<std::string>(m, "solvers.fluid");
   s.solvers.shell = get<std::string>(m, "solvers.shell");
-  s.solvers.fluid_model = get<std::string>(m, "solvers.fluid_model");
-  s.solvers.wall_physics = get<std::string>(m, "solvers.wall_physics");
-  s.solvers.fluid_method = get<std::string>(m, "solvers.fluid_method");
-  s.solvers.fluid_quadrature = get<std::string>(m, "solvers.fluid_quadrature");
-  s.solvers.fluid_geometry = get<std::string>(m, "solvers.fluid_geometry");
+  s.solvers.fluid_model = choice(m, protocol::kFluidModels);
+  s.solvers.wall_physics = choice(m, protocol::kWallPhysics);
+  s.solvers.fluid_method = choice(m, protocol::kFluidMethods);
+  s.solvers.fluid_quadrature = choice(m, protocol::kFluidQuadratures);
+  s.solvers.fluid_geometry = choice(m, protocol::kFluidGeometries);
   s.solvers.fluid_tolerance = get<double>(m, "solvers.fluid_tolerance");
   s.solvers.threads = static_cast<int>(get<double>(m, "solvers.threads"));
   s.solvers.timeout_s = get<double>(m, "solvers.timeout_s");

@@ -9,6 +9,8 @@
 #include <variant>
 #include <vector>
 
+#include "protocol/choices.hpp"
+
 namespace capsim::orch {
 
 /// A bad scene: message names the key, the value and what is allowed.
@@ -37,15 +39,16 @@ struct Scene {
     std::string element = "p1";
   } mesh;
   struct {
-    std::string model = "membrane";
-    std::string law = "neo-hookean";
+    protocol::WallModel model = protocol::kWallModels.default_value;
+    protocol::WallLaw law = protocol::kWallLaws.default_value;
     double skalak_c = 1.0;
     double poisson = 0.5;
     double thickness = 0.01;
-    std::string mass_matrix = "row-sum";  ///< resolved: "default" becomes row-sum (P1) or consistent (P2)
+    /// resolved: kDefault becomes row-sum (P1) or consistent (P2)
+    protocol::MassMatrix mass_matrix = protocol::MassMatrix::kRowSum;
   } wall;
   struct {
-    std::string kind = "shear";
+    geo::FlowKind kind = protocol::kFlowKinds.default_value;
     double capillary = 0.6;
     double viscosity_ratio = 1.0;
     std::vector<double> gradient;  ///< 9 values, linear
@@ -74,11 +77,11 @@ struct Scene {
   struct {
     std::string fluid = "spawn";
     std::string shell = "spawn";
-    std::string fluid_model = "boundary-integral";
-    std::string wall_physics = "finite-element";
-    std::string fluid_method = "default";
-    std::string fluid_quadrature = "adaptive";
-    std::string fluid_geometry = "curved";
+    protocol::FluidModel fluid_model = protocol::kFluidModels.default_value;
+    protocol::WallPhysics wall_physics = protocol::kWallPhysics.default_value;
+    protocol::FluidMethod fluid_method = protocol::kFluidMethods.default_value;
+    protocol::FluidQuadrature fluid_quadrature = protocol::kFluidQuadratures.default_value;
+    protocol::FluidGeometry fluid_geometry = protocol::kFluidGeometries.default_value;
     double fluid_tolerance = 0.0;
     int threads = 0;
     double timeout_s = 120.0;

@@ -13,6 +13,7 @@
 
 #include "geometry/flows.hpp"
 #include "geometry/mesh.hpp"
+#include "protocol/choices.hpp"
 
 namespace capsim::orch {
 
@@ -35,10 +36,11 @@ struct FluidSetupData {
   geo::Mesh mesh;
   geo::BackgroundFlow flow;
   double viscosity_ratio = 1.0;
-  std::string model = "boundary-integral";  ///< or "free-flow"
-  std::string method = "default", quadrature = "default";
+  protocol::FluidModel model = protocol::kFluidModels.default_value;
+  protocol::FluidMethod method = protocol::kFluidMethods.default_value;
+  protocol::FluidQuadrature quadrature = protocol::kFluidQuadratures.default_value;
   double tolerance = 0.0;
-  std::string geometry = "default";  ///< "default" | "curved" | "flat"
+  protocol::FluidGeometry geometry = protocol::kFluidGeometries.default_value;
 };
 
 struct FluidOutput {
@@ -64,9 +66,11 @@ class FluidSide {
 
 struct WallSetupData {
   geo::Mesh mesh;
-  std::string model = "membrane", law = "neo-hookean", physics = "finite-element";
+  protocol::WallModel model = protocol::kWallModels.default_value;
+  protocol::WallLaw law = protocol::kWallLaws.default_value;
+  protocol::WallPhysics physics = protocol::kWallPhysics.default_value;
   double capillary = 1.0, skalak_c = 1.0, poisson = 0.5, thickness = 0.01;
-  std::string mass_matrix = "consistent";  ///< "consistent" | "row-sum" | "voronoi"
+  protocol::MassMatrix mass_matrix = protocol::MassMatrix::kConsistent;  ///< resolved: never kDefault
 };
 
 struct WallOutput {

@@ -6,6 +6,7 @@
 #include <vector>
 #include <sstream>
 
+#include "protocol/choices.hpp"
 #include "protocol/envelope.hpp"
 
 namespace capsim::protocol {
@@ -97,49 +98,34 @@ geo::Mesh from_wire(const capsim::v1::Mesh& w) {
 }
 
 geo::BackgroundFlow from_wire(const capsim::v1::FlowSpec& f) {
-  using K = capsim::v1::FlowSpec;
   geo::BackgroundFlow flow;
-  switch (f.kind()) {
-    case K::SHEAR: flow.kind = geo::FlowKind::kShear; break;
-    case K::HYPERBOLIC: flow.kind = geo::FlowKind::kHyperbolic; break;
-    case K::QUIESCENT: flow.kind = geo::FlowKind::kQuiescent; break;
-    case K::LINEAR: {
-      flow.kind = geo::FlowKind::kLinear;
-      if (f.gradient_size() != 9) bad("flow.gradient: expected 9 values, got " + std::to_string(f.gradient_size()));
-      require_finite(f.gradient(), "flow.gradient");
-      for (int i = 0; i < 9; ++i) flow.gradient(i / 3, i % 3) = f.gradient(i);
-      const double tr = flow.gradient.trace(), scale = std::max(1.0, flow.gradient.cwiseAbs().maxCoeff());
-      if (std::abs(tr) > 1e-12 * scale) bad("flow.gradient must be traceless (incompressible), trace = " + std::to_string(tr));
-      break;
-    }
-    case K::POISEUILLE:
-      flow.kind = geo::FlowKind::kPoiseuille;
-      flow.centerline_velocity = f.centerline_velocity();
-      flow.tube_radius = f.tube_radius();
-      if (!std::isfinite(flow.centerline_velocity)) bad("flow.centerline_velocity must be finite");
-      if (!(flow.tube_radius > 0) || !std::isfinite(flow.tube_radius)) bad("flow.tube_radius must be > 0");
-      break;
-    default: bad("flow.kind: unknown value " + std::to_string(f.kind()));
+  const auto kind = kFlowKinds.from_wire(f.kind());
+  if (!kind) bad("flow.kind: unknown value " + std::to_string(f.kind()));
+  flow.kind = *kind;
+  if (flow.kind == geo::FlowKind::kLinear) {
+    if (f.gradient_size() != 9) bad("flow.gradient: expected 9 values, got " + std::to_string(f.gradient_size()));
+    require_finite(f.gradient(), "flow.gradient");
+    for (int i = 0; i < 9; ++i) flow.gradient(i / 3, i % 3) = f.gradient(i);
+    const double tr = flow.gradient.trace(), scale = std::max(1.0, flow.gradient.cwiseAbs().maxCoeff());
+    if (std::abs(tr) > 1e-12 * scale) bad("flow.gradient must be traceless (incompressible), trace = " + std::to_string(tr));
+  }
+  if (flow.kind == geo::FlowKind::kPoiseuille) {
+    flow.centerline_velocity = f.centerline_velocity();
+    flow.tube_radius = f.tube_radius();
+    if (!std::isfinite(flow.centerline_velocity)) bad("flow.centerline_velocity must be finite");
+    if (!(flow.tube_radius > 0) || !std::isfinite(flow.tube_radius)) bad("flow.tube_radius must be > 0");
   }
   return flow;
 }
 
 capsim::v1::FlowSpec to_wire(const geo::BackgroundFlow& flow, double viscosity_ratio) {
-  using K = capsim::v1::FlowSpec;
   capsim::v1::FlowSpec f;
-  switch (flow.kind) {
-    case geo::FlowKind::kShear: f.set_kind(K::SHEAR); break;
-    case geo::FlowKind::kHyperbolic: f.set_kind(K::HYPERBOLIC); break;
-    case geo::FlowKind::kQuiescent: f.set_kind(K::QUIESCENT); break;
-    case geo::FlowKind::kLinear:
-      f.set_kind(K::LINEAR);
-      for (int i = 0; i < 9; ++i) f.add_gradient(flow.gradient(i / 3, i % 3));
-      break;
-    case geo::FlowKind::kPoiseuille:
-      f.set_kind(K::POISEUILLE);
-      f.set_centerline_velocity(flow.centerline_velocity);
-      f.set_tube_radius(flow.tube_radius);
-      break;
+  f.set_kind(kFlowKinds.wire(flow.kind));
+  if (flow.kind == geo::FlowKind::kLinear)
+    for (int i = 0; i < 9; ++i) f.add_gradient(flow.gradient(i / 3, i % 3));
+  if (flow.kind == geo::FlowKind::kPoiseuille) {
+    f.set_centerline_velocity(flow.centerline_velocity);
+    f.set_tube_radius(flow.tube_radius);
   }
   f.set_viscosity_ratio(viscosity_ratio);
   return f;

@@ -51,7 +51,7 @@ orch::ConnectionOptions spawn_options(const std::string& exe, const std::string&
 orch::FluidSetupData free_flow(const geo::Mesh& m) {
   orch::FluidSetupData d;
   d.mesh = m;
-  d.model = "free-flow";
+  d.model = protocol::FluidModel::kFreeFlow;
   return d;
 }
 

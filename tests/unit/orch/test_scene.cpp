@@ -19,7 +19,7 @@ TEST(Scene, DefaultsAreValid) {
   SceneConfig c;
   EXPECT_NO_THROW(c.validate());
   const Scene s = c.scene();
-  EXPECT_EQ(s.flow.kind, "shear");
+  EXPECT_EQ(s.flow.kind, capsim::geo::FlowKind::kShear);
   EXPECT_EQ(s.solvers.fluid, "spawn");
 }
 
@@ -71,11 +71,49 @@ TEST(Scene, SetOverridesParseByType) {
   const Scene s = c.scene();
   EXPECT_DOUBLE_EQ(s.flow.capillary, 0.3);
   EXPECT_EQ(s.time.integrator, "euler");
-  EXPECT_EQ(s.wall.mass_matrix, "voronoi");
+  EXPECT_EQ(s.wall.mass_matrix, capsim::protocol::MassMatrix::kVoronoi);
   EXPECT_EQ(s.mesh.subdivisions, 2);
   EXPECT_NE(error_of([&] { c.set("flow.capillary=abc"); }).find("flow.capillary"), std::string::npos);
   EXPECT_NE(error_of([&] { c.set("nokey"); }).find("key=value"), std::string::npos);
   EXPECT_NE(error_of([&] { c.set("flow.nothing=1"); }).find("unknown scene key"), std::string::npos);
+}
+
+// The scene schema takes each choice's spellings and default from its table
+// (protocol/choices.hpp): the default text, every spelling accepted, others refused by name.
+template <class Table>
+void check_choice_key(const Table& table) {
+  SCOPED_TRACE(table.key);
+  EXPECT_EQ(SceneConfig().value_text(table.key), "\"" + std::string(table.default_spelling()) + "\"");
+  for (const auto& r : table.rows) {
+    SceneConfig c;
+    EXPECT_NO_THROW(c.set(std::string(table.key) + "=" + r.spelling)) << r.spelling;
+    EXPECT_EQ(c.value_text(table.key), "\"" + std::string(r.spelling) + "\"");
+  }
+  SceneConfig c;
+  const std::string e = error_of([&] {
+    c.set(std::string(table.key) + "=no-such-choice");
+    c.validate();
+  });
+  for (const auto& r : table.rows) EXPECT_NE(e.find(r.spelling), std::string::npos) << e;
+}
+
+TEST(Scene, ChoicesComeFromTheirTables) {
+  namespace p = capsim::protocol;
+  check_choice_key(p::kFlowKinds);
+  check_choice_key(p::kFluidModels);
+  check_choice_key(p::kFluidMethods);
+  check_choice_key(p::kFluidQuadratures);
+  check_choice_key(p::kFluidGeometries);
+  check_choice_key(p::kWallModels);
+  check_choice_key(p::kWallLaws);
+  check_choice_key(p::kWallPhysics);
+  check_choice_key(p::kMassMatrices);
+  const Scene s = SceneConfig().scene();
+  EXPECT_EQ(s.solvers.fluid_quadrature, p::FluidQuadrature::kAdaptive);
+  EXPECT_EQ(s.wall.mass_matrix, p::MassMatrix::kRowSum);  // "default" on P1
+  SceneConfig p2;
+  p2.set("mesh.element=p2");
+  EXPECT_EQ(p2.scene().wall.mass_matrix, p::MassMatrix::kConsistent);  // "default" on P2
 }
 
 TEST(Scene, ResolvedSceneReadsBackIdentically) {

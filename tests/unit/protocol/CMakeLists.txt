@@ -5,3 +5,4 @@ capsim_add_test(test_protocol_endpoint SOURCES test_endpoint.cpp LIBS capsim::tr
 capsim_add_test(test_protocol_curve SOURCES test_curve.cpp LIBS capsim::transport LABELS unit TIMEOUT 120)
 capsim_add_test(test_protocol_links SOURCES test_links.cpp LIBS capsim::transport LABELS integration TIMEOUT 120)
 capsim_add_test(test_server_cli SOURCES test_server_cli.cpp LIBS capsim::server_cli LABELS unit)
+capsim_add_test(test_protocol_choices SOURCES test_choices.cpp LIBS capsim::wire LABELS unit)

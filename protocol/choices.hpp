@@ -1,0 +1,155 @@
+// One table per choice that crosses the wire (flow kind; fluid model, method, quadrature, geometry;
+// wall model, law, physics, mass matrix): each row is {typed value, scene spelling, capsim.v1
+// value}, and the table names its scene key and its default. The scene schema takes its allowed
+// spellings and its default from here (so do `capsim keys` and docs/scenes.md, which list the
+// schema), Scene holds the typed values, the remote side sends table.wire(value), and a server
+// may read a request's value back with table.from_wire. The defaults live here and nowhere else
+// in the orchestrator: a FluidSetupData or WallSetupData made without a scene starts from them.
+// In the wire target (no sockets): every peer may include it.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "capsim.pb.h"
+#include "geometry/flows.hpp"
+
+namespace capsim::protocol {
+
+template <class E, class W>
+struct ChoiceRow {
+  E value;
+  const char* spelling;
+  std::optional<W> wire;  ///< empty: a scene-only spelling resolved before anything is sent
+};
+
+template <class E, class W, std::size_t N>
+struct ChoiceTable {
+  const char* key;  ///< the scene key, "solvers.fluid_quadrature"
+  std::array<ChoiceRow<E, W>, N> rows;
+  E default_value;
+
+  constexpr const ChoiceRow<E, W>& row(E e) const {
+    for (const auto& r : rows)
+      if (r.value == e) return r;
+    throw std::logic_error(std::string(key) + ": a value without a row");
+  }
+  constexpr const char* spelling(E e) const { return row(e).spelling; }
+  constexpr const char* default_spelling() const { return spelling(default_value); }
+  std::optional<E> parse(std::string_view s) const {
+    for (const auto& r : rows)
+      if (s == r.spelling) return r.value;
+    return std::nullopt;
+  }
+  /// The value of spelling `s`; throws std::invalid_argument naming the key and the spellings.
+  E value_of(std::string_view s) const {
+    if (auto e = parse(s)) return *e;
+    std::string allowed;
+    for (const auto& r : rows) allowed += (allowed.empty() ? "" : ", ") + std::string(r.spelling);
+    throw std::invalid_argument(std::string(key) + ": '" + std::string(s) + "' is not one of " + allowed);
+  }
+  /// Throws std::logic_error for a scene-only spelling (resolved before setup, see the rows).
+  W wire(E e) const {
+    const auto& r = row(e);
+    if (!r.wire) throw std::logic_error(std::string(key) + " = " + r.spelling + " has no wire value");
+    return *r.wire;
+  }
+  std::optional<E> from_wire(W w) const {
+    for (const auto& r : rows)
+      if (r.wire && *r.wire == w) return r.value;
+    return std::nullopt;
+  }
+  std::vector<std::string> spellings() const {
+    std::vector<std::string> out;
+    for (const auto& r : rows) out.emplace_back(r.spelling);
+    return out;
+  }
+};
+
+// ---- fluid server (FluidSetup) ----
+
+/// The kind of the background flow is geometry's own type (geo::FlowKind): the kernels use it.
+inline constexpr ChoiceTable<geo::FlowKind, v1::FlowSpec::Kind, 5> kFlowKinds{
+    "flow.kind",
+    {{{geo::FlowKind::kShear, "shear", v1::FlowSpec::SHEAR},
+      {geo::FlowKind::kHyperbolic, "hyperbolic", v1::FlowSpec::HYPERBOLIC},
+      {geo::FlowKind::kQuiescent, "quiescent", v1::FlowSpec::QUIESCENT},
+      {geo::FlowKind::kLinear, "linear", v1::FlowSpec::LINEAR},
+      {geo::FlowKind::kPoiseuille, "poiseuille", v1::FlowSpec::POISEUILLE}}},
+    geo::FlowKind::kShear};
+
+enum class FluidModel { kBoundaryIntegral, kFreeFlow };
+inline constexpr ChoiceTable<FluidModel, v1::FluidModel, 2> kFluidModels{
+    "solvers.fluid_model",
+    {{{FluidModel::kBoundaryIntegral, "boundary-integral", v1::BOUNDARY_INTEGRAL},
+      {FluidModel::kFreeFlow, "free-flow", v1::FREE_FLOW}}},
+    FluidModel::kBoundaryIntegral};
+
+enum class FluidMethod { kDefault, kGmres, kRelaxation };
+inline constexpr ChoiceTable<FluidMethod, v1::FluidOptions::Method, 3> kFluidMethods{
+    "solvers.fluid_method",
+    {{{FluidMethod::kDefault, "default", v1::FluidOptions::DEFAULT_METHOD},
+      {FluidMethod::kGmres, "gmres", v1::FluidOptions::GMRES},
+      {FluidMethod::kRelaxation, "relaxation", v1::FluidOptions::RELAXATION}}},
+    FluidMethod::kDefault};
+
+/// The scene's default is adaptive, the server's (DEFAULT_QUADRATURE) full: see the comment on
+/// BimOptions::quadrature in fluid_solver/bim_solver.hpp.
+enum class FluidQuadrature { kDefault, kFull, kAdaptive, kTree };
+inline constexpr ChoiceTable<FluidQuadrature, v1::FluidOptions::Quadrature, 4> kFluidQuadratures{
+    "solvers.fluid_quadrature",
+    {{{FluidQuadrature::kDefault, "default", v1::FluidOptions::DEFAULT_QUADRATURE},
+      {FluidQuadrature::kFull, "full", v1::FluidOptions::FULL},
+      {FluidQuadrature::kAdaptive, "adaptive", v1::FluidOptions::ADAPTIVE},
+      {FluidQuadrature::kTree, "tree", v1::FluidOptions::TREE}}},
+    FluidQuadrature::kAdaptive};
+
+enum class FluidGeometry { kDefault, kCurved, kFlat };
+inline constexpr ChoiceTable<FluidGeometry, v1::FluidOptions::Geometry, 3> kFluidGeometries{
+    "solvers.fluid_geometry",
+    {{{FluidGeometry::kDefault, "default", v1::FluidOptions::DEFAULT_GEOMETRY},
+      {FluidGeometry::kCurved, "curved", v1::FluidOptions::CURVED},
+      {FluidGeometry::kFlat, "flat", v1::FluidOptions::FLAT}}},
+    FluidGeometry::kCurved};
+
+// ---- shell server (ShellSetup) ----
+
+enum class WallModel { kMembrane, kShell };
+inline constexpr ChoiceTable<WallModel, v1::WallSpec::Model, 2> kWallModels{
+    "wall.model",
+    {{{WallModel::kMembrane, "membrane", v1::WallSpec::MEMBRANE}, {WallModel::kShell, "shell", v1::WallSpec::SHELL}}},
+    WallModel::kMembrane};
+
+enum class WallLaw { kNeoHookean, kSkalak, kHooke };
+inline constexpr ChoiceTable<WallLaw, v1::WallSpec::Law, 3> kWallLaws{
+    "wall.law",
+    {{{WallLaw::kNeoHookean, "neo-hookean", v1::WallSpec::NEO_HOOKEAN},
+      {WallLaw::kSkalak, "skalak", v1::WallSpec::SKALAK},
+      {WallLaw::kHooke, "hooke", v1::WallSpec::HOOKE}}},
+    WallLaw::kNeoHookean};
+
+enum class WallPhysics { kFiniteElement, kSprings, kZeroLoad };
+inline constexpr ChoiceTable<WallPhysics, v1::WallPhysics, 3> kWallPhysics{
+    "solvers.wall_physics",
+    {{{WallPhysics::kFiniteElement, "finite-element", v1::FINITE_ELEMENT},
+      {WallPhysics::kSprings, "springs", v1::SPRINGS},
+      {WallPhysics::kZeroLoad, "zero-load", v1::ZERO_LOAD}}},
+    WallPhysics::kFiniteElement};
+
+/// kDefault is the scene's "default", resolved by the scene to row-sum on P1 and consistent on
+/// P2 walls (orchestrator/scene.cpp) before anything is sent: it has no wire value.
+enum class MassMatrix { kDefault, kConsistent, kRowSum, kVoronoi };
+inline constexpr ChoiceTable<MassMatrix, v1::MassMatrix, 4> kMassMatrices{
+    "wall.mass_matrix",
+    {{{MassMatrix::kDefault, "default", std::nullopt},
+      {MassMatrix::kConsistent, "consistent", v1::CONSISTENT},
+      {MassMatrix::kRowSum, "row-sum", v1::ROW_SUM},
+      {MassMatrix::kVoronoi, "voronoi", v1::VORONOI}}},
+    MassMatrix::kDefault};
+
+}  // namespace capsim::protocol
