@@ -12,6 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "io/vtk_writer.hpp"
 #include "orchestrator/atomic_file.hpp"
 #include "orchestrator/observables.hpp"
 
@@ -146,49 +147,25 @@ std::string vtk_snapshot_name(long index) {
 void write_vtk_snapshot(const std::string& dir, long index, double t, const geo::Points& X,
                         const geo::Triangles& T, const VtkFields& f) {
   create_folders((fs::path(dir) / "vtk").string());
-  std::ostringstream o;
-  o.precision(12);
-  const long n = X.rows(), ne = T.rows();
-  o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\" byte_order=\"LittleEndian\">\n<PolyData>\n";
-  o << "<FieldData><DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">" << t
-    << "</DataArray></FieldData>\n";
-  o << "<Piece NumberOfPoints=\"" << n << "\" NumberOfPolys=\"" << ne << "\">\n<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-  for (long i = 0; i < n; ++i) o << X(i, 0) << " " << X(i, 1) << " " << X(i, 2) << "\n";
-  o << "</DataArray></Points>\n<Polys><DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-  for (long e = 0; e < ne; ++e) o << T(e, 0) << " " << T(e, 1) << " " << T(e, 2) << "\n";
-  o << "</DataArray><DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-  for (long e = 0; e < ne; ++e) o << 3 * (e + 1) << "\n";
-  o << "</DataArray></Polys>\n<PointData>\n";
-  auto vec = [&](const char* name, const geo::Points& V) {
-    o << "<DataArray type=\"Float64\" Name=\"" << name << "\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-    for (long i = 0; i < n; ++i) o << V(i, 0) << " " << V(i, 1) << " " << V(i, 2) << "\n";
-    o << "</DataArray>\n";
-  };
-  auto scal = [&](const char* name, const Eigen::VectorXd& s) {
-    o << "<DataArray type=\"Float64\" Name=\"" << name << "\" format=\"ascii\">\n";
-    for (long i = 0; i < n; ++i) o << s(i) << "\n";
-    o << "</DataArray>\n";
-  };
-  if (f.velocity && f.velocity->rows() == n) vec("velocity", *f.velocity);
+  const long n = X.rows();
+  std::vector<io::VtpPointArray> arrays;
+  if (f.velocity && f.velocity->rows() == n) arrays.push_back({"velocity", 3, f.velocity->data()});
+  Eigen::VectorXd normal_load;
   if (f.load && f.load->rows() == n) {
-    vec("load", *f.load);
+    arrays.push_back({"load", 3, f.load->data()});
     const geo::Points N = area_weighted_normals(X, T);
-    scal("normal_load", (f.load->array() * N.array()).rowwise().sum().matrix());
+    normal_load = (f.load->array() * N.array()).rowwise().sum().matrix();
+    arrays.push_back({"normal_load", 1, normal_load.data()});
   }
-  if (f.tension_min && f.tension_min->size() == n) scal("tension_min", *f.tension_min);
-  if (f.tension_max && f.tension_max->size() == n) scal("tension_max", *f.tension_max);
-  o << "</PointData>\n</Piece>\n</PolyData>\n</VTKFile>\n";
-  write_file_atomic((fs::path(dir) / vtk_snapshot_name(index)).string(), o.str());
+  if (f.tension_min && f.tension_min->size() == n) arrays.push_back({"tension_min", 1, f.tension_min->data()});
+  if (f.tension_max && f.tension_max->size() == n) arrays.push_back({"tension_max", 1, f.tension_max->data()});
+  write_file_atomic((fs::path(dir) / vtk_snapshot_name(index)).string(), io::vtp_bytes(t, X, T, arrays));
 }
 
 void write_pvd(const std::string& dir, const std::vector<std::pair<long, double>>& snaps) {
-  std::ostringstream o;
-  o.precision(17);
-  o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
-  for (const auto& [i, t] : snaps)
-    o << "  <DataSet timestep=\"" << t << "\" part=\"0\" file=\"" << vtk_snapshot_name(i) << "\"/>\n";
-  o << "</Collection>\n</VTKFile>\n";
-  write_file_atomic((fs::path(dir) / "capsule.pvd").string(), o.str());
+  std::vector<std::pair<double, std::string>> datasets;
+  for (const auto& [i, t] : snaps) datasets.emplace_back(t, vtk_snapshot_name(i));
+  write_file_atomic((fs::path(dir) / "capsule.pvd").string(), io::pvd_text(datasets));
 }
 
 }  // namespace capsim::orch

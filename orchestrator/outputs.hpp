@@ -1,4 +1,4 @@
-// Run outputs (DESIGN §5): timeseries.csv (header + one row per output time, %.17g so a
+// Run outputs (docs/outputs.md): timeseries.csv (header + one row per output time, %.17g so a
 // resumed run's rows compare exactly), summary.json, and ParaView files (capsule.pvd listing
 // vtk/step_*.vtp with positions, velocity, load, normal load and tensions).
 #pragma once
@@ -64,12 +64,13 @@ struct VtkFields {
   const Eigen::VectorXd* tension_max = nullptr;
 };
 
-/// Write DIR/vtk/step_XXXXXXXX.vtp (ASCII PolyData) and rewrite DIR/capsule.pvd listing all
-/// snapshots written so far (index 0 … count−1, with their times).
+/// Write DIR/vtk/step_XXXXXXXX.vtp (PolyData with binary appended data, io/vtk_writer.hpp):
+/// positions, triangles and the fields given, plus normal_load = q · n (area-weighted normals).
 void write_vtk_snapshot(const std::string& dir, long index, double t, const geo::Points& X,
                         const geo::Triangles& T, const VtkFields& fields);
 /// "vtk/step_XXXXXXXX.vtp": the snapshot file of `index`, relative to the run folder.
 std::string vtk_snapshot_name(long index);
+/// Rewrite DIR/capsule.pvd listing the snapshots (index, time) written so far.
 void write_pvd(const std::string& dir, const std::vector<std::pair<long, double>>& snapshots);
 
 }  // namespace capsim::orch

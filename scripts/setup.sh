@@ -7,8 +7,10 @@
 #   scripts/setup.sh --test    also the tools only the tests need (./test.sh, .ci/run): clang
 #                              and its sanitizer/libFuzzer runtime (libclang-rt-14-dev, a
 #                              Recommends that --no-install-recommends skips), llvm-symbolizer,
-#                              Snakemake, and Slurm + munge for the one-node cluster of the
-#                              Slurm sweep test (tests/python/test_sweep_slurm.py)
+#                              Snakemake, Slurm + munge for the one-node cluster of the
+#                              Slurm sweep test (tests/python/test_sweep_slurm.py), and VTK's
+#                              Python reader (python3-vtk9) that reads capsim's .vtp files
+#                              back (tests/unit/io/test_vtk_writer.cpp)
 set -euo pipefail
 
 PACKAGES=(
@@ -23,7 +25,7 @@ PACKAGES=(
   iproute2
 )
 SWEEP_PACKAGES=(snakemake)
-TEST_PACKAGES=(clang libclang-rt-14-dev llvm-14 "${SWEEP_PACKAGES[@]}" slurm-wlm munge)
+TEST_PACKAGES=(clang libclang-rt-14-dev llvm-14 "${SWEEP_PACKAGES[@]}" slurm-wlm munge python3-vtk9)
 if [ "${1:-}" = "--test" ]; then
   PACKAGES+=("${TEST_PACKAGES[@]}")
 elif [ "${1:-}" = "--sweep" ]; then

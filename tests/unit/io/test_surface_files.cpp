@@ -100,7 +100,7 @@ TEST(SurfaceFiles, EveryReaderGivesBackTheSphere) {
   expect_same_triangles(read_surface_file(d + "/b.STL"), m, std::ldexp(1.0, -24));
   const SurfaceFile v = read_surface_file(vtp);
   EXPECT_EQ(v.T, m.T);
-  EXPECT_LE((v.X - m.X).cwiseAbs().maxCoeff(), 5e-12);  // write_vtk_snapshot's 12 significant digits
+  EXPECT_EQ(v.X, m.X);  // appended raw Float64: exact
   EXPECT_EQ(v.time, 2.5);
   EXPECT_TRUE(read_surface_file(d + "/b.STL").binary);
 }
@@ -159,6 +159,31 @@ TEST(SurfaceFiles, EachBadFileIsRefusedWithItsPlace) {
   EXPECT_NE(e.find("has no neighbour: the surface is open"), std::string::npos) << e;
 }
 
+// The ASCII form (capsim's snapshots before the appended format, and hand-written files) is read
+// too, with the line of each triangle; a truncated appended section is refused by name.
+TEST(SurfaceFiles, VtpAsciiAndTruncatedAppendedData) {
+  const std::string d = temp_dir();
+  std::ofstream(d + "/ascii.vtp") << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\">\n<PolyData>\n"
+      "<FieldData><DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">0.75</DataArray></FieldData>\n"
+      "<Piece NumberOfPoints=\"4\" NumberOfPolys=\"2\">\n<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n"
+      "0 0 0\n1 0 0\n0 1 0\n0 0 1\n</DataArray></Points>\n<Polys><DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n"
+      "0 1 2\n0 2 3\n</DataArray><DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n3\n6\n</DataArray></Polys>\n"
+      "</Piece>\n</PolyData>\n</VTKFile>\n";
+  const SurfaceFile a = read_vtp(d + "/ascii.vtp");
+  EXPECT_EQ(a.time, 0.75);
+  EXPECT_EQ(a.X(3, 2), 1.0);
+  EXPECT_EQ(a.T(1, 2), 3);
+  EXPECT_EQ(a.triangle_line, (std::vector<long>{13, 14}));  // the lines of "0 1 2" and "0 2 3"
+  const geo::Mesh m = sphere();
+  orch::write_vtk_snapshot(d, 0, 1.0, m.X, m.T, {});
+  std::ifstream in(d + "/" + orch::vtk_snapshot_name(0), std::ios::binary);
+  const std::string full((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t data = full.find('_', full.find("<AppendedData"));  // the points' block starts after '_'
+  std::ofstream(d + "/cut.vtp", std::ios::binary) << full.substr(0, data + 100);
+  const std::string e = error_of([&] { read_vtp(d + "/cut.vtp"); });
+  EXPECT_NE(e.find("the Points DataArray holds " + std::to_string(24 * m.num_nodes()) + " bytes"), std::string::npos) << e;
+}
+
 TEST(SurfaceFiles, FormatSpecificRefusals) {
   const std::string d = temp_dir();
   std::ofstream(d + "/quad.obj") << "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\n\nf 1 2 3 4\n";
@@ -176,7 +201,7 @@ TEST(SurfaceFiles, FormatSpecificRefusals) {
   std::ofstream(d + "/bin.vtp") << "<VTKFile type=\"PolyData\"><PolyData><Piece NumberOfPoints=\"3\" NumberOfPolys=\"1\">\n<Points>\n"
                                    "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"binary\">AAAA</DataArray></Points>";
   e = error_of([&] { read_vtp(d + "/bin.vtp"); });
-  EXPECT_NE(e.find("bin.vtp:3: the Points DataArray is not format=\"ascii\""), std::string::npos) << e;
+  EXPECT_NE(e.find("bin.vtp:3: the Points DataArray is neither format=\"ascii\" nor \"appended\""), std::string::npos) << e;
   std::ofstream(d + "/mesh.ply") << "ply\n";
   e = error_of([&] { read_surface_file(d + "/mesh.ply"); });
   EXPECT_NE(e.find("unknown mesh format '.ply' (allowed: .off, .obj, .stl, .vtp)"), std::string::npos) << e;
