@@ -1,4 +1,5 @@
-// Volume, area and volume moments of a closed triangulated surface (DESIGN §4).
+// Volume, area and volume moments of a closed triangulated surface (the volume, area and D12-L3
+// columns of docs/outputs.md).
 // Every moment is a sum over the signed tetrahedra (p, x0, x1, x2) spanned by a reference
 // point p and each flat vertex facet: exact for the polyhedron, whatever p. p is the mean of
 // the nodes, which keeps round-off small for a capsule far from the origin. Outward normals

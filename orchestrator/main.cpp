@@ -1,4 +1,4 @@
-// capsim: the orchestrator command line (DESIGN §5): run, resume, check, keys, keygen, analyze;
+// capsim: the orchestrator command line (README, docs/outputs.md): run, resume, check, keys, keygen, analyze;
 // sweep and plot hand over to the Python scripts of post/ (orchestrator/post_scripts.hpp, docs/sweeps.md).
 #include <CLI/CLI.hpp>
 #include <csignal>

@@ -15,7 +15,7 @@ const std::vector<std::string>& timeseries_columns() {
   static const std::vector<std::string> c = {
       "t", "Dxy", "theta_deg", "D12", "D13", "D23", "L1", "L2", "L3", "volume", "volume_error", "area",
       "energy", "tension_min", "tension_max",
-      // Extensions (DESIGN §4): step, dt, normal load, marker, solver effort.
+      // Extensions (docs/outputs.md): step, dt, normal load, marker, solver effort.
       "step", "dt", "max_normal_load", "marker_angle_deg", "marker_x", "marker_y", "marker_z", "fluid_iterations",
       "newton_iterations", "volume_flux_removed",
       // Large-deformation measures (geometry/profile.hpp, docs/validation.md "Large deformation").

@@ -1,4 +1,4 @@
-// Observables of one state (DESIGN §4, seed §4.2, §6.2.4): volume and its error, area, the
+// Observables of one state (docs/outputs.md, "timeseries.csv columns"; seed §4.2, §6.2.4): volume and its error, area, the
 // inertia ellipsoid, Taylor parameters, wall energy and tension extrema as the wall reports
 // them, the largest normal load, and a Lagrangian marker for the tank-treading motion.
 #pragma once
@@ -12,7 +12,7 @@
 
 namespace capsim::orch {
 
-/// timeseries.csv columns, in order; the first 15 are the contract of DESIGN §5.
+/// timeseries.csv columns, in order (docs/outputs.md); the first 15 are a fixed contract: new ones go after.
 const std::vector<std::string>& timeseries_columns();
 
 struct WallOutput;

@@ -1,4 +1,4 @@
-// Scene files (TOML, DESIGN §5): the schema of every key with its default and allowed values,
+// Scene files (TOML, docs/scenes.md): the schema of every key with its default and allowed values,
 // loading with --set overrides, validation that names the key, the value and what is allowed,
 // and the resolved scene written back to the output folder. Unknown keys are errors.
 #pragma once

@@ -1,5 +1,5 @@
-// ZeroMQ endpoint strings: validation, the loopback-only default for servers (DESIGN §5:
-// "Servers bind to loopback or ipc by default; binding any other address is an explicit choice"),
+// ZeroMQ endpoint strings: validation, the loopback-only default for servers (docs/remote.md:
+// servers bind to loopback or ipc by default; binding any other address is an explicit choice),
 // and the private folders that hold the ipc sockets of spawned servers.
 // Convention that causes bugs: a tcp endpoint may name several addresses, "tcp://SOURCE;ADDRESS"
 // (libzmq's source-address form); every one of them is checked, not only the first.

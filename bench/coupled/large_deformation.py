@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Large-deformation study of issue 12 (docs/validation.md, "Large deformation"): the NH sphere
+"""Large-deformation study (docs/validation.md, "Large deformation"): the NH sphere
 in shear, lambda = 1, measured as other codes measure it, with each numerical lever switched, over
 Ca_s, in the small-Ca_s limit, and an energy balance. Every run is a real `capsim run`
 (study.py's runner, one thread per server); each subcommand writes bench/results/large-NAME.csv.
@@ -16,7 +16,7 @@ import argparse, math, os, sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from study import ROOT, run, table, timeseries, write_csv  # noqa: E402
 
-# Levers of issue 12, item 1: each is the default scene plus these settings.
+# The numerical levers: each is the default scene plus these settings.
 LEVERS = {
     "default": [],
     "no-volume-correction": ["time.volume_correction=false"],

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Coupled-run studies of issue 4 (docs/validation.md): Ca_s sweeps, stability limits, and
+"""Coupled-run studies (docs/validation.md, "Coupled runs"): Ca_s sweeps, stability limits, and
 space/time convergence of the steady Dxy. Every run is a real `capsim run` through both servers;
 results go to a CSV and a markdown table on stdout.
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Work–precision study of issue 5 (docs/performance.md, "Work against error"): for each scene,
+"""Work–precision study (docs/performance.md, "Work against error"): for each scene,
 run capsim's default configuration, the thesis' scheme and one-lever-at-a-time variants at
 several meshes; record wall time, CPU time, evaluations and peak memory; measure the error
 against a converged reference; write one CSV per scene and a PNG plot per scene.
@@ -85,7 +85,7 @@ def configs(ca):
     for k, v in levers.items():
         c["capsim-s3-" + k] = ("lever", 3, ["mesh.subdivisions=3"] + v)
     if ca <= 0.05:
-        # Stiff scene: fixed-dt RK2 up to its stability limit, against adaptive RKC2 (issue 5:
+        # Stiff scene: fixed-dt RK2 up to its stability limit, against adaptive RKC2 (the target:
         # adaptive stepping must need ≥ 3× fewer evaluations than the best fixed dt).
         for dt in (0.002, 0.004, 0.008, 0.016):
             c["capsim-s3-rk2-dt%g" % dt] = ("lever", 3, ["mesh.subdivisions=3", "time.integrator=rk2", "time.dt=%g" % dt])

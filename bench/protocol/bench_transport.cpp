@@ -1,4 +1,4 @@
-// The cost of the process split (issue 5, docs/performance.md, section "Server processes: peak
+// The cost of the process split (docs/performance.md, section "Server processes: peak
 // memory and the cost of the split"): one coupled fluid evaluation without its compute.
 //  - EncodeDecode/N: the bytes work of one FluidEvaluate → FluidResult exchange with the
 //    project's own functions, in the order orchestrator/remote_side.cpp, the Client, the server

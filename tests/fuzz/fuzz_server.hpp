@@ -3,7 +3,7 @@
 // parse, version and framing checks, Ping/Shutdown, then the service) and the reply is checked
 // against the protocol's promises (capsim.proto): it serialises and parses back, carries the
 // current version and a body, echoes the ids of a parsed request, is never Error{INTERNAL}
-// (an untyped failure), and carries no non-finite number (issue 11, item 6). A broken promise
+// (an untyped failure), and carries no non-finite number (docs/errors.md, "Hostile requests"). A broken promise
 // aborts with the frame number and the reason, which libFuzzer reports as a crash.
 #pragma once
 

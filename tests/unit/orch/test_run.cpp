@@ -1,6 +1,6 @@
 // Verify that a whole run with in-process stubs reproduces the exact kinematics of affine
 // flows (hyperbolic: Dxy = tanh t; shear: the ellipse of [[1, t], [0, 1]]), converges at the
-// integrator's order in dt, writes every output of DESIGN §5, and resumes to identical rows.
+// integrator's order in dt, writes every output of docs/outputs.md, and resumes to identical rows.
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
@@ -270,7 +270,7 @@ struct OnceFailingFactory : SideFactory {
 };
 }  // namespace
 
-// Issue 6: a server's NUMERICAL_FAILURE is answered by retrying the step with a smaller dt —
+// docs/errors.md: a server's NUMERICAL_FAILURE is answered by retrying the step with a smaller dt —
 // the default (time.on_failure = "halve"); "stop" ends the run with a checkpoint and exit 2.
 TEST(Run, NumericalFailureIsRetriedWithHalfTheStepByDefault) {
   const std::string d = fresh_dir("numerical-default"), e = fresh_dir("numerical-stop");
