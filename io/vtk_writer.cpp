@@ -72,7 +72,8 @@ std::string pvd_text(const std::vector<std::pair<double, std::string>>& datasets
   std::ostringstream o;
   o.precision(17);
   o << "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\">\n<Collection>\n";
-  for (const auto& [t, file] : datasets) o << "  <DataSet timestep=\"" << t << "\" part=\"0\" file=\"" << file << "\"/>\n";
+  for (const auto& [t, file] : datasets)
+    o << "  <DataSet timestep=\"" << t << "\" part=\"0\" file=\"" << file << "\"/>\n";
   o << "</Collection>\n</VTKFile>\n";
   return o.str();
 }

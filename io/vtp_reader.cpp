@@ -46,7 +46,8 @@ class VtpText {
   /// The integer attribute `name="…"` of the first tag that has it.
   long attribute(const std::string& name) const {
     const size_t p = xml_.find(" " + name + "=\"");
-    if (p == std::string::npos) fail(xml_.size(), "no " + name + " attribute (not a VTK PolyData file as capsim writes it)");
+    if (p == std::string::npos)
+      fail(xml_.size(), "no " + name + " attribute (not a VTK PolyData file as capsim writes it)");
     try {
       return std::stol(std::string(xml_.substr(p + name.size() + 3, 32)));
     } catch (const std::exception&) {
@@ -69,7 +70,8 @@ class VtpText {
     const size_t b = xml_.find('>', p), e = xml_.find("</DataArray>", p);
     if (b == std::string::npos || e == std::string::npos || e < b) fail(p, "the " + what + " DataArray is not closed");
     if (tag_at(p).find("format=\"ascii\"") == std::string::npos)
-      fail(p, "the " + what + " DataArray is neither format=\"ascii\" nor \"appended\" (inline binary data are not read)");
+      fail(p,
+           "the " + what + " DataArray is neither format=\"ascii\" nor \"appended\" (inline binary data are not read)");
     return TextScanner(xml_.substr(b + 1, e - b - 1), path_, '\0', line_at(b));
   }
   std::vector<double> appended_values(size_t p, size_t count, const std::string& what) const;
@@ -99,7 +101,8 @@ std::vector<double> VtpText::appended_values(size_t p, size_t count, const std::
   if (xml_.find("byte_order=\"BigEndian\"") != std::string::npos) fail(p, "big-endian appended data are not read");
   if (xml_.find("compressor=") != std::string::npos) fail(p, "compressed VTK data are not read");
   const std::string type = attribute_text(tag_at(p), "type"), header = attribute_text(xml_, "header_type");
-  const size_t header_bytes = header == "UInt64" ? 8 : 4, offset = std::stoul("0" + attribute_text(tag_at(p), "offset"));
+  const size_t header_bytes = header == "UInt64" ? 8 : 4,
+               offset = std::stoul("0" + attribute_text(tag_at(p), "offset"));
   const size_t size = type == "Float64" || type == "Int64" ? 8 : type == "Float32" || type == "Int32" ? 4 : 0;
   if (size == 0) fail(p, "the " + what + " DataArray has type \"" + type + "\" (read: Float32/64, Int32/64)");
   if (offset + header_bytes > raw_.size()) fail(p, "the " + what + " DataArray's offset is past the appended data");
@@ -128,7 +131,8 @@ void read_vtp_points(const VtpText& v, long n, SurfaceFile& f) {
   }
   TextScanner px = v.ascii(p, "Points");
   for (long i = 0; i < n; ++i) {
-    for (int k = 0; k < 3; ++k) f.X(i, k) = px.number("coordinate " + std::to_string(k) + " of point " + std::to_string(i));
+    for (int k = 0; k < 3; ++k)
+      f.X(i, k) = px.number("coordinate " + std::to_string(k) + " of point " + std::to_string(i));
     f.vertex_line.push_back(px.line());
   }
   std::string_view extra;
@@ -164,9 +168,9 @@ void read_vtp_polys(const VtpText& v, long n, long ne, SurfaceFile& f) {
     for (int k = 0; k < 3; ++k) {
       const long i = con[static_cast<size_t>(3 * e + k)].first;
       if (i < 0 || i >= n)
-        v.fail(v.find("<Polys>"), "vertex " + std::to_string(k) + " of triangle " + std::to_string(e) + ": point index " +
-                                      std::to_string(i) + " is outside the " + std::to_string(n) + " points (0 to " +
-                                      std::to_string(n - 1) + ")");
+        v.fail(v.find("<Polys>"), "vertex " + std::to_string(k) + " of triangle " + std::to_string(e) +
+                                      ": point index " + std::to_string(i) + " is outside the " + std::to_string(n) +
+                                      " points (0 to " + std::to_string(n - 1) + ")");
       f.T(e, k) = static_cast<int>(i);
     }
     if (const long line = con[static_cast<size_t>(3 * e)].second; line > 0) f.triangle_line.push_back(line);
@@ -177,7 +181,8 @@ void read_vtp_polys(const VtpText& v, long n, long ne, SurfaceFile& f) {
 
 SurfaceFile read_vtp(const std::string& path) {
   const VtpText v(read_text_file(path), path);
-  if (v.xml().find("type=\"PolyData\"") == std::string::npos) v.fail(0, "not a VTK PolyData file (no type=\"PolyData\")");
+  if (v.xml().find("type=\"PolyData\"") == std::string::npos)
+    v.fail(0, "not a VTK PolyData file (no type=\"PolyData\")");
   const long n = v.attribute("NumberOfPoints"), ne = v.attribute("NumberOfPolys");
   if (n <= 0 || ne <= 0)
     v.fail(v.find("<Piece"), "a piece of " + std::to_string(n) + " points and " + std::to_string(ne) + " polygons");

@@ -165,7 +165,8 @@ ClientReply Client::Impl::attempt(const Envelope& request, std::chrono::millisec
                     " ms" + link_problem_;
       return out;
     }
-    zmq::pollitem_t items[2] = {{socket_->handle(), 0, ZMQ_POLLIN, 0}, {monitor_ ? monitor_->handle() : nullptr, 0, ZMQ_POLLIN, 0}};
+    zmq::pollitem_t items[2] = {{socket_->handle(), 0, ZMQ_POLLIN, 0},
+                                {monitor_ ? monitor_->handle() : nullptr, 0, ZMQ_POLLIN, 0}};
     const bool slice = options_.peer_alive || monitor_;
     try {
       zmq::poll(items, monitor_ ? 2 : 1, std::min(left, std::chrono::milliseconds(slice ? 100 : left.count())));

@@ -3,8 +3,8 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <vector>
 #include <sstream>
+#include <vector>
 
 #include "protocol/choices.hpp"
 #include "protocol/envelope.hpp"
@@ -23,8 +23,8 @@ void require_finite(const DoubleArray& in, const std::string& what) {
   for (int i = 0; i < in.size(); ++i)
     if (!std::isfinite(in[i])) {
       std::ostringstream m;
-      m << what << ": non-finite value " << in[i] << " at index " << i << " (node " << i / 3
-        << ", component " << i % 3 << ")";
+      m << what << ": non-finite value " << in[i] << " at index " << i << " (node " << i / 3 << ", component " << i % 3
+        << ")";
       bad(m.str());
     }
 }
@@ -32,8 +32,7 @@ void require_finite(const DoubleArray& in, const std::string& what) {
 geo::Points get_points(const DoubleArray& in, int num_nodes, const std::string& what) {
   if (in.size() != 3 * num_nodes) {
     std::ostringstream m;
-    m << what << ": expected 3 x " << num_nodes << " = " << 3 * num_nodes << " values, got "
-      << in.size();
+    m << what << ": expected 3 x " << num_nodes << " = " << 3 * num_nodes << " values, got " << in.size();
     bad(m.str());
   }
   require_finite(in, what);
@@ -52,8 +51,7 @@ void require_nondegenerate(const geo::Points& X, const geo::Triangles& T, const 
   }
   const double mean = total / std::max<Eigen::Index>(1, T.rows());
   for (Eigen::Index e = 0; e < T.rows(); ++e)
-    if (!(area[e] > 1e-12 * mean))
-      bad(what + ": element " + std::to_string(e) + " has zero area (degenerate wall)");
+    if (!(area[e] > 1e-12 * mean)) bad(what + ": element " + std::to_string(e) + " has zero area (degenerate wall)");
 }
 
 capsim::v1::Mesh to_wire(const geo::Mesh& mesh) {
@@ -76,9 +74,8 @@ geo::Mesh from_wire(const capsim::v1::Mesh& w) {
   m.X = get_points(w.reference_positions(), n, "mesh.reference_positions");
   const int per = m.nodes_per_element();
   if (w.triangles_size() == 0 || w.triangles_size() % per != 0)
-    bad("mesh.triangles: length " + std::to_string(w.triangles_size()) +
-        " is not a positive multiple of " + std::to_string(per) + " (order " +
-        std::to_string(m.order) + ")");
+    bad("mesh.triangles: length " + std::to_string(w.triangles_size()) + " is not a positive multiple of " +
+        std::to_string(per) + " (order " + std::to_string(m.order) + ")");
   const int ne = w.triangles_size() / per;
   m.T.resize(ne, per);
   for (int i = 0; i < w.triangles_size(); ++i) {
@@ -107,7 +104,8 @@ geo::BackgroundFlow from_wire(const capsim::v1::FlowSpec& f) {
     require_finite(f.gradient(), "flow.gradient");
     for (int i = 0; i < 9; ++i) flow.gradient(i / 3, i % 3) = f.gradient(i);
     const double tr = flow.gradient.trace(), scale = std::max(1.0, flow.gradient.cwiseAbs().maxCoeff());
-    if (std::abs(tr) > 1e-12 * scale) bad("flow.gradient must be traceless (incompressible), trace = " + std::to_string(tr));
+    if (std::abs(tr) > 1e-12 * scale)
+      bad("flow.gradient must be traceless (incompressible), trace = " + std::to_string(tr));
   }
   if (flow.kind == geo::FlowKind::kPoiseuille) {
     flow.centerline_velocity = f.centerline_velocity();

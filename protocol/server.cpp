@@ -25,9 +25,9 @@ Envelope bare_error(ErrorCode code, const std::string& msg) {
 }
 
 Envelope oversize_error(size_t size, size_t limit) {
-  return bare_error(capsim::v1::Error::BAD_MESSAGE, "message of " + std::to_string(size) +
-                                                        " bytes exceeds the limit of " +
-                                                        std::to_string(limit) + " bytes");
+  return bare_error(
+      capsim::v1::Error::BAD_MESSAGE,
+      "message of " + std::to_string(size) + " bytes exceeds the limit of " + std::to_string(limit) + " bytes");
 }
 
 }  // namespace
@@ -36,7 +36,8 @@ void ServerOptions::validate() const {
   validate_endpoint(endpoint);
   if (max_message_bytes < 1024) throw std::invalid_argument("max_message_bytes must be >= 1024");
   const bool curve = !curve_secret_key.empty();
-  if (curve && !is_z85_key(curve_secret_key)) throw std::invalid_argument("the CURVE secret key is not 40 Z85 characters");
+  if (curve && !is_z85_key(curve_secret_key))
+    throw std::invalid_argument("the CURVE secret key is not 40 Z85 characters");
   if (curve && curve_allowed_keys.empty())
     throw std::invalid_argument("--curve-secret needs --curve-allow FILE: the client public keys to admit");
   if (!curve && !curve_allowed_keys.empty()) throw std::invalid_argument("--curve-allow needs --curve-secret FILE");
@@ -51,7 +52,8 @@ void ServerOptions::validate() const {
                                 "' is not loopback or ipc; pass --allow-remote (with --curve-secret and "
                                 "--curve-allow, see docs/remote.md) to serve other hosts");
   if (!curve && !insecure)
-    throw std::invalid_argument("refusing to serve '" + endpoint + "' to other hosts without CURVE: pass "
+    throw std::invalid_argument("refusing to serve '" + endpoint +
+                                "' to other hosts without CURVE: pass "
                                 "--curve-secret FILE --curve-allow FILE (docs/remote.md), or --insecure to "
                                 "serve anyone who reaches the port, unauthenticated and unencrypted");
 }
@@ -61,21 +63,20 @@ bool shutdown_allowed_from(const std::string& peer_address, const std::string& e
   return tcp_addresses(endpoint).empty();  // no peer IP: allowed only where nothing listens on tcp
 }
 
-Envelope answer_frames(const std::vector<std::string>& frames, const Handler& handler,
-                       const ServerOptions& options, const std::vector<std::string>& capabilities,
-                       bool* shutdown, bool peer_may_shut_down) {
-  return answer_frame_views(std::vector<std::string_view>(frames.begin(), frames.end()), handler, options,
-                            capabilities, shutdown, peer_may_shut_down);
+Envelope answer_frames(const std::vector<std::string>& frames, const Handler& handler, const ServerOptions& options,
+                       const std::vector<std::string>& capabilities, bool* shutdown, bool peer_may_shut_down) {
+  return answer_frame_views(std::vector<std::string_view>(frames.begin(), frames.end()), handler, options, capabilities,
+                            shutdown, peer_may_shut_down);
 }
 
 Envelope answer_frame_views(const std::vector<std::string_view>& frames, const Handler& handler,
-                            const ServerOptions& options, const std::vector<std::string>& capabilities,
-                            bool* shutdown, bool peer_may_shut_down) {
+                            const ServerOptions& options, const std::vector<std::string>& capabilities, bool* shutdown,
+                            bool peer_may_shut_down) {
   *shutdown = false;
   if (frames.size() != 1)
-    return bare_error(capsim::v1::Error::BAD_MESSAGE,
-                      "expected exactly one frame holding one Envelope, got " +
-                          std::to_string(frames.size()) + " frames (no empty delimiter frame: use DEALER, not REQ)");
+    return bare_error(capsim::v1::Error::BAD_MESSAGE, "expected exactly one frame holding one Envelope, got " +
+                                                          std::to_string(frames.size()) +
+                                                          " frames (no empty delimiter frame: use DEALER, not REQ)");
   const std::string_view payload = frames[0];
   if (payload.size() > options.max_message_bytes) return oversize_error(payload.size(), options.max_message_bytes);
   Envelope request;

@@ -46,13 +46,13 @@ void keep_heap_between_messages();
 
 struct ServerOptions {
   std::string endpoint = "tcp://127.0.0.1:5555";
-  bool allow_remote = false;           ///< bind a non-loopback address only when asked
-  bool insecure = false;               ///< with allow_remote: serve other hosts without CURVE
-  size_t max_message_bytes = 512u << 20;  ///< larger frames get Error{BAD_MESSAGE}
-  std::string name = "capsim-server";  ///< Pong.server
-  std::string curve_secret_key;        ///< Z85; non-empty makes this a CURVE server
+  bool allow_remote = false;                    ///< bind a non-loopback address only when asked
+  bool insecure = false;                        ///< with allow_remote: serve other hosts without CURVE
+  size_t max_message_bytes = 512u << 20;        ///< larger frames get Error{BAD_MESSAGE}
+  std::string name = "capsim-server";           ///< Pong.server
+  std::string curve_secret_key;                 ///< Z85; non-empty makes this a CURVE server
   std::vector<std::string> curve_allowed_keys;  ///< Z85 client public keys the ZAP handler admits
-  RefusalNotify on_refused;            ///< told of every refused handshake (logging)
+  RefusalNotify on_refused;                     ///< told of every refused handshake (logging)
   /// Frames above this are not buffered: ZMQ_MAXMSGSIZE drops the connection instead
   /// (2 × max_message_bytes + 1 MiB, so frames just above the limit still get BAD_MESSAGE).
   size_t hard_message_cap() const { return 2 * max_message_bytes + (1u << 20); }
@@ -94,17 +94,17 @@ class Server {
 /// Sets `*shutdown` when the request was a Shutdown that `peer_may_shut_down`; a Shutdown from
 /// any other peer gets Error{UNAUTHORIZED} and the server serves on.
 Envelope answer_frames(const std::vector<std::string>& payload_frames, const Handler& handler,
-                       const ServerOptions& options, const std::vector<std::string>& capabilities,
-                       bool* shutdown, bool peer_may_shut_down = true);
+                       const ServerOptions& options, const std::vector<std::string>& capabilities, bool* shutdown,
+                       bool peer_may_shut_down = true);
 /// The same on frames that stay owned by the caller (Server::serve: views of the received
 /// ZeroMQ messages, parsed without copying them).
 Envelope answer_frame_views(const std::vector<std::string_view>& payload_frames, const Handler& handler,
-                            const ServerOptions& options, const std::vector<std::string>& capabilities,
-                            bool* shutdown, bool peer_may_shut_down = true);
+                            const ServerOptions& options, const std::vector<std::string>& capabilities, bool* shutdown,
+                            bool peer_may_shut_down = true);
 
 struct ClientOptions {
   std::chrono::milliseconds timeout{60000};  ///< per try
-  int retries = 3;                            ///< tries in all (≥ 1)
+  int retries = 3;                           ///< tries in all (≥ 1)
   size_t max_message_bytes = 1u << 30;
   /// Optional liveness probe polled while waiting (e.g. "is the spawned child still
   /// running?"); returning false ends the wait at once with kPeerDied.
@@ -127,8 +127,8 @@ enum class ClientStatus { kOk, kTimeout, kBadReply, kPeerDied, kLinkLost, kUnaut
 
 struct ClientReply {
   ClientStatus status = ClientStatus::kOk;
-  Envelope envelope;      ///< valid when kOk (may hold an Error body: a solver error)
-  std::string message;    ///< for kTimeout / kBadReply
+  Envelope envelope;    ///< valid when kOk (may hold an Error body: a solver error)
+  std::string message;  ///< for kTimeout / kBadReply
   int tries = 0;
 };
 

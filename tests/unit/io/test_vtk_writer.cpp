@@ -44,7 +44,8 @@ TEST(VtkWriter, VtkReadsBackEveryValueExactly) {
   const double t = 0.1 + 0.2;  // 0.30000000000000004: needs all 17 digits
   const std::string path =
       (std::filesystem::temp_directory_path() / ("capsim-vtk-" + std::to_string(::getpid()) + ".vtp")).string();
-  std::ofstream(path, std::ios::binary) << vtp_bytes(t, m.X, m.T, {{"velocity", 3, v.data()}, {"tension", 1, s.data()}});
+  std::ofstream(path, std::ios::binary) << vtp_bytes(t, m.X, m.T,
+                                                     {{"velocity", 3, v.data()}, {"tension", 1, s.data()}});
 
   const nlohmann::json j = nlohmann::json::parse(run_reader(path));
   EXPECT_EQ(j.at("time").get<double>(), t);
