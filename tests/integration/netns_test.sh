@@ -131,10 +131,10 @@ KEYS="$WORK/keys"
 mkdir -p "$KEYS"
 for k in fluid client; do timeout $T "$BIN/capsim" keygen "$KEYS/$k" >/dev/null || fail "capsim keygen $k"; done
 cp "$KEYS/client.public" "$KEYS/allow"
-timeout -k 5 100 ip netns exec "$NSF" "$BIN/capsim-fluid" --bind "$EPF" --allow-remote --threads 1 \
+timeout -k 15 100 ip netns exec "$NSF" "$BIN/capsim-fluid" --bind "$EPF" --allow-remote --threads 1 \
   --curve-secret "$KEYS/fluid.secret" --curve-allow "$KEYS/allow" >"$WORK/fluid.log" 2>&1 &
 PIDS+=($!); PID_F=$!
-timeout -k 5 100 ip netns exec "$NSS" "$BIN/capsim-shell" --bind "$EPS" --allow-remote --insecure --threads 1 \
+timeout -k 15 100 ip netns exec "$NSS" "$BIN/capsim-shell" --bind "$EPS" --allow-remote --insecure --threads 1 \
   >"$WORK/shell.log" 2>&1 &
 PIDS+=($!); PID_S=$!
 CURVE_ARGS=(--curve-server-key "$KEYS/fluid.public" --curve-secret "$KEYS/client.secret")
