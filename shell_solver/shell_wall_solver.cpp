@@ -84,7 +84,7 @@ ShellWallSolver::ShellWallSolver(const geo::Mesh& reference, const ShellWallOpti
   mo.poisson = options.poisson;
   mo.lumped_mass = true;
   m.membrane.emplace(reference, mo);  // validates indices and node use
-  // Bulk material of the wall (DESIGN §2): h = α, G = G_s/α, E = 2G(1+ν).
+  // Bulk material of the wall (docs/architecture.md): h = α, G = G_s/α, E = 2G(1+ν).
   m.material.thickness = options.thickness;
   m.material.poisson = options.poisson;
   m.material.young = 2.0 * (options.shear_modulus / options.thickness) * (1.0 + options.poisson);

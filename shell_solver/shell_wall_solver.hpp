@@ -9,7 +9,7 @@
 // rotation_tangent.hpp), then the load solves
 // M q = R_s = ∂W/∂x (Eq. 3.18a) with the consistent mass of the current surface. At R_θ = 0,
 // R_s is the total derivative dW(x, θ(x))/dx, so the load is conservative.
-// Units (DESIGN §2): G_s = 1/Ca_s, thickness h = α (ℓ = 1), bulk G = G_s/α, E = 2G(1+ν); the
+// Units (docs/architecture.md): G_s = 1/Ca_s, thickness h = α (ℓ = 1), bulk G = G_s/α, E = 2G(1+ν); the
 // membrane law carries G_s. Sign convention as MembraneSolver: q is the load BY the fluids ON
 // the wall (outward for an inflated capsule).
 // Directors: the reference ones are the mesh's vertex normals (Max weights); the state is the

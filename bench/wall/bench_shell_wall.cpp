@@ -1,7 +1,7 @@
 // Cost of one warm shell-wall evaluation (wall.model = "shell": Newton on the rotations, then
 // the load solve) against the membrane evaluation of the same mesh and positions, the
-// measurement of issue 17's first target: a unit sphere stretched by diag(1.1, 0.95, 0.97) is
-// evaluated once (its converged directors are the state), then the positions are scaled by
+// measurement of docs/performance.md's "Shell wall evaluation": a unit sphere stretched by
+// diag(1.1, 0.95, 0.97) is evaluated once (its converged directors are the state), then the positions are scaled by
 // 1.001 and evaluated from that state. BM_ShellStage is a time-stepping stage instead: the
 // same state moved by a shear displacement 0.002 (y, 0, 0), as one step of γ̇Δt = 0.002 does,
 // so that the rotations change. NH, G_s = 1, α = 0.01; the second argument is the mass matrix
