@@ -96,6 +96,17 @@ class LocalSweep(unittest.TestCase):
         time.sleep(0.5)  # the kernel releases the killed runs' locks
         return {p: expected_action(out, p) for p in IDS}
 
+    def kill_with_a_point_to_resume(self, spec, out, tries=4):
+        """kill_mid_way until the kill leaves a point to resume: the point seen with a checkpoint
+        may still complete between the look and the kill (a point lasts seconds), which leaves
+        nothing to resume. Each try starts in a fresh folder; returns (folder, actions)."""
+        for k in range(tries):
+            folder = "%s-%d" % (out, k)
+            expected = self.kill_mid_way(spec, folder)
+            if "resume" in expected.values():
+                return folder, expected
+        self.fail("%d kills in a row left no point to resume: %s" % (tries, expected))
+
     def test_killed_sweep_reruns_only_unfinished_points_to_the_same_summary(self):
         spec = su.write_spec(self.tmp, GRID)
         whole = os.path.join(self.tmp, "whole")
@@ -105,10 +116,8 @@ class LocalSweep(unittest.TestCase):
         self.assertEqual([r[0] for r in reference[1:]], IDS)
         self.assertEqual({r[reference[0].index("status")] for r in reference[1:]}, {"completed"})
 
-        out = os.path.join(self.tmp, "killed")
-        expected = self.kill_mid_way(spec, out)
+        out, expected = self.kill_with_a_point_to_resume(spec, os.path.join(self.tmp, "killed"))
         todo = {p: a for p, a in expected.items() if a}
-        self.assertIn("resume", todo.values(), expected)
         finished = {p: read(os.path.join(out, "runs", p, "summary.json"), "rb")
                     for p in IDS if status_of(out, p) == "completed"}
 
