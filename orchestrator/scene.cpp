@@ -106,8 +106,11 @@ std::string type_name(Type t) {
   return "?";
 }
 
-// Shortest decimal that reads back to the same double (0.6, not 0.59999999999999998).
+// Shortest decimal that reads back to the same double (0.6, not 0.59999999999999998). −0 is
+// written as 0: in a list "-0" reads back as the TOML integer 0 and would lose its sign, so
+// the resolved scene would not repeat itself; no scene value means anything by the sign of 0.
 std::string format_double(double d) {
+  if (d == 0.0) d = 0.0;
   char b[32];
   for (int p = 15; p <= 17; ++p) {
     std::snprintf(b, sizeof(b), "%.*g", p, d);

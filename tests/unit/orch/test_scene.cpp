@@ -178,3 +178,15 @@ TEST(Scene, CapillaryScheduleIsPairsOfIncreasingTimes) {
   c.set("flow.capillary_after=[]");
   EXPECT_NE(error_of([&] { c.set("flow.stop_at=-1"); }).find("'flow.stop_at' = -1: must be >= 0"), std::string::npos);
 }
+
+TEST(Scene, NegativeZeroInAListReloadsUnchanged) {
+  // fuzz_scene finding (tests/fuzz/corpus/fuzz_scene/regression_negative_zero_in_list): "-0" in
+  // a list read back as the integer 0, so the resolved scene changed on its second write.
+  SceneConfig c = SceneConfig::from_toml(
+      "[flow]\nkind = \"linear\"\ngradient = [0.0, 1.0, -0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0]\nstop_at = -0.0\n", "t.toml");
+  (void)c.scene();
+  const SceneConfig back = SceneConfig::from_toml(c.to_toml(), "resolved");
+  EXPECT_EQ(back.to_toml(), c.to_toml());
+  for (const char* negative_zero : {"-0,", "-0]", "= -0"})
+    EXPECT_EQ(c.to_toml().find(negative_zero), std::string::npos) << negative_zero;
+}
