@@ -65,15 +65,21 @@ geo::Points tree_single_layer(const geo::Mesh& m, const geo::Points& q, const Pr
   return apply_single_layer(tq, nf, m.X, q);
 }
 
+/// The same runs with every cluster summed directly (use_proxies = false): the reference that
+/// leaves the interpolation error alone.
+geo::Points direct_runs(const geo::Mesh& m, const geo::Points& q) {
+  ProxyOptions o;
+  o.use_proxies = false;
+  return tree_single_layer(m, q, o);
+}
+
 // Against the same runs with every cluster summed directly (use_proxies = false): the
 // difference is the interpolation error alone; ρ ≥ 3.7 per degree at θ = 0.5 (chebyshev.hpp).
 TEST(Treecode, InterpolationErrorFallsGeometricallyWithTheDegree) {
   const geo::Mesh& m = sphere(4);
   const geo::Points q = apply(strain_matrix(), normals(m.X));
+  const geo::Points direct = direct_runs(m, q);
   ProxyOptions o;
-  o.use_proxies = false;
-  const geo::Points direct = tree_single_layer(m, q, o);
-  o.use_proxies = true;
   double last = 1.0;
   for (int degree = 2; degree <= 12; degree += 2) {
     o.degree = degree;
@@ -88,9 +94,7 @@ TEST(Treecode, InterpolationErrorFallsGeometricallyWithTheDegree) {
 TEST(Treecode, ErrorGrowsWithTheOpeningAngle) {
   const geo::Mesh& m = sphere(4);
   const geo::Points q = apply(strain_matrix(), normals(m.X));
-  ProxyOptions direct;
-  direct.use_proxies = false;
-  const geo::Points ref = tree_single_layer(m, q, direct);
+  const geo::Points ref = direct_runs(m, q);
   double last = 0.0;
   for (double theta : {0.3, 0.5, 0.7}) {
     ProxyOptions po;
