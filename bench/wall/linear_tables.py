@@ -6,10 +6,13 @@
 
 Rows: table "refinement" (the four problems, both elements, N = 4 … 64), "thickness" (N = 16,
 clamped plate t/a = 1e-1 … 1e-4, pinched hemisphere t = 0.04 … 0.00004) and "locking" (plain
-MITC3, clamped plate t/a = 1e-4, N = 16 … 128). Seconds depend on the machine's load (the load
+MITC3, clamped plate t/a = 1e-4, N = 16 … 128), "capsule-h/t" (clamped plate at N = 16, both elements,
+the thickness giving h/t = 1.9 … 30 with h the mean edge of the quarter plate's grid, (2 + √2)/3 · (a/2)/N:
+the h/t of the capsule walls) and "other" (single values quoted in the text: MITC3+ plate t/a = 1e-4 at
+N = 8; pinched cylinder and Scordelis-Lo at a tenth of their thickness, N = 16). Seconds depend on the machine's load (the load
 average is in the row). Options: --bin build/bin, --out bench/results.
 """
-import argparse, json, os, subprocess
+import argparse, json, math, os, subprocess
 
 from sze_tables import write_csv
 
@@ -29,6 +32,13 @@ def cases():
             yield "thickness", "pinched-hemisphere", element, 16, t
     for n in [16, 32, 64, 128]:
         yield "locking", "clamped-plate", "mitc3", n, 1e-4
+    h = (2 + math.sqrt(2)) / 3 * 0.5 / 16
+    for h_over_t in [1.9, 2.5, 3.8, 7.6, 15.2, 30]:
+        for element in ["mitc3", "mitc3+"]:
+            yield "capsule-h/t", "clamped-plate", element, 16, h / h_over_t
+    yield "other", "clamped-plate", "mitc3+", 8, 1e-4
+    yield "other", "pinched-cylinder", "mitc3+", 16, 0.3
+    yield "other", "scordelis-lo", "mitc3+", 16, 0.025
 
 
 def main():
