@@ -2,6 +2,7 @@
 """Runs behind two tables of the docs, written to CSVs (every run a real `capsim run`):
 
   bench/coupled/doc_tables.py default-scene      # README: steps, evaluations, steady Dxy of scenes/default.toml
+                                                 # (and the tank-treading marker at γ̇t = 1, 4, 10: validation.md)
   bench/coupled/doc_tables.py shell-vs-membrane  # docs/validation.md: shell (α = 0.01) vs membrane, RK2, t ≤ 3
 
 Options: --bin build/bin, --out bench/results, --work /tmp/capsim-doc-tables (run folders).
@@ -44,6 +45,8 @@ def default_scene(args):
         "fluid_evaluations": s["fluid_evaluations"], "wall_evaluations": s["wall_evaluations"],
         "steady_Dxy": s["steady"]["Dxy"], "steady_theta_deg": s["steady"]["theta_deg"],
         "volume_error": s["steady"]["volume_error"], "wall_time_s": round(s["wall_time_s"], 2),
+        **{"marker_angle_deg_t%g" % t: r["marker_angle_deg"] for r in read_rows(out) for t in (1, 4, 10)
+           if abs(r["t"] - t) < 1e-9},
         "load_average_1min": os.getloadavg()[0], "command": cmd}])
 
 
