@@ -67,10 +67,19 @@ const std::vector<std::string>& averaged_quantities() {
 
 MotionSeries motion_series(const std::vector<std::string>& columns, const std::vector<std::vector<double>>& rows) {
   MotionSeries s;
-  const std::vector<std::pair<const char*, std::vector<double>*>> want = {
-      {"t", &s.t},         {"marker_angle_deg", &s.marker_angle_deg}, {"zeta_deg", &s.zeta_deg}, {"xi_deg", &s.xi_deg},
-      {"axis_x", &s.axis_x}, {"axis_y", &s.axis_y}, {"axis_z", &s.axis_z}, {"energy", &s.energy}, {"D12", &s.D12}, {"D13", &s.D13},
-      {"D23", &s.D23},     {"Dxy", &s.Dxy},     {"Lz", &s.Lz}};
+  const std::vector<std::pair<const char*, std::vector<double>*>> want = {{"t", &s.t},
+                                                                          {"marker_angle_deg", &s.marker_angle_deg},
+                                                                          {"zeta_deg", &s.zeta_deg},
+                                                                          {"xi_deg", &s.xi_deg},
+                                                                          {"axis_x", &s.axis_x},
+                                                                          {"axis_y", &s.axis_y},
+                                                                          {"axis_z", &s.axis_z},
+                                                                          {"energy", &s.energy},
+                                                                          {"D12", &s.D12},
+                                                                          {"D13", &s.D13},
+                                                                          {"D23", &s.D23},
+                                                                          {"Dxy", &s.Dxy},
+                                                                          {"Lz", &s.Lz}};
   for (const auto& [name, out] : want) {
     const auto it = std::find(columns.begin(), columns.end(), name);
     if (it == columns.end())
@@ -128,7 +137,8 @@ std::vector<double> centred_moving_average(const std::vector<double>& t, const s
   return m;
 }
 
-double convergence_time(const std::vector<double>& t, const std::vector<double>& y, double y0, double y_inf, double band) {
+double convergence_time(const std::vector<double>& t, const std::vector<double>& y, double y0, double y_inf,
+                        double band) {
   const double B = band * std::abs(y0 - y_inf);
   long last_out = -1, last_finite = -1, first_finite = -1;
   for (size_t i = 0; i < t.size(); ++i) {
@@ -137,7 +147,7 @@ double convergence_time(const std::vector<double>& t, const std::vector<double>&
     last_finite = static_cast<long>(i);
     if (std::abs(y[i] - y_inf) > B) last_out = static_cast<long>(i);
   }
-  if (last_finite < 0 || last_out == last_finite) return kNaN;  // no data, or outside at the end
+  if (last_finite < 0 || last_out == last_finite) return kNaN;    // no data, or outside at the end
   if (last_out < 0) return t[static_cast<size_t>(first_finite)];  // inside from the first value on
   size_t i = static_cast<size_t>(last_out), j = i + 1;
   while (!std::isfinite(y[j])) ++j;
@@ -185,8 +195,10 @@ void window_statistics(const MotionSeries& s, MotionAnalysis& a) {
   extremes(s.zeta_deg, a.zeta_min_deg, a.zeta_max_deg);
   extremes(s.xi_deg, a.xi_min_deg, a.xi_max_deg);
   extremes(s.axis_z, a.axis_z_min, a.axis_z_max);
-  for (const auto& q : averaged_quantities()) a.equilibrium[q] = Primitive(s.t, column(s, q)).mean(a.window_start, a.window_end);
-  a.zeta_mean_deg = a.equilibrium["zeta_deg"], a.xi_mean_deg = a.equilibrium["xi_deg"], a.energy_mean = a.equilibrium["energy"];
+  for (const auto& q : averaged_quantities())
+    a.equilibrium[q] = Primitive(s.t, column(s, q)).mean(a.window_start, a.window_end);
+  a.zeta_mean_deg = a.equilibrium["zeta_deg"], a.xi_mean_deg = a.equilibrium["xi_deg"],
+  a.energy_mean = a.equilibrium["energy"];
   std::vector<double> ax, ay;
   for (size_t i = 0; i < s.t.size(); ++i)
     if (s.t[i] >= a.window_start - 1e-12) ax.push_back(s.axis_x[i]), ay.push_back(s.axis_y[i]);
@@ -215,25 +227,36 @@ void classify(const MotionSeries& s, const MotionCriteria& c, MotionAnalysis& a)
   if (!std::isfinite(a.period)) {
     a.regime = "unsettled", a.reason = "no period: the marker completes no turn and neither zeta nor E oscillates";
   } else if (span < c.equilibrium_periods * a.period * (1 - 1e-9)) {
-    a.regime = "unsettled", a.reason = "the run covers " + fixed(span / a.period, 2) + " periods, the analysis needs " + std::to_string(c.equilibrium_periods);
+    a.regime = "unsettled", a.reason = "the run covers " + fixed(span / a.period, 2) + " periods, the analysis needs " +
+                                       std::to_string(c.equilibrium_periods);
   } else if (a.zeta_drift_deg > c.drift_deg || a.xi_drift_deg > c.drift_deg) {
-    a.regime = "unsettled", a.reason = "the period averages still drift over W: zeta by " + fixed(a.zeta_drift_deg, 2) + " deg, xi by " + fixed(a.xi_drift_deg, 2) + " deg (limit " + fixed(c.drift_deg, 2) + ")";
+    a.regime = "unsettled", a.reason = "the period averages still drift over W: zeta by " + fixed(a.zeta_drift_deg, 2) +
+                                       " deg, xi by " + fixed(a.xi_drift_deg, 2) + " deg (limit " +
+                                       fixed(c.drift_deg, 2) + ")";
   } else if (s.D13.front() <= c.sphere_D) {
     double lo = INFINITY, hi = -INFINITY;
     for (size_t i = 0; i < s.t.size(); ++i)
       if (s.t[i] >= a.window_start - 1e-12) lo = std::min(lo, s.Dxy[i]), hi = std::max(hi, s.Dxy[i]);
     const bool steady = hi - lo <= c.steady_D;
     a.regime = steady ? "tank-treading" : "unsettled";
-    a.reason = "initially a sphere (D13 = " + fixed(s.D13.front(), 5) + "); Dxy varies by " + fixed(hi - lo, 5) + " over W" + (steady ? "" : ": not steady");
+    a.reason = "initially a sphere (D13 = " + fixed(s.D13.front(), 5) + "); Dxy varies by " + fixed(hi - lo, 5) +
+               " over W" + (steady ? "" : ": not steady");
   } else if (a.xi_max_deg <= c.rolling_xi_deg) {
-    a.regime = "rolling", a.reason = "xi <= " + fixed(a.xi_max_deg, 2) + " deg over W: the initial apex stays on the vorticity axis";
+    a.regime = "rolling",
+    a.reason = "xi <= " + fixed(a.xi_max_deg, 2) + " deg over W: the initial apex stays on the vorticity axis";
   } else if (a.zeta_min_deg >= c.in_plane_deg && a.xi_min_deg >= c.in_plane_deg) {
     a.regime = turns ? "tumbling" : "swinging";
-    a.reason = "axis and apex in the shear plane (zeta, xi >= " + fixed(std::min(a.zeta_min_deg, a.xi_min_deg), 2) + " deg); " + turn_text;
+    a.reason = "axis and apex in the shear plane (zeta, xi >= " + fixed(std::min(a.zeta_min_deg, a.xi_min_deg), 2) +
+               " deg); " + turn_text;
   } else {
     const bool crosses = a.axis_z_min < 0 && a.axis_z_max > 0;
     a.regime = crosses ? "oscillating-swinging" : "wobbling";
-    a.reason = "off the shear plane (zeta in [" + fixed(a.zeta_min_deg, 1) + ", " + fixed(a.zeta_max_deg, 1) + "], xi in [" + fixed(a.xi_min_deg, 1) + ", " + fixed(a.xi_max_deg, 1) + "] deg); the tip " + (crosses ? "crosses the shear plane (axis_z in [" + fixed(a.axis_z_min, 3) + ", " + fixed(a.axis_z_max, 3) + "])" : "stays on one side of the shear plane") + "; " + turn_text;
+    a.reason = "off the shear plane (zeta in [" + fixed(a.zeta_min_deg, 1) + ", " + fixed(a.zeta_max_deg, 1) +
+               "], xi in [" + fixed(a.xi_min_deg, 1) + ", " + fixed(a.xi_max_deg, 1) + "] deg); the tip " +
+               (crosses ? "crosses the shear plane (axis_z in [" + fixed(a.axis_z_min, 3) + ", " +
+                              fixed(a.axis_z_max, 3) + "])"
+                        : "stays on one side of the shear plane") +
+               "; " + turn_text;
   }
 }
 
@@ -280,10 +303,13 @@ std::string number(double v) {
 std::string motion_text(const MotionAnalysis& a) {
   std::ostringstream o;
   o << "regime: " << a.regime << " (" << a.reason << ")\n"
-    << "period T = " << number(a.period) << " (from " << a.period_source << "; marker turns: " << a.marker_turns << ")\n"
+    << "period T = " << number(a.period) << " (from " << a.period_source << "; marker turns: " << a.marker_turns
+    << ")\n"
     << "window W = [" << number(a.window_start) << ", " << number(a.window_end) << "]\n"
-    << "zeta: max " << number(a.zeta_max_deg) << ", min " << number(a.zeta_min_deg) << ", mean " << number(a.zeta_mean_deg) << " deg\n"
-    << "xi: max " << number(a.xi_max_deg) << ", min " << number(a.xi_min_deg) << ", mean " << number(a.xi_mean_deg) << " deg\n"
+    << "zeta: max " << number(a.zeta_max_deg) << ", min " << number(a.zeta_min_deg) << ", mean "
+    << number(a.zeta_mean_deg) << " deg\n"
+    << "xi: max " << number(a.xi_max_deg) << ", min " << number(a.xi_min_deg) << ", mean " << number(a.xi_mean_deg)
+    << " deg\n"
     << "tau_zeta = " << number(a.tau_zeta) << ", tau_xi = " << number(a.tau_xi) << " (Eq. 7.8)\n"
     << "equilibrium (means over W):";
   for (const auto& q : averaged_quantities()) o << " " << q << " = " << number(a.equilibrium.at(q));

@@ -69,21 +69,22 @@ MotionSeries motion_series(const std::vector<std::string>& columns, const std::v
 const std::vector<std::string>& averaged_quantities();
 
 struct MotionAnalysis {
-  std::string regime;                ///< one of the names above
-  std::string reason;                ///< why (which test decided, with the values)
-  double period = 0;                 ///< T (NaN: none found)
-  std::string period_source;         ///< "marker", "zeta", "energy" or "none"
-  int marker_turns = 0;              ///< complete turns of the marker
+  std::string regime;                       ///< one of the names above
+  std::string reason;                       ///< why (which test decided, with the values)
+  double period = 0;                        ///< T (NaN: none found)
+  std::string period_source;                ///< "marker", "zeta", "energy" or "none"
+  int marker_turns = 0;                     ///< complete turns of the marker
   double window_start = 0, window_end = 0;  ///< W
   double zeta_max_deg = 0, zeta_min_deg = 0, zeta_mean_deg = 0;
   double xi_max_deg = 0, xi_min_deg = 0, xi_mean_deg = 0;
   double energy_mean = 0;
-  double axis_turn_deg = 0;          ///< advance of the axis' in-plane direction over W
-  double axis_z_min = 0, axis_z_max = 0;  ///< range of the tracked axis' z over W (both signs: it crosses the shear plane)
+  double axis_turn_deg = 0;  ///< advance of the axis' in-plane direction over W
+  double axis_z_min = 0,
+         axis_z_max = 0;  ///< range of the tracked axis' z over W (both signs: it crosses the shear plane)
   double zeta_drift_deg = 0, xi_drift_deg = 0;
-  double tau_zeta = 0, tau_xi = 0;   ///< Eq. 7.8 (NaN when unsettled or no period)
-  std::map<std::string, double> equilibrium;  ///< means over W of averaged_quantities()
-  std::vector<double> t;                      ///< rows' times
+  double tau_zeta = 0, tau_xi = 0;                            ///< Eq. 7.8 (NaN when unsettled or no period)
+  std::map<std::string, double> equilibrium;                  ///< means over W of averaged_quantities()
+  std::vector<double> t;                                      ///< rows' times
   std::map<std::string, std::vector<double>> moving_average;  ///< NaN where the window leaves the run
 };
 

@@ -92,7 +92,8 @@ std::optional<Eigen::Vector3d> newton_hit(const MotionSurface& s, int e, const E
 }  // namespace
 
 Eigen::Vector3d point_at(const MotionSurface& s, const SurfaceLocation& p) {
-  if (p.element < 0 || p.element >= s.T.rows()) throw std::out_of_range("point_at: element " + std::to_string(p.element) + " not in the surface");
+  if (p.element < 0 || p.element >= s.T.rows())
+    throw std::out_of_range("point_at: element " + std::to_string(p.element) + " not in the surface");
   Eigen::Vector3d x, a1, a2;
   map_element(s, p.element, p.xi, p.eta, x, a1, a2);
   return x;
@@ -126,7 +127,9 @@ RayHit intersect_ray(const MotionSurface& s, const Eigen::Vector3d& origin, cons
       best.distance = u(2);
     }
   }
-  if (best.at.element < 0) throw std::invalid_argument("intersect_ray: the ray from the origin meets no element (origin outside the surface?)");
+  if (best.at.element < 0)
+    throw std::invalid_argument(
+        "intersect_ray: the ray from the origin meets no element (origin outside the surface?)");
   best.x = point_at(s, best.at);
   return best;
 }

@@ -49,8 +49,8 @@ Eigen::Vector3d point_at(const MotionSurface& s, const SurfaceLocation& p);
 
 struct RayHit {
   SurfaceLocation at;
-  Eigen::Vector3d x;     ///< the intersection point
-  double distance = 0;   ///< |x − origin| along the unit direction
+  Eigen::Vector3d x;    ///< the intersection point
+  double distance = 0;  ///< |x − origin| along the unit direction
 };
 
 /// Nearest intersection of the ray origin + s·direction (s > 0) with `s`: exact on flat facets,

@@ -3,13 +3,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include <numbers>
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <sstream>
 #include <stdexcept>
 
@@ -19,7 +19,6 @@
 
 namespace capsim::analysis {
 namespace {
-
 
 double wrap_angle(double a) {  // to (−π, π]
   while (a <= -std::numbers::pi) a += 2 * std::numbers::pi;
@@ -50,8 +49,8 @@ std::vector<RawPoint> crossings(const geo::Points& X, const geo::Triangles& T, d
 // ellipsoid's section, not along the wrinkled polyline: the latter is longer by ≈ (πA/λ)² (2.5 %
 // at A/λ = 0.05), which would bias λ_w; without it, along the polyline.
 template <class RhoE>
-std::vector<SectionPoint> ordered_section(const std::vector<RawPoint>& raw, double y0, double z0,
-                                          double theta_ref, const RhoE& rho_e, bool along_ellipse) {
+std::vector<SectionPoint> ordered_section(const std::vector<RawPoint>& raw, double y0, double z0, double theta_ref,
+                                          const RhoE& rho_e, bool along_ellipse) {
   std::vector<SectionPoint> p;
   p.reserve(raw.size());
   for (const auto& r : raw) {
@@ -134,16 +133,17 @@ WrinkleSide analyze_side(const std::vector<SectionPoint>& p, double window, doub
 
 }  // namespace
 
-std::vector<SectionPoint> plane_section(const geo::Points& X, const geo::Triangles& T, double x0,
-                                        double y0, double z0) {
+std::vector<SectionPoint> plane_section(const geo::Points& X, const geo::Triangles& T, double x0, double y0,
+                                        double z0) {
   const auto raw = crossings(X, T, x0);
   if (raw.size() < 3)
     throw std::invalid_argument("plane_section: the plane x = " + std::to_string(x0) + " misses the surface");
-  return ordered_section(raw, y0, z0, 0.0, [](double) { return 0.0; }, false);
+  return ordered_section(
+      raw, y0, z0, 0.0, [](double) { return 0.0; }, false);
 }
 
-void find_extrema(const std::vector<double>& s, const std::vector<double>& r, double h,
-                  std::vector<double>* ext_s, std::vector<double>* ext_r) {
+void find_extrema(const std::vector<double>& s, const std::vector<double>& r, double h, std::vector<double>* ext_s,
+                  std::vector<double>* ext_r) {
   if (s.size() != r.size()) throw std::invalid_argument("find_extrema: s and r differ in size");
   if (!(h >= 0)) throw std::invalid_argument("find_extrema: hysteresis " + std::to_string(h) + " < 0");
   ext_s->clear();
@@ -193,7 +193,8 @@ void find_extrema(const std::vector<double>& s, const std::vector<double>& r, do
 double dominant_wavelength(const std::vector<double>& s, const std::vector<double>& r, double lmin, double lmax) {
   if (s.size() != r.size()) throw std::invalid_argument("dominant_wavelength: s and r differ in size");
   if (!(lmin > 0 && lmax > lmin))
-    throw std::invalid_argument("dominant_wavelength: bad range [" + std::to_string(lmin) + ", " + std::to_string(lmax) + "]");
+    throw std::invalid_argument("dominant_wavelength: bad range [" + std::to_string(lmin) + ", " +
+                                std::to_string(lmax) + "]");
   const size_t n = s.size();
   if (n < 8) return 0.0;
   Eigen::MatrixXd A(n, 3);
@@ -240,14 +241,13 @@ WrinkleResult analyze_wrinkles(const geo::Points& X, const geo::Triangles& T, co
   };
   const auto raw = crossings(X, T, c.x());
   if (raw.size() < 3) throw std::invalid_argument("analyze_wrinkles: the plane x = x_c misses the surface");
-  auto side = [&](double theta_ref) {
-    return ordered_section(raw, c.y(), c.z(), theta_ref, rho_e, true);
-  };
+  auto side = [&](double theta_ref) { return ordered_section(raw, c.y(), c.z(), theta_ref, rho_e, true); };
   out.section = side(0.0);
   const auto p_neg = side(std::numbers::pi);
   out.side_pos = analyze_side(out.section, opt.window, out.hysteresis);
   out.side_neg = analyze_side(p_neg, opt.window, out.hysteresis);
-  for (const std::vector<SectionPoint>* p : std::initializer_list<const std::vector<SectionPoint>*>{&out.section, &p_neg})
+  for (const std::vector<SectionPoint>* p :
+       std::initializer_list<const std::vector<SectionPoint>*>{&out.section, &p_neg})
     for (const auto& q : *p)
       if (std::abs(q.s) <= opt.window) out.max_abs_residual = std::max(out.max_abs_residual, std::abs(q.residual()));
   {
@@ -354,7 +354,8 @@ SurfaceSnapshot read_vtp_surface(const std::string& path) {
 SurfaceSnapshot snapshot_at(const std::string& dir, double t) {
   namespace fs = std::filesystem;
   const std::string pvd = (fs::path(dir) / "capsule.pvd").string();
-  if (!fs::exists(pvd)) throw std::runtime_error(dir + " has no VTK snapshots (capsule.pvd); run with output.vtk_every > 0");
+  if (!fs::exists(pvd))
+    throw std::runtime_error(dir + " has no VTK snapshots (capsule.pvd); run with output.vtk_every > 0");
   const std::string s = read_all(pvd);
   // <DataSet timestep="T" ... file="vtk/step_X.vtp"/>
   double best_t = 0, best_d = INFINITY;

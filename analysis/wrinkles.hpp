@@ -46,12 +46,11 @@ struct SectionPoint {
 /// Section of the closed triangulated surface (X, T) by the plane x = x0: the crossing points
 /// of the edges, ordered by polar angle about (y0, z0), with arc length along the polyline.
 /// Throws std::invalid_argument if the plane misses the surface.
-std::vector<SectionPoint> plane_section(const geo::Points& X, const geo::Triangles& T, double x0,
-                                        double y0, double z0);
+std::vector<SectionPoint> plane_section(const geo::Points& X, const geo::Triangles& T, double x0, double y0, double z0);
 
 struct WrinkleOptions {
-  double window = 1.28;      ///< |s| range around each crossing of the shear plane (seed: 1.28 ℓ)
-  double hysteresis = -1;    ///< < 0: Δx²/4 with Δx the mean edge length (2× the chord sagitta)
+  double window = 1.28;    ///< |s| range around each crossing of the shear plane (seed: 1.28 ℓ)
+  double hysteresis = -1;  ///< < 0: Δx²/4 with Δx the mean edge length (2× the chord sagitta)
 };
 
 struct WrinkleSide {
@@ -65,14 +64,15 @@ struct WrinkleSide {
 struct WrinkleResult {
   double time = 0;
   double dx = 0, hysteresis = 0, window = 0;
-  double theta_deg = 0;               ///< inclination Θ of the inertia ellipsoid (shear plane)
-  WrinkleSide side_pos, side_neg;     ///< around θ = 0 (+y) and θ = π (−y)
+  double theta_deg = 0;            ///< inclination Θ of the inertia ellipsoid (shear plane)
+  WrinkleSide side_pos, side_neg;  ///< around θ = 0 (+y) and θ = π (−y)
   int n_extrema = 0;
   double lambda_w = 0, lambda_e = 0;  ///< 0 when not wrinkled
-  double lambda_w_central = 0, lambda_e_central = 0;  ///< the largest wrinkle's (mean of both sides); 0 when not wrinkled
-  double lambda_w_spectral = 0;       ///< dominant_wavelength over the +y window, λ ∈ [2Δx, window]
-  double amplitude = 0;               ///< max of both sides' A
-  double max_abs_residual = 0;        ///< max |Δρ| over both windows
+  double lambda_w_central = 0,
+         lambda_e_central = 0;   ///< the largest wrinkle's (mean of both sides); 0 when not wrinkled
+  double lambda_w_spectral = 0;  ///< dominant_wavelength over the +y window, λ ∈ [2Δx, window]
+  double amplitude = 0;          ///< max of both sides' A
+  double max_abs_residual = 0;   ///< max |Δρ| over both windows
   bool wrinkled = false;
   std::vector<SectionPoint> section;  ///< the whole section (for plotting)
 };

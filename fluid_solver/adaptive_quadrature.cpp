@@ -46,18 +46,15 @@ std::vector<int> morton_order(const std::vector<Eigen::Vector3d>& c) {
 PatchLayout::PatchLayout(const geo::Points& X, const geo::Triangles& T) {
   const int ne = static_cast<int>(T.rows());
   std::vector<Eigen::Vector3d> c(ne);
-  for (int e = 0; e < ne; ++e)
-    c[e] = (X.row(T(e, 0)) + X.row(T(e, 1)) + X.row(T(e, 2))).transpose() / 3.0;
+  for (int e = 0; e < ne; ++e) c[e] = (X.row(T(e, 0)) + X.row(T(e, 1)) + X.row(T(e, 2))).transpose() / 3.0;
   element_order = morton_order(c);
   num_patches = (ne + kPatchSize - 1) / kPatchSize;
 }
 
-AdaptiveQuadrature::AdaptiveQuadrature(const Discretization& d, const PatchLayout& layout,
-                                       double tolerance)
+AdaptiveQuadrature::AdaptiveQuadrature(const Discretization& d, const PatchLayout& layout, double tolerance)
     : layout_(layout), num_elements_(d.num_elements()) {
   levels_.reserve(3);
-  for (int degree : {6, 4, 2})
-    levels_.emplace_back(d, reference_dunavant(degree), &layout.element_order);
+  for (int degree : {6, 4, 2}) levels_.emplace_back(d, reference_dunavant(degree), &layout.element_order);
   t6_ = std::max(2.5, 4.0 * std::pow(1.3e-5 / tolerance, 1.0 / 4.5));
   t2_ = std::max(t6_, 8.0 * std::pow(8e-5 / tolerance, 1.0 / 2.26));
   update_patches(d);
@@ -112,9 +109,8 @@ long AdaptiveQuadrature::runs_for(int nt, const double* tx, const double* ty, co
   return append_patch_runs(0, layout_.num_patches, nt, tx, ty, tz, runs);
 }
 
-long AdaptiveQuadrature::append_patch_runs(int first, int last, int nt, const double* tx,
-                                           const double* ty, const double* tz,
-                                           std::vector<SourceRun>& runs) const {
+long AdaptiveQuadrature::append_patch_runs(int first, int last, int nt, const double* tx, const double* ty,
+                                           const double* tz, std::vector<SourceRun>& runs) const {
   const double* cx = cx_.data();
   const double* cy = cy_.data();
   const double* cz = cz_.data();
@@ -144,8 +140,7 @@ long AdaptiveQuadrature::append_patch_runs(int first, int last, int nt, const do
       const int P = P0 + k, l = level[k];
       const int G = levels_[l].points_per_element();
       const std::ptrdiff_t b = std::ptrdiff_t(P) * PatchLayout::kPatchSize * G;
-      std::ptrdiff_t e =
-          std::ptrdiff_t(std::min(num_elements_, (P + 1) * PatchLayout::kPatchSize)) * G;
+      std::ptrdiff_t e = std::ptrdiff_t(std::min(num_elements_, (P + 1) * PatchLayout::kPatchSize)) * G;
       e = (e + kBatchPad - 1) / kBatchPad * kBatchPad;  // only the last patch can be partial
       if (!runs.empty() && runs.back().level == l && runs.back().end == b)
         runs.back().end = e;

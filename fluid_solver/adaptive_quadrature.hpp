@@ -48,12 +48,11 @@ class AdaptiveQuadrature {
   void arrays(SourceArrays out[3]) const;
   /// Runs of sources for the targets x[0..nt) (nt ≤ 2; the most accurate level either needs).
   /// Returns the number of source points.
-  long runs_for(int nt, const double* tx, const double* ty, const double* tz,
-                std::vector<SourceRun>& runs) const;
+  long runs_for(int nt, const double* tx, const double* ty, const double* tz, std::vector<SourceRun>& runs) const;
   /// The runs of patches [first, last) for the same targets APPENDED to `runs` (merged with
   /// its last run where contiguous). Returns the number of source points appended.
-  long append_patch_runs(int first, int last, int nt, const double* tx, const double* ty,
-                         const double* tz, std::vector<SourceRun>& runs) const;
+  long append_patch_runs(int first, int last, int nt, const double* tx, const double* ty, const double* tz,
+                         std::vector<SourceRun>& runs) const;
   int num_patches() const { return layout_.num_patches; }
   /// Patch P's centre, bounding radius and largest element radius (current positions).
   const Eigen::Vector3d& patch_centre(int P) const { return centre_[P]; }
@@ -74,9 +73,7 @@ class AdaptiveQuadrature {
   }
   /// Cached runs of pair p (targets 2p, 2p+1), or nullptr when none are cached; the runs of
   /// pairs p, p+1, ... follow at cached_runs(p) + 1, ...
-  const std::vector<SourceRun>* cached_runs(int p) const {
-    return pair_runs_valid_ ? &pair_runs_[p] : nullptr;
-  }
+  const std::vector<SourceRun>* cached_runs(int p) const { return pair_runs_valid_ ? &pair_runs_[p] : nullptr; }
   /// Runs of the target pairs of block [i0, i1) (coordinates x, y, z of all targets): the
   /// cached ones, or computed into `scratch` (one entry per pair). Even i0.
   const std::vector<SourceRun>* block_runs(int i0, int i1, const double* x, const double* y, const double* z,

@@ -7,14 +7,13 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <mutex>
+#include <numbers>
 #include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "fluid_solver/adaptive_quadrature.hpp"
-#include "geometry/curved_geometry.hpp"
 #include "fluid_solver/double_layer.hpp"
 #include "fluid_solver/gmres.hpp"
 #include "fluid_solver/near_field.hpp"
@@ -23,6 +22,7 @@
 #include "fluid_solver/single_layer.hpp"
 #include "fluid_solver/surface_quadrature.hpp"
 #include "fluid_solver/tree_quadrature.hpp"
+#include "geometry/curved_geometry.hpp"
 
 namespace capsim::fluid {
 
@@ -57,8 +57,7 @@ void check_elements(const geo::Points& X, const geo::Triangles& T) {
     const double l2 = std::max({(b - a).squaredNorm(), (c - b).squaredNorm(), (a - c).squaredNorm()});
     const double twice_area = (b - a).cross(c - a).norm();
     if (!(twice_area > 1e-12 * l2))
-      throw std::invalid_argument("evaluate: degenerate element " + std::to_string(e) +
-                                  " (zero area)");
+      throw std::invalid_argument("evaluate: degenerate element " + std::to_string(e) + " (zero area)");
   }
 }
 
@@ -75,15 +74,13 @@ void BimOptions::validate() const {
   require(max_iterations >= 1, "max_iterations must be >= 1");
   require(threads >= 0, "threads must be >= 0 (0 = runtime default)");
   require(gmres_restart >= 1, "gmres_restart must be >= 1");
-  require(relaxation_factor >= 0.0 && relaxation_factor < 2.0,
-          "relaxation_factor must be in [0, 2) (0 = 1.8/(1+λ))");
+  require(relaxation_factor >= 0.0 && relaxation_factor < 2.0, "relaxation_factor must be in [0, 2) (0 = 1.8/(1+λ))");
   require(relaxation_tolerance > 0.0, "relaxation_tolerance must be > 0");
   require(singular_radial >= 1 && singular_radial <= 64, "singular_radial must be in [1, 64]");
   require(singular_angular >= 1 && singular_angular <= 64, "singular_angular must be in [1, 64]");
   require(near_ratio >= 0.0, "near_ratio must be >= 0");
   require(max_subdivision >= 0 && max_subdivision <= 10, "max_subdivision must be in [0, 10]");
-  require(adaptive_tolerance > 0.0 && adaptive_tolerance < 1.0,
-          "adaptive_tolerance must be in (0, 1)");
+  require(adaptive_tolerance > 0.0 && adaptive_tolerance < 1.0, "adaptive_tolerance must be in (0, 1)");
   require(tree_degree >= 1 && tree_degree <= 16, "tree_degree must be in [1, 16]");
   require(tree_theta > 0.0 && tree_theta < 1.0, "tree_theta must be in (0, 1)");
   require(tree_min_nodes >= 0, "tree_min_nodes must be >= 0 (0 = never)");
@@ -96,8 +93,8 @@ struct BoundaryIntegralSolver::Impl {
   geo::BackgroundFlow flow;
   BimOptions options;
   NodeIncidence incidence;
-  geo::EdgeTopology edges;  ///< P1 walls with curved geometry
-  PatchLayout patches; ///< adaptive quadrature
+  geo::EdgeTopology edges;        ///< P1 walls with curved geometry
+  PatchLayout patches;            ///< adaptive quadrature
   std::vector<int> target_order;  ///< kTree: Morton order of the reference nodes
   // Work arrays kept between evaluations (no allocation, no page faults after the first);
   // evaluate() is const and may be called from several threads: the mutex serialises it.
@@ -109,8 +106,7 @@ struct BoundaryIntegralSolver::Impl {
   ReferenceRule regular = reference_dunavant(6);
 };
 
-BoundaryIntegralSolver::BoundaryIntegralSolver(const geo::Mesh& reference,
-                                               const geo::BackgroundFlow& flow,
+BoundaryIntegralSolver::BoundaryIntegralSolver(const geo::Mesh& reference, const geo::BackgroundFlow& flow,
                                                const BimOptions& options)
     : impl_(std::make_unique<Impl>()) {
   options.validate();
@@ -121,8 +117,7 @@ BoundaryIntegralSolver::BoundaryIntegralSolver(const geo::Mesh& reference,
                                 std::to_string(reference.nodes_per_element()) + " columns");
   if (reference.num_elements() == 0 || reference.num_nodes() == 0)
     throw std::invalid_argument("BoundaryIntegralSolver: empty mesh");
-  if (reference.T.size() &&
-      (reference.T.minCoeff() < 0 || reference.T.maxCoeff() >= reference.num_nodes()))
+  if (reference.T.size() && (reference.T.minCoeff() < 0 || reference.T.maxCoeff() >= reference.num_nodes()))
     throw std::invalid_argument("BoundaryIntegralSolver: node index out of range");
   impl_->T = reference.T;
   impl_->order = reference.order;
@@ -133,10 +128,8 @@ BoundaryIntegralSolver::BoundaryIntegralSolver(const geo::Mesh& reference,
       reference.num_nodes() >= options.tree_min_nodes)
     impl_->options.quadrature = QuadratureMode::kTree;
   impl_->incidence = NodeIncidence(reference.T, reference.num_nodes());
-  if (reference.order == 1 && options.geometry == WallGeometry::kCurved)
-    impl_->edges = geo::EdgeTopology(reference.T);
-  if (options.quadrature != QuadratureMode::kFull)
-    impl_->patches = PatchLayout(reference.X, reference.T);
+  if (reference.order == 1 && options.geometry == WallGeometry::kCurved) impl_->edges = geo::EdgeTopology(reference.T);
+  if (options.quadrature != QuadratureMode::kFull) impl_->patches = PatchLayout(reference.X, reference.T);
   if (impl_->options.quadrature == QuadratureMode::kTree) {
     std::vector<Eigen::Vector3d> nodes(reference.num_nodes());
     for (int i = 0; i < reference.num_nodes(); ++i) nodes[i] = reference.X.row(i).transpose();
@@ -148,19 +141,18 @@ BoundaryIntegralSolver::~BoundaryIntegralSolver() = default;
 BoundaryIntegralSolver::BoundaryIntegralSolver(BoundaryIntegralSolver&&) noexcept = default;
 BoundaryIntegralSolver& BoundaryIntegralSolver::operator=(BoundaryIntegralSolver&&) noexcept = default;
 
-BimResult BoundaryIntegralSolver::evaluate(double /*t: the flows are steady*/,
-                                           const geo::Points& X, const geo::Points& q,
-                                           const geo::Points& warm_start,
+BimResult BoundaryIntegralSolver::evaluate(double /*t: the flows are steady*/, const geo::Points& X,
+                                           const geo::Points& q, const geo::Points& warm_start,
                                            const geo::Deadline& deadline) const {
   const Impl& m = *impl_;
   const BimOptions& o = m.options;
   const int nn = m.num_nodes;
   if (X.rows() != nn)
-    throw std::invalid_argument("evaluate: positions have " + std::to_string(X.rows()) +
-                                " rows, the mesh has " + std::to_string(nn) + " nodes");
+    throw std::invalid_argument("evaluate: positions have " + std::to_string(X.rows()) + " rows, the mesh has " +
+                                std::to_string(nn) + " nodes");
   if (q.rows() != nn)
-    throw std::invalid_argument("evaluate: loads have " + std::to_string(q.rows()) +
-                                " rows, the mesh has " + std::to_string(nn) + " nodes");
+    throw std::invalid_argument("evaluate: loads have " + std::to_string(q.rows()) + " rows, the mesh has " +
+                                std::to_string(nn) + " nodes");
   if (warm_start.rows() != 0 && warm_start.rows() != nn)
     throw std::invalid_argument("evaluate: warm start must be empty or #nodes×3");
   if (!all_finite(X)) throw std::invalid_argument("evaluate: non-finite position");
@@ -175,8 +167,7 @@ BimResult BoundaryIntegralSolver::evaluate(double /*t: the flows are steady*/,
   geo::Triangles Tg;
   const bool lift = m.order == 1 && o.geometry == WallGeometry::kCurved;
   if (lift) Xg = geo::lift_to_p2(X, m.T, m.edges, Tg);
-  const Discretization d = lift ? Discretization{Xg, Tg, 2, m.T, 1}
-                                : Discretization{X, m.T, m.order, m.T, m.order};
+  const Discretization d = lift ? Discretization{Xg, Tg, 2, m.T, 1} : Discretization{X, m.T, m.order, m.T, m.order};
   const bool tree = o.quadrature == QuadratureMode::kTree;
   const bool adaptive = o.quadrature != QuadratureMode::kFull;
   NearFieldOptions nfo;
@@ -204,13 +195,14 @@ BimResult BoundaryIntegralSolver::evaluate(double /*t: the flows are steady*/,
   const NearField& nfd = separate_dl ? nf_dl : nf;
 
   auto prepare = [&](auto& slot, const Discretization& dz, auto&&... args) {
-    if (slot) slot->update(dz);
-    else slot.emplace(dz, args...);
+    if (slot)
+      slot->update(dz);
+    else
+      slot.emplace(dz, args...);
   };
   geo::Points S;
   if (tree) {
-    prepare(m.tq, d, m.patches, o.adaptive_tolerance, ProxyOptions{o.tree_degree, o.tree_theta},
-            m.target_order);
+    prepare(m.tq, d, m.patches, o.adaptive_tolerance, ProxyOptions{o.tree_degree, o.tree_theta}, m.target_order);
     if (double_layer && !separate_dl) m.tq->adaptive().cache_runs(X);
     S = apply_single_layer(*m.tq, nf, X, q);
   } else if (adaptive) {

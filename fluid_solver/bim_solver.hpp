@@ -24,23 +24,23 @@ enum class WallGeometry { kFlat, kCurved };
 
 /// Options of the boundary integral solver; defaults are the production choice but for quadrature.
 struct BimOptions {
-  double viscosity_ratio = 1.0;  ///< λ; the double layer is skipped entirely when λ = 1
+  double viscosity_ratio = 1.0;                      ///< λ; the double layer is skipped entirely when λ = 1
   IterativeMethod method = IterativeMethod::kGmres;  ///< for λ ≠ 1
-  double tolerance = 1e-8;        ///< relative residual of the second-kind equation (λ ≠ 1)
-  int max_iterations = 200;       ///< λ ≠ 1
+  double tolerance = 1e-8;                           ///< relative residual of the second-kind equation (λ ≠ 1)
+  int max_iterations = 200;                          ///< λ ≠ 1
   /// kFull, the seed's scheme, stays the reference that a request without options gets; scenes ask for
   /// kAdaptive (protocol/choices.hpp): ≤ 1.1e-6 relative off it for 1.2-2.2x less (docs/performance.md).
   QuadratureMode quadrature = QuadratureMode::kFull;
   WallGeometry geometry = WallGeometry::kCurved;
-  int threads = 0;                ///< OpenMP threads; 0 = runtime default
-  int gmres_restart = 30;         ///< Krylov dimension of restarted GMRES
-  double relaxation_factor = 0.0; ///< ω of Eq. 3.23; 0 = the seed's 1.8/(1+λ)
+  int threads = 0;                 ///< OpenMP threads; 0 = runtime default
+  int gmres_restart = 30;          ///< Krylov dimension of restarted GMRES
+  double relaxation_factor = 0.0;  ///< ω of Eq. 3.23; 0 = the seed's 1.8/(1+λ)
   /// Eq. 3.25: relaxation stops when max |v^{n+1} − v^n| < ω·relaxation_tolerance.
   double relaxation_tolerance = 1e-6;
-  int singular_radial = 2;        ///< Duffy Gauss points along the radius (exact for P1, P2)
-  int singular_angular = 10;      ///< Duffy Gauss points along the angle (the seed: 6 × 6)
-  double near_ratio = 0.5;        ///< subdivide elements closer than near_ratio × their size
-  int max_subdivision = 6;        ///< levels of 4-way subdivision of nearly singular elements
+  int singular_radial = 2;    ///< Duffy Gauss points along the radius (exact for P1, P2)
+  int singular_angular = 10;  ///< Duffy Gauss points along the angle (the seed: 6 × 6)
+  double near_ratio = 0.5;    ///< subdivide elements closer than near_ratio × their size
+  int max_subdivision = 6;    ///< levels of 4-way subdivision of nearly singular elements
   /// kAdaptive: per-element relative error allowed to the far-field rules (12/6/3 points).
   double adaptive_tolerance = 1e-4;
   /// kTree: largest Chebyshev degree per axis of the proxy grids, in [1, 16]; the
@@ -62,17 +62,16 @@ enum class BimStatus { kOk, kNotConverged, kNumericalFailure, kDeadlineExceeded 
 struct BimResult {
   BimStatus status = BimStatus::kOk;
   std::string message;
-  geo::Points velocity;  ///< #nodes×3 node velocities
-  int iterations = 0;    ///< iterations of the λ ≠ 1 solve (0 when λ = 1)
-  double residual = 0.0; ///< final relative residual (0 when λ = 1)
+  geo::Points velocity;   ///< #nodes×3 node velocities
+  int iterations = 0;     ///< iterations of the λ ≠ 1 solve (0 when λ = 1)
+  double residual = 0.0;  ///< final relative residual (0 when λ = 1)
 };
 
 /// Holds the cached session data (topology, flow, options, reusable work arrays).
 class BoundaryIntegralSolver {
  public:
   /// `reference` fixes the topology (P1 or P2, `reference.order`); positions are given per evaluation.
-  BoundaryIntegralSolver(const geo::Mesh& reference, const geo::BackgroundFlow& flow,
-                         const BimOptions& options);
+  BoundaryIntegralSolver(const geo::Mesh& reference, const geo::BackgroundFlow& flow, const BimOptions& options);
   ~BoundaryIntegralSolver();
   BoundaryIntegralSolver(BoundaryIntegralSolver&&) noexcept;
   BoundaryIntegralSolver& operator=(BoundaryIntegralSolver&&) noexcept;

@@ -11,8 +11,7 @@ namespace capsim::fluid {
 
 namespace {
 
-void add_near_double_layer(const NearField& nf, const geo::Points& v, const geo::Points& vt, int i,
-                           geo::Points& out) {
+void add_near_double_layer(const NearField& nf, const geo::Points& v, const geo::Points& vt, int i, geo::Points& out) {
   double s0 = 0, s1 = 0, s2 = 0;
   for (const NearEntry& en : nf.target[i]) {
     const auto& K = en.K;
@@ -27,8 +26,8 @@ void add_near_double_layer(const NearField& nf, const geo::Points& v, const geo:
 
 }  // namespace
 
-geo::Points apply_double_layer(AdaptiveQuadrature& aq, const NearField& nf, const geo::Points& X,
-                               const geo::Points& v, bool subtract) {
+geo::Points apply_double_layer(AdaptiveQuadrature& aq, const NearField& nf, const geo::Points& X, const geo::Points& v,
+                               bool subtract) {
   for (int l = 0; l < 3; ++l) aq.level(l).load_velocity(v);
   SourceArrays L[3];
   aq.arrays(L);
@@ -41,15 +40,15 @@ geo::Points apply_double_layer(AdaptiveQuadrature& aq, const NearField& nf, cons
   using Runs = std::vector<std::vector<SourceRun>>;
   for_each_target_block<Runs>(nn, [&](Runs& scratch, int i0, int i1) {
     const std::vector<SourceRun>* runs = aq.block_runs(i0, i1, t.x.data(), t.y.data(), t.z.data(), scratch);
-    sum_double_layer_runs_tiled(i1 - i0, &t.x[i0], &t.y[i0], &t.z[i0], vt.data() + 3 * i0, L,
-                                runs, tile, out.data() + 3 * i0);
+    sum_double_layer_runs_tiled(i1 - i0, &t.x[i0], &t.y[i0], &t.z[i0], vt.data() + 3 * i0, L, runs, tile,
+                                out.data() + 3 * i0);
     for (int i = i0; i < i1; ++i) add_near_double_layer(nf, v, vt, i, out);
   });
   return out;
 }
 
-geo::Points apply_double_layer(SurfaceQuadrature& sq, const NearField& nf, const geo::Points& X,
-                               const geo::Points& v, bool subtract) {
+geo::Points apply_double_layer(SurfaceQuadrature& sq, const NearField& nf, const geo::Points& X, const geo::Points& v,
+                               bool subtract) {
   sq.load_velocity(v);
   const int nn = static_cast<int>(X.rows());
   const TargetArrays t(X);
@@ -57,16 +56,15 @@ geo::Points apply_double_layer(SurfaceQuadrature& sq, const NearField& nf, const
   geo::Points out = geo::Points::Zero(nn, 3);
   const PointArrays& p = sq.points();
   for_each_target_block<NoScratch>(nn, [&](NoScratch&, int i0, int i1) {
-    sum_double_layer(i1 - i0, &t.x[i0], &t.y[i0], &t.z[i0], vt.data() + 3 * i0, p.size(), p.x.data(),
-                     p.y.data(), p.z.data(), p.ax.data(), p.ay.data(), p.az.data(), p.bx.data(),
-                     p.by.data(), p.bz.data(), out.data() + 3 * i0);
+    sum_double_layer(i1 - i0, &t.x[i0], &t.y[i0], &t.z[i0], vt.data() + 3 * i0, p.size(), p.x.data(), p.y.data(),
+                     p.z.data(), p.ax.data(), p.ay.data(), p.az.data(), p.bx.data(), p.by.data(), p.bz.data(),
+                     out.data() + 3 * i0);
     for (int i = i0; i < i1; ++i) add_near_double_layer(nf, v, vt, i, out);
   });
   return out;
 }
 
-std::vector<Eigen::Matrix3d> double_layer_identity(const geo::Mesh& mesh,
-                                                   const NearFieldOptions& options) {
+std::vector<Eigen::Matrix3d> double_layer_identity(const geo::Mesh& mesh, const NearFieldOptions& options) {
   NearFieldOptions o = options;
   o.double_layer = true;
   const ReferenceRule rule = reference_dunavant(6);

@@ -40,15 +40,13 @@ Eigen::Vector2d reference_node(int order, int a) {
   return {r[a][0], r[a][1]};
 }
 
-SurfacePoint map_point(const geo::Points& X, const geo::Triangles& T, int order, int e, double xi,
-                       double eta) {
+SurfacePoint map_point(const geo::Points& X, const geo::Triangles& T, int order, int e, double xi, double eta) {
   SurfacePoint p;
   const int m = 3 * order;
   double dxi[kMaxElementNodes], deta[kMaxElementNodes];
   shape_functions(order, xi, eta, p.N.data());
   shape_derivatives(order, xi, eta, dxi, deta);
-  Eigen::Vector3d y = Eigen::Vector3d::Zero(), a1 = Eigen::Vector3d::Zero(),
-                  a2 = Eigen::Vector3d::Zero();
+  Eigen::Vector3d y = Eigen::Vector3d::Zero(), a1 = Eigen::Vector3d::Zero(), a2 = Eigen::Vector3d::Zero();
   for (int a = 0; a < m; ++a) {
     const Eigen::Vector3d xa = X.row(T(e, a)).transpose();
     y += p.N[a] * xa;

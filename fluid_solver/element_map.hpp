@@ -19,10 +19,10 @@ namespace capsim::fluid {
 inline constexpr int kMaxElementNodes = 6;
 
 struct SurfacePoint {
-  Eigen::Vector3d y;                        ///< position
-  Eigen::Vector3d n;                        ///< unit outward normal
-  double jac = 0.0;                         ///< area density, dS = jac dξ dη
-  std::array<double, kMaxElementNodes> N{}; ///< shape functions of the element's nodes
+  Eigen::Vector3d y;                         ///< position
+  Eigen::Vector3d n;                         ///< unit outward normal
+  double jac = 0.0;                          ///< area density, dS = jac dξ dη
+  std::array<double, kMaxElementNodes> N{};  ///< shape functions of the element's nodes
 };
 
 /// Shape functions at (ξ, η) for `order` 1 or 2; N must hold 3·order values.
@@ -32,8 +32,7 @@ void shape_functions(int order, double xi, double eta, double* N);
 Eigen::Vector2d reference_node(int order, int a);
 
 /// Geometry of element `e` at (ξ, η). X: #nodes×3 positions, T: #elements×(3·order).
-SurfacePoint map_point(const geo::Points& X, const geo::Triangles& T, int order, int e, double xi,
-                       double eta);
+SurfacePoint map_point(const geo::Points& X, const geo::Triangles& T, int order, int e, double xi, double eta);
 
 /// The wall as the integrals see it: a geometry (nodes Xg, connectivity Tg of order
 /// geo_order) and the interpolation of q and v (connectivity T of order `order` over the
@@ -43,7 +42,7 @@ struct Discretization {
   const geo::Points& Xg;     ///< #geometry nodes×3
   const geo::Triangles& Tg;  ///< #elements×(3·geo_order)
   int geo_order;
-  const geo::Triangles& T;   ///< #elements×(3·order), indices of collocation nodes
+  const geo::Triangles& T;  ///< #elements×(3·order), indices of collocation nodes
   int order;
   int num_elements() const { return static_cast<int>(T.rows()); }
 };

@@ -6,8 +6,7 @@
 
 namespace capsim::fluid {
 
-GmresReport gmres(const LinearOperator& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-                  const GmresOptions& o) {
+GmresReport gmres(const LinearOperator& A, const Eigen::VectorXd& b, Eigen::VectorXd& x, const GmresOptions& o) {
   GmresReport rep;
   const Eigen::Index n = b.size();
   const double bnorm = b.norm();
@@ -92,8 +91,8 @@ GmresReport gmres(const LinearOperator& A, const Eigen::VectorXd& b, Eigen::Vect
     }
   }
   if (rep.deadline_exceeded) {
-    rep.message = "GMRES: deadline passed after " + std::to_string(rep.iterations) +
-                  " iterations (relative residual " + std::to_string(rep.residual) + ")";
+    rep.message = "GMRES: deadline passed after " + std::to_string(rep.iterations) + " iterations (relative residual " +
+                  std::to_string(rep.residual) + ")";
     return rep;
   }
   if (beta <= o.tolerance * bnorm) rep.converged = true;

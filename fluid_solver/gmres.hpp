@@ -21,8 +21,8 @@ struct GmresOptions {
 
 struct GmresReport {
   bool converged = false;
-  int iterations = 0;     ///< operator applications (the initial residual excluded)
-  double residual = 0.0;  ///< final ‖b − A x‖₂ / ‖b‖₂ (GMRES recurrence when converged)
+  int iterations = 0;              ///< operator applications (the initial residual excluded)
+  double residual = 0.0;           ///< final ‖b − A x‖₂ / ‖b‖₂ (GMRES recurrence when converged)
   bool deadline_exceeded = false;  ///< stopped by options.deadline (x: the last iterate)
   std::string message;
 };
@@ -31,7 +31,6 @@ struct GmresReport {
 using LinearOperator = std::function<void(const Eigen::VectorXd& x, Eigen::VectorXd& y)>;
 
 /// Solve A x = b; x holds the initial guess on entry (warm start) and the solution on exit.
-GmresReport gmres(const LinearOperator& A, const Eigen::VectorXd& b, Eigen::VectorXd& x,
-                  const GmresOptions& options);
+GmresReport gmres(const LinearOperator& A, const Eigen::VectorXd& b, Eigen::VectorXd& x, const GmresOptions& options);
 
 }  // namespace capsim::fluid

@@ -37,12 +37,10 @@ struct Scratch {
 // Recursive subdivision of the reference sub-triangle (p0, p1, p2) of the element `map`, whose
 // corners lie at y0, y1, y2, until every piece is farther from x than ratio × its size (or
 // max_depth is reached). Corner positions are handed down (the children share them).
-void subdivide(const ElementMap& map, const Eigen::Vector3d& x, const double p0[2],
-               const double p1[2], const double p2[2], const Eigen::Vector3d& y0,
-               const Eigen::Vector3d& y1, const Eigen::Vector3d& y2, int depth,
-               const NearFieldOptions& o, const ReferenceRule& base, ReferenceRule& out) {
-  const Eigen::Vector3d c =
-      map.position((p0[0] + p1[0] + p2[0]) / 3, (p0[1] + p1[1] + p2[1]) / 3);
+void subdivide(const ElementMap& map, const Eigen::Vector3d& x, const double p0[2], const double p1[2],
+               const double p2[2], const Eigen::Vector3d& y0, const Eigen::Vector3d& y1, const Eigen::Vector3d& y2,
+               int depth, const NearFieldOptions& o, const ReferenceRule& base, ReferenceRule& out) {
+  const Eigen::Vector3d c = map.position((p0[0] + p1[0] + p2[0]) / 3, (p0[1] + p1[1] + p2[1]) / 3);
   const double rho = std::max({(y0 - c).norm(), (y1 - c).norm(), (y2 - c).norm()});
   const double d = (x - c).norm() - rho;
   if ((depth > 0 && d >= o.near_ratio * 2.0 * rho) || depth >= o.max_depth) {
@@ -62,14 +60,13 @@ void subdivide(const ElementMap& map, const Eigen::Vector3d& x, const double p0[
 }
 
 // r = y − x and a = a1 × a2 at the points of segment s (plain loop, vectorised).
-void segment_geometry(const Discretization& d, const Segment& s, const Eigen::Vector3d& x,
-                      Scratch& w) {
+void segment_geometry(const Discretization& d, const Segment& s, const Eigen::Vector3d& x, Scratch& w) {
   const ElementMap map(d, s.element);
   const Eigen::Vector3d* c = &map.coefficient(0);
   const double c0x = c[0](0) - x(0), c0y = c[0](1) - x(1), c0z = c[0](2) - x(2);
-  const double c1x = c[1](0), c1y = c[1](1), c1z = c[1](2), c2x = c[2](0), c2y = c[2](1),
-               c2z = c[2](2), c3x = c[3](0), c3y = c[3](1), c3z = c[3](2), c4x = c[4](0),
-               c4y = c[4](1), c4z = c[4](2), c5x = c[5](0), c5y = c[5](1), c5z = c[5](2);
+  const double c1x = c[1](0), c1y = c[1](1), c1z = c[1](2), c2x = c[2](0), c2y = c[2](1), c2z = c[2](2), c3x = c[3](0),
+               c3y = c[3](1), c3z = c[3](2), c4x = c[4](0), c4y = c[4](1), c4z = c[4](2), c5x = c[5](0), c5y = c[5](1),
+               c5z = c[5](2);
   const double* xi = w.pts.xi.data();
   const double* eta = w.pts.eta.data();
   double *rx = w.rx.data(), *ry = w.ry.data(), *rz = w.rz.data();
@@ -113,22 +110,18 @@ inline void add_weighted_sums(const double* N, int begin, int end, const std::ve
   out[0] += s0, out[1] += s1, out[2] += s2, out[3] += s3, out[4] += s4, out[5] += s5;
 }
 
-void reduce_p1(const Segment& s, const double* xi, const double* eta, const std::vector<double>* e,
-               Block* B[3]) {
-  const double *e0 = e[0].data(), *e1 = e[1].data(), *e2 = e[2].data(), *e3 = e[3].data(),
-               *e4 = e[4].data(), *e5 = e[5].data();
+void reduce_p1(const Segment& s, const double* xi, const double* eta, const std::vector<double>* e, Block* B[3]) {
+  const double *e0 = e[0].data(), *e1 = e[1].data(), *e2 = e[2].data(), *e3 = e[3].data(), *e4 = e[4].data(),
+               *e5 = e[5].data();
   double a0 = 0, a1 = 0, a2 = 0, a3 = 0, a4 = 0, a5 = 0;
   double b0 = 0, b1 = 0, b2 = 0, b3 = 0, b4 = 0, b5 = 0;
   double c0 = 0, c1 = 0, c2 = 0, c3 = 0, c4 = 0, c5 = 0;
 #pragma omp simd reduction(+ : a0, a1, a2, a3, a4, a5, b0, b1, b2, b3, b4, b5, c0, c1, c2, c3, c4, c5)
   for (int k = s.begin; k < s.end; ++k) {
     const double u = xi[k], t = eta[k], l = 1.0 - u - t;
-    a0 += l * e0[k], a1 += l * e1[k], a2 += l * e2[k], a3 += l * e3[k], a4 += l * e4[k],
-        a5 += l * e5[k];
-    b0 += u * e0[k], b1 += u * e1[k], b2 += u * e2[k], b3 += u * e3[k], b4 += u * e4[k],
-        b5 += u * e5[k];
-    c0 += t * e0[k], c1 += t * e1[k], c2 += t * e2[k], c3 += t * e3[k], c4 += t * e4[k],
-        c5 += t * e5[k];
+    a0 += l * e0[k], a1 += l * e1[k], a2 += l * e2[k], a3 += l * e3[k], a4 += l * e4[k], a5 += l * e5[k];
+    b0 += u * e0[k], b1 += u * e1[k], b2 += u * e2[k], b3 += u * e3[k], b4 += u * e4[k], b5 += u * e5[k];
+    c0 += t * e0[k], c1 += t * e1[k], c2 += t * e2[k], c3 += t * e3[k], c4 += t * e4[k], c5 += t * e5[k];
   }
   Block& A = *B[0];
   Block& Bb = *B[1];
@@ -169,12 +162,12 @@ void segment_reduce(const Discretization& d, const Segment& s, bool sl, bool dl,
       if (!p2) {
         v = b == 0 ? l : (b == 1 ? u : t);
       } else {
-        v = b == 0 ? l * (2 * l - 1)
-          : b == 1 ? u * (2 * u - 1)
-          : b == 2 ? t * (2 * t - 1)
-          : b == 3 ? 4 * l * u
-          : b == 4 ? 4 * u * t
-                   : 4 * t * l;
+        v = b == 0   ? l * (2 * l - 1)
+            : b == 1 ? u * (2 * u - 1)
+            : b == 2 ? t * (2 * t - 1)
+            : b == 3 ? 4 * l * u
+            : b == 4 ? 4 * u * t
+                     : 4 * t * l;
       }
       N[k] = v;
     }
@@ -185,8 +178,8 @@ void segment_reduce(const Discretization& d, const Segment& s, bool sl, bool dl,
 }
 
 // The blocks of one target from the segments gathered in w.
-void target_blocks(const Discretization& d, const Eigen::Vector3d& x, const NearFieldOptions& o,
-                   Scratch& w, std::vector<Entry>& entries) {
+void target_blocks(const Discretization& d, const Eigen::Vector3d& x, const NearFieldOptions& o, Scratch& w,
+                   std::vector<Entry>& entries) {
   const int n = w.pts.size();
   const int np = (n + kBatchPad - 1) / kBatchPad * kBatchPad;
   for (auto* v : {&w.rx, &w.ry, &w.rz, &w.ax, &w.ay, &w.az, &w.W, &w.N}) v->resize(np);
@@ -199,14 +192,12 @@ void target_blocks(const Discretization& d, const Eigen::Vector3d& x, const Near
   double* jp[6];
   double* kp[6];
   for (int c = 0; c < 6; ++c) jp[c] = w.j[c].data(), kp[c] = w.k[c].data();
-  correction_entries(np, w.rx.data(), w.ry.data(), w.rz.data(), w.ax.data(), w.ay.data(),
-                     w.az.data(), w.W.data(), o.single_layer ? jp : nullptr,
-                     o.double_layer ? kp : nullptr);
+  correction_entries(np, w.rx.data(), w.ry.data(), w.rz.data(), w.ax.data(), w.ay.data(), w.az.data(), w.W.data(),
+                     o.single_layer ? jp : nullptr, o.double_layer ? kp : nullptr);
   entries.clear();
   for (const Segment& s : w.seg) segment_reduce(d, s, o.single_layer, o.double_layer, w, entries);
   for (const Entry& e : entries) w.slot[e.node] = -1;
-  std::sort(entries.begin(), entries.end(),
-            [](const Entry& a, const Entry& b) { return a.node < b.node; });
+  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) { return a.node < b.node; });
 }
 
 // The regular rule with negated weights (it is replaced by the accurate one).
@@ -228,17 +219,15 @@ NodeIncidence::NodeIncidence(const geo::Triangles& T, int num_nodes) {
       element_local[fill[T(e, a)]++] = {static_cast<int>(e), static_cast<int>(a)};
 }
 
-NearField build_near_field(const Discretization& d, const geo::Points& X,
-                           const NodeIncidence& incidence, const ReferenceRule& regular,
-                           const NearFieldOptions& o) {
+NearField build_near_field(const Discretization& d, const geo::Points& X, const NodeIncidence& incidence,
+                           const ReferenceRule& regular, const NearFieldOptions& o) {
   NearField nf;
   build_near_field(d, X, incidence, regular, o, nf);
   return nf;
 }
 
-void build_near_field(const Discretization& d, const geo::Points& X,
-                      const NodeIncidence& incidence, const ReferenceRule& regular,
-                      const NearFieldOptions& o, NearField& nf) {
+void build_near_field(const Discretization& d, const geo::Points& X, const NodeIncidence& incidence,
+                      const ReferenceRule& regular, const NearFieldOptions& o, NearField& nf) {
   const int nn = static_cast<int>(X.rows());
   const int ne = d.num_elements();
   const int mg = 3 * d.geo_order;
@@ -251,8 +240,7 @@ void build_near_field(const Discretization& d, const geo::Points& X,
   for (int e = 0; e < ne; ++e) {
     centre[e] = ElementMap(d, e).position(1.0 / 3, 1.0 / 3);
     double r = 0;
-    for (int a = 0; a < mg; ++a)
-      r = std::max(r, (d.Xg.row(d.Tg(e, a)).transpose() - centre[e]).norm());
+    for (int a = 0; a < mg; ++a) r = std::max(r, (d.Xg.row(d.Tg(e, a)).transpose() - centre[e]).norm());
     rho[e] = r;
     reach = std::max(reach, r * (1.0 + 2.0 * o.near_ratio));
     lo = lo.cwiseMin(centre[e]), hi = hi.cwiseMax(centre[e]);
@@ -278,8 +266,8 @@ void build_near_field(const Discretization& d, const geo::Points& X,
   const long ncell = dim[0] * dim[1] * dim[2];
   std::vector<int> cell_start(ncell + 1, 0), cell_elem(ne), cell_of(ne);
   for (int e = 0; e < ne; ++e) {
-    cell_of[e] = static_cast<int>((coord(centre[e](0), 0) * dim[1] + coord(centre[e](1), 1)) * dim[2] +
-                                  coord(centre[e](2), 2));
+    cell_of[e] =
+        static_cast<int>((coord(centre[e](0), 0) * dim[1] + coord(centre[e](1), 1)) * dim[2] + coord(centre[e](2), 2));
     ++cell_start[cell_of[e] + 1];
   }
   for (long c = 0; c < ncell; ++c) cell_start[c + 1] += cell_start[c];
@@ -306,9 +294,8 @@ void build_near_field(const Discretization& d, const geo::Points& X,
         w.holding.push_back(e);
         const Eigen::Vector2d s = reference_node(d.order, a);
         const int b = w.pts.size();
-        append_duffy_rule(s(0), s(1), o.duffy_radial, o.duffy_angular,
-                          d.Xg.row(d.Tg(e, 0)).transpose(), d.Xg.row(d.Tg(e, 1)).transpose(),
-                          d.Xg.row(d.Tg(e, 2)).transpose(), w.pts);
+        append_duffy_rule(s(0), s(1), o.duffy_radial, o.duffy_angular, d.Xg.row(d.Tg(e, 0)).transpose(),
+                          d.Xg.row(d.Tg(e, 1)).transpose(), d.Xg.row(d.Tg(e, 2)).transpose(), w.pts);
         points += w.pts.size() - b;
         append_negated(regular, w.pts);
         w.seg.push_back({e, b, w.pts.size()});
@@ -331,8 +318,8 @@ void build_near_field(const Discretization& d, const geo::Points& X,
               const int b = w.pts.size();
               const double p0[2] = {0, 0}, p1[2] = {1, 0}, p2[2] = {0, 1};
               const ElementMap map(d, e);
-              subdivide(map, x, p0, p1, p2, map.position(0, 0), map.position(1, 0),
-                        map.position(0, 1), 0, o, regular, w.pts);
+              subdivide(map, x, p0, p1, p2, map.position(0, 0), map.position(1, 0), map.position(0, 1), 0, o, regular,
+                        w.pts);
               points += w.pts.size() - b;
               append_negated(regular, w.pts);
               w.seg.push_back({e, b, w.pts.size()});

@@ -19,17 +19,17 @@
 namespace capsim::fluid {
 
 struct NearFieldOptions {
-  double near_ratio = 0.5;     ///< subdivide while distance < near_ratio × size
-  int max_depth = 6;           ///< subdivision levels at most
-  int duffy_radial = 2;        ///< Gauss points along the radius of the Duffy map
-  int duffy_angular = 10;      ///< Gauss points along the angle (asinh variable)
-  bool single_layer = true;    ///< build the Stokeslet blocks J
-  bool double_layer = false;   ///< build the stresslet blocks K
+  double near_ratio = 0.5;    ///< subdivide while distance < near_ratio × size
+  int max_depth = 6;          ///< subdivision levels at most
+  int duffy_radial = 2;       ///< Gauss points along the radius of the Duffy map
+  int duffy_angular = 10;     ///< Gauss points along the angle (asinh variable)
+  bool single_layer = true;   ///< build the Stokeslet blocks J
+  bool double_layer = false;  ///< build the stresslet blocks K
 };
 
 /// node → elements holding it (and its local index), from the topology only.
 struct NodeIncidence {
-  std::vector<int> offset;            ///< #nodes+1
+  std::vector<int> offset;                         ///< #nodes+1
   std::vector<std::pair<int, int>> element_local;  ///< (element, local node index)
   NodeIncidence() = default;
   NodeIncidence(const geo::Triangles& T, int num_nodes);
@@ -50,13 +50,11 @@ struct NearField {
 /// Build the corrections for targets = the collocation nodes X (#nodes×3) of the wall d
 /// (incidence built from d.T). `regular` is the reference rule used on all elements (the one
 /// to be replaced).
-NearField build_near_field(const Discretization& d, const geo::Points& X,
-                           const NodeIncidence& incidence, const ReferenceRule& regular,
-                           const NearFieldOptions& options);
+NearField build_near_field(const Discretization& d, const geo::Points& X, const NodeIncidence& incidence,
+                           const ReferenceRule& regular, const NearFieldOptions& options);
 
 /// The same into `out`, reusing its storage (no allocation after the first evaluation).
-void build_near_field(const Discretization& d, const geo::Points& X,
-                      const NodeIncidence& incidence, const ReferenceRule& regular,
-                      const NearFieldOptions& options, NearField& out);
+void build_near_field(const Discretization& d, const geo::Points& X, const NodeIncidence& incidence,
+                      const ReferenceRule& regular, const NearFieldOptions& options, NearField& out);
 
 }  // namespace capsim::fluid

@@ -29,8 +29,8 @@ RelaxationReport relax(const FixedPointMap& F, Eigen::VectorXd& v, const Relaxat
       return rep;
     }
   }
-  rep.message = "relaxation: step " + std::to_string(rep.last_step) + " after " +
-                std::to_string(rep.iterations) + " iterations";
+  rep.message =
+      "relaxation: step " + std::to_string(rep.last_step) + " after " + std::to_string(rep.iterations) + " iterations";
   return rep;
 }
 

@@ -22,8 +22,8 @@ struct RelaxationOptions {
 struct RelaxationReport {
   bool converged = false;
   int iterations = 0;
-  double last_step = 0.0;  ///< ‖v^{n+1} − v^n‖∞ of the last iteration
-  double residual_norm = 0.0;  ///< ‖F(v^n) − v^n‖₂ = ‖Δv‖₂/ω of the last iteration
+  double last_step = 0.0;          ///< ‖v^{n+1} − v^n‖∞ of the last iteration
+  double residual_norm = 0.0;      ///< ‖F(v^n) − v^n‖₂ = ‖Δv‖₂/ω of the last iteration
   bool deadline_exceeded = false;  ///< stopped by options.deadline (v: the last iterate)
   std::string message;
 };

@@ -42,11 +42,13 @@ std::vector<std::string> FluidService::capabilities() const {
 Envelope FluidService::handle(const Envelope& request) {
   protocol::require_session_id(request);
   switch (request.body_case()) {
-    case Envelope::kFluidSetup: return setup(request);
-    case Envelope::kFluidEvaluate: return evaluate(request);
+    case Envelope::kFluidSetup:
+      return setup(request);
+    case Envelope::kFluidEvaluate:
+      return evaluate(request);
     default:
-      throw RequestError(E::BAD_MESSAGE, "the fluid server does not handle '" +
-                                             protocol::body_name(request) + "' requests");
+      throw RequestError(E::BAD_MESSAGE,
+                         "the fluid server does not handle '" + protocol::body_name(request) + "' requests");
   }
 }
 

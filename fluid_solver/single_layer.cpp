@@ -38,30 +38,27 @@ geo::Points apply_single_layer(AdaptiveQuadrature& aq, const NearField& nf, cons
   using Runs = std::vector<std::vector<SourceRun>>;
   for_each_target_block<Runs>(nn, [&](Runs& scratch, int i0, int i1) {
     const std::vector<SourceRun>* runs = aq.block_runs(i0, i1, t.x.data(), t.y.data(), t.z.data(), scratch);
-    sum_single_layer_runs_tiled(i1 - i0, &t.x[i0], &t.y[i0], &t.z[i0], L, runs, tile,
-                                out.data() + 3 * i0);
+    sum_single_layer_runs_tiled(i1 - i0, &t.x[i0], &t.y[i0], &t.z[i0], L, runs, tile, out.data() + 3 * i0);
     for (int i = i0; i < i1; ++i) add_near_single_layer(nf, q, i, out);
   });
   return out;
 }
 
-geo::Points apply_single_layer(SurfaceQuadrature& sq, const NearField& nf, const geo::Points& X,
-                               const geo::Points& q) {
+geo::Points apply_single_layer(SurfaceQuadrature& sq, const NearField& nf, const geo::Points& X, const geo::Points& q) {
   sq.load_single_layer(q);
   const int nn = static_cast<int>(X.rows());
   const TargetArrays t(X);
   geo::Points out = geo::Points::Zero(nn, 3);
   const PointArrays& p = sq.points();
   for_each_target_block<NoScratch>(nn, [&](NoScratch&, int i0, int i1) {
-    sum_single_layer(i1 - i0, &t.x[i0], &t.y[i0], &t.z[i0], p.size(), p.x.data(), p.y.data(), p.z.data(),
-                     p.ax.data(), p.ay.data(), p.az.data(), out.data() + 3 * i0);
+    sum_single_layer(i1 - i0, &t.x[i0], &t.y[i0], &t.z[i0], p.size(), p.x.data(), p.y.data(), p.z.data(), p.ax.data(),
+                     p.ay.data(), p.az.data(), out.data() + 3 * i0);
     for (int i = i0; i < i1; ++i) add_near_single_layer(nf, q, i, out);
   });
   return out;
 }
 
-geo::Points apply_single_layer(TreeQuadrature& tq, const NearField& nf, const geo::Points& X,
-                               const geo::Points& q) {
+geo::Points apply_single_layer(TreeQuadrature& tq, const NearField& nf, const geo::Points& X, const geo::Points& q) {
   tq.load_single_layer(q);
   SourceArrays L[4];
   tq.arrays(L);

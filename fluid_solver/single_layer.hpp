@@ -14,15 +14,12 @@ namespace capsim::fluid {
 
 /// S q at every node. X: #nodes×3 (the targets, = the mesh nodes of `sq`), q: #nodes×3.
 /// `sq` gets q loaded (its first field). Returns #nodes×3.
-geo::Points apply_single_layer(SurfaceQuadrature& sq, const NearField& nf, const geo::Points& X,
-                               const geo::Points& q);
+geo::Points apply_single_layer(SurfaceQuadrature& sq, const NearField& nf, const geo::Points& X, const geo::Points& q);
 
 /// The same with the distance-adaptive regular rule (adaptive_quadrature.hpp).
-geo::Points apply_single_layer(AdaptiveQuadrature& aq, const NearField& nf, const geo::Points& X,
-                               const geo::Points& q);
+geo::Points apply_single_layer(AdaptiveQuadrature& aq, const NearField& nf, const geo::Points& X, const geo::Points& q);
 
 /// The same with the treecode far field (tree_quadrature.hpp).
-geo::Points apply_single_layer(TreeQuadrature& tq, const NearField& nf, const geo::Points& X,
-                               const geo::Points& q);
+geo::Points apply_single_layer(TreeQuadrature& tq, const NearField& nf, const geo::Points& X, const geo::Points& q);
 
 }  // namespace capsim::fluid

@@ -40,7 +40,10 @@ void SurfaceQuadrature::update(const Discretization& d) {
       const std::ptrdiff_t k = static_cast<std::ptrdiff_t>(slot) * G_ + g;
       if (!(jac > 0.0)) {
 #pragma omp critical(capsim_fluid_degenerate)
-        { degenerate = true; bad = e; }
+        {
+          degenerate = true;
+          bad = e;
+        }
       }
       const Eigen::Vector3d n = jac > 0 ? Eigen::Vector3d(a / jac) : Eigen::Vector3d::Zero();
       const double w = rule.W[g] * jac;
@@ -50,8 +53,7 @@ void SurfaceQuadrature::update(const Discretization& d) {
     }
   }
   if (degenerate)
-    throw std::invalid_argument("degenerate element " + std::to_string(bad) +
-                                " (zero or non-finite area)");
+    throw std::invalid_argument("degenerate element " + std::to_string(bad) + " (zero or non-finite area)");
 }
 
 void SurfaceQuadrature::load_single_layer(const geo::Points& q) {

@@ -30,8 +30,7 @@ void for_each_target_block(int num_targets, Body&& body) {
   {
     Scratch scratch;
 #pragma omp for schedule(dynamic, 1)
-    for (int b = 0; b < nblocks; ++b)
-      body(scratch, b * kTargetBlock, std::min(num_targets, (b + 1) * kTargetBlock));
+    for (int b = 0; b < nblocks; ++b) body(scratch, b * kTargetBlock, std::min(num_targets, (b + 1) * kTargetBlock));
   }
 }
 

@@ -8,8 +8,7 @@ namespace capsim::fluid {
 namespace {
 
 // Squared distance from c to the nearest of the targets [i0, i1).
-double nearest_squared(int i0, int i1, const double* x, const double* y, const double* z,
-                       const Eigen::Vector3d& c) {
+double nearest_squared(int i0, int i1, const double* x, const double* y, const double* z, const Eigen::Vector3d& c) {
   double d2 = 1e300;
   for (int i = i0; i < i1; ++i) {
     const double dx = x[i] - c(0), dy = y[i] - c(1), dz = z[i] - c(2);
@@ -20,10 +19,8 @@ double nearest_squared(int i0, int i1, const double* x, const double* y, const d
 
 }  // namespace
 
-
-TreeQuadrature::TreeQuadrature(const Discretization& d, const PatchLayout& layout,
-                               double adaptive_tolerance, const ProxyOptions& options,
-                               std::vector<int> target_order)
+TreeQuadrature::TreeQuadrature(const Discretization& d, const PatchLayout& layout, double adaptive_tolerance,
+                               const ProxyOptions& options, std::vector<int> target_order)
     : aq_(d, layout, adaptive_tolerance),
       tree_(layout.num_patches, PatchLayout::kPatchSize, d.num_elements()),
       proxies_(tree_, aq_.level(kProxyLevel).points_per_element(), options),
@@ -100,8 +97,7 @@ void TreeQuadrature::block_runs(int i0, int i1, const double* x, const double* y
     std::vector<SourceRun>& runs = out.pairs[(i - i0) / 2];
     runs.clear();
     const int nt = std::min(2, i1 - i);
-    for (const auto& [first, last] : out.ranges)
-      aq_.append_patch_runs(first, last, nt, &x[i], &y[i], &z[i], runs);
+    for (const auto& [first, last] : out.ranges) aq_.append_patch_runs(first, last, nt, &x[i], &y[i], &z[i], runs);
   }
 }
 

@@ -48,8 +48,7 @@ class TreeQuadrature {
   /// Levels 0-2 (the adaptive rules) and 3 (the proxies).
   void arrays(SourceArrays out[4]) const;
   /// The lists of the (ordered) targets [i0, i1) (coordinates x, y, z of all targets), i0 even.
-  void block_runs(int i0, int i1, const double* x, const double* y, const double* z,
-                  TreeBlockRuns& out) const;
+  void block_runs(int i0, int i1, const double* x, const double* y, const double* z, TreeBlockRuns& out) const;
   const ProxySources& proxies() const { return proxies_; }
   const std::vector<int>& target_order() const { return target_order_; }
   const ClusterTree& tree() const { return tree_; }
@@ -63,8 +62,7 @@ class TreeQuadrature {
   /// points on all its patches (patch bounding spheres + threshold_2 × element radius).
   std::vector<double> reach_;
   void update_reach();
-  void select(int i0, int i1, const double* x, const double* y, const double* z,
-              TreeBlockRuns& out) const;
+  void select(int i0, int i1, const double* x, const double* y, const double* z, TreeBlockRuns& out) const;
 };
 
 }  // namespace capsim::fluid

@@ -36,8 +36,7 @@ Points vertex_normals(const Points& X, const Triangles& T) {
   return N;
 }
 
-Points lift_to_p2(const Points& X, const Triangles& T, const EdgeTopology& topo,
-                       Triangles& Tg) {
+Points lift_to_p2(const Points& X, const Triangles& T, const EdgeTopology& topo, Triangles& Tg) {
   const Points N = vertex_normals(X, T);
   const Eigen::Index nn = X.rows(), ned = static_cast<Eigen::Index>(topo.edges.size());
   Points Xg(nn + ned, 3);

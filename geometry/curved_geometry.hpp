@@ -27,7 +27,6 @@ Points vertex_normals(const Points& X, const Triangles& T);
 
 /// P2 geometry nodes: the vertices X (rows 0..#nodes−1) then one lifted point per edge.
 /// Tg (#elements×6) receives the P2 connectivity (vertices, then edges 0–1, 1–2, 2–0).
-Points lift_to_p2(const Points& X, const Triangles& T, const EdgeTopology& topo,
-                       Triangles& Tg);
+Points lift_to_p2(const Points& X, const Triangles& T, const EdgeTopology& topo, Triangles& Tg);
 
 }  // namespace capsim::geo

@@ -31,11 +31,9 @@ InertiaEllipsoid inertia_ellipsoid(const VolumeMoments& m) {
   if (!(m.volume > 0.0) || !std::isfinite(m.volume))
     throw std::invalid_argument("inertia_ellipsoid: volume = " + std::to_string(m.volume) +
                                 " (must be > 0: closed surface with outward normals)");
-  if (!m.second_moment.allFinite())
-    throw std::invalid_argument("inertia_ellipsoid: non-finite second moment");
+  if (!m.second_moment.allFinite()) throw std::invalid_argument("inertia_ellipsoid: non-finite second moment");
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(m.second_moment);
-  if (eig.info() != Eigen::Success)
-    throw std::runtime_error("inertia_ellipsoid: eigen-decomposition failed");
+  if (eig.info() != Eigen::Success) throw std::runtime_error("inertia_ellipsoid: eigen-decomposition failed");
   // Eigen sorts ascending; reverse to L1 ≥ L2 ≥ L3.
   InertiaEllipsoid out;
   for (int i = 0; i < 3; ++i) {

@@ -5,11 +5,19 @@ namespace capsim::geo {
 Eigen::Matrix3d BackgroundFlow::linear_part() const {
   Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
   switch (kind) {
-    case FlowKind::kShear: A(0, 1) = 1.0; break;
-    case FlowKind::kHyperbolic: A(0, 0) = 1.0; A(1, 1) = -1.0; break;
-    case FlowKind::kLinear: A = gradient; break;
+    case FlowKind::kShear:
+      A(0, 1) = 1.0;
+      break;
+    case FlowKind::kHyperbolic:
+      A(0, 0) = 1.0;
+      A(1, 1) = -1.0;
+      break;
+    case FlowKind::kLinear:
+      A = gradient;
+      break;
     case FlowKind::kQuiescent:
-    case FlowKind::kPoiseuille: break;
+    case FlowKind::kPoiseuille:
+      break;
   }
   return A;
 }

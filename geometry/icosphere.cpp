@@ -31,11 +31,11 @@ struct Solid {
 Solid icosahedron() {
   const double p = std::numbers::phi;
   Solid s;
-  s.x = {{-1, p, 0}, {1, p, 0}, {-1, -p, 0}, {1, -p, 0}, {0, -1, p}, {0, 1, p},
-         {0, -1, -p}, {0, 1, -p}, {p, 0, -1}, {p, 0, 1}, {-p, 0, -1}, {-p, 0, 1}};
-  s.t = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
+  s.x = {{-1, p, 0},  {1, p, 0},  {-1, -p, 0}, {1, -p, 0}, {0, -1, p},  {0, 1, p},
+         {0, -1, -p}, {0, 1, -p}, {p, 0, -1},  {p, 0, 1},  {-p, 0, -1}, {-p, 0, 1}};
+  s.t = {{0, 11, 5},  {0, 5, 1},  {0, 1, 7},  {0, 7, 10}, {0, 10, 11}, {1, 5, 9}, {5, 11, 4},
          {11, 10, 2}, {10, 7, 6}, {7, 1, 8},  {3, 9, 4},  {3, 4, 2},   {3, 2, 6}, {3, 6, 8},
-         {3, 8, 9},  {4, 9, 5},  {2, 4, 11},  {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
+         {3, 8, 9},   {4, 9, 5},  {2, 4, 11}, {6, 2, 10}, {8, 6, 7},   {9, 8, 1}};
   return s;
 }
 
@@ -49,8 +49,7 @@ Solid octahedron() {
 
 std::uint64_t edge_key(int i, int j) {
   if (i > j) std::swap(i, j);
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) |
-         static_cast<std::uint32_t>(j);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) | static_cast<std::uint32_t>(j);
 }
 
 // Node on the unit sphere above the middle of edge (i, j), created on first request.
@@ -72,11 +71,10 @@ class MidEdgeNodes {
 
 Mesh make_sphere(BaseSolid base, int subdivisions, int order) {
   if (subdivisions < 0 || subdivisions > kMaxSubdivisions)
-    throw std::invalid_argument("make_sphere: subdivisions = " + std::to_string(subdivisions) +
-                                " (allowed: 0.." + std::to_string(kMaxSubdivisions) + ")");
+    throw std::invalid_argument("make_sphere: subdivisions = " + std::to_string(subdivisions) + " (allowed: 0.." +
+                                std::to_string(kMaxSubdivisions) + ")");
   if (order != 1 && order != 2)
-    throw std::invalid_argument("make_sphere: order = " + std::to_string(order) +
-                                " (allowed: 1, 2)");
+    throw std::invalid_argument("make_sphere: order = " + std::to_string(order) + " (allowed: 1, 2)");
 
   Solid s = base == BaseSolid::kIcosahedron ? icosahedron() : octahedron();
   for (auto& x : s.x) x.normalize();
@@ -123,8 +121,7 @@ Mesh make_sphere(BaseSolid base, int subdivisions, int order) {
     }
   }
   mesh.X.resize(static_cast<Eigen::Index>(s.x.size()), 3);
-  for (std::size_t i = 0; i < s.x.size(); ++i)
-    mesh.X.row(static_cast<Eigen::Index>(i)) = s.x[i].transpose();
+  for (std::size_t i = 0; i < s.x.size(); ++i) mesh.X.row(static_cast<Eigen::Index>(i)) = s.x[i].transpose();
   return mesh;
 }
 
@@ -132,17 +129,14 @@ void map_to_spheroid(Points& X, double aspect_ratio, double orientation_deg) {
   if (!(aspect_ratio > 0.0) || !std::isfinite(aspect_ratio))
     throw std::invalid_argument("map_to_spheroid: aspect_ratio = " + std::to_string(aspect_ratio) +
                                 " (must be finite and > 0)");
-  if (!std::isfinite(orientation_deg))
-    throw std::invalid_argument("map_to_spheroid: orientation_deg must be finite");
+  if (!std::isfinite(orientation_deg)) throw std::invalid_argument("map_to_spheroid: orientation_deg must be finite");
   // a/b = r and a b² = 1 (ℓ = 1): b = r^(−1/3), a = r^(2/3).
   const double b = std::cbrt(1.0 / aspect_ratio);
   const double a = aspect_ratio * b;
   // Rotation by ζ0 about e_x, right-hand rule: e_y → cos ζ0 e_y + sin ζ0 e_z.
   const double z = orientation_deg * std::numbers::pi / 180.0;
   Eigen::Matrix3d R;
-  R << 1, 0, 0,
-       0, std::cos(z), -std::sin(z),
-       0, std::sin(z), std::cos(z);
+  R << 1, 0, 0, 0, std::cos(z), -std::sin(z), 0, std::sin(z), std::cos(z);
   const Eigen::Matrix3d F = R * Eigen::Vector3d(b, b, a).asDiagonal();
   X = X * F.transpose();
 }

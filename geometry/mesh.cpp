@@ -32,8 +32,7 @@ class Report {
  public:
   // `kind` reads as a plural noun phrase ("boundary edges"), `what` names the first example.
   void add(const std::string& kind, const std::string& what) {
-    auto it = std::find_if(defects_.begin(), defects_.end(),
-                           [&](const auto& d) { return d.first == kind; });
+    auto it = std::find_if(defects_.begin(), defects_.end(), [&](const auto& d) { return d.first == kind; });
     if (it == defects_.end()) {
       defects_.emplace_back(kind, Defect{});
       it = std::prev(defects_.end());
@@ -55,13 +54,10 @@ class Report {
 };
 
 std::uint64_t edge_key(int i, int j) {
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) |
-         static_cast<std::uint32_t>(j);
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(i)) << 32) | static_cast<std::uint32_t>(j);
 }
 
-std::string edge_name(int i, int j) {
-  return "edge (" + std::to_string(i) + ", " + std::to_string(j) + ")";
-}
+std::string edge_name(int i, int j) { return "edge (" + std::to_string(i) + ", " + std::to_string(j) + ")"; }
 
 std::string element_name(Eigen::Index e) { return "element " + std::to_string(e); }
 
@@ -79,12 +75,11 @@ MeshCheck check_closed_surface(const Mesh& mesh) {
   if (mesh.order != 1 && mesh.order != 2) {
     report.add("bad element orders", "order = " + std::to_string(mesh.order) + " (allowed: 1, 2)");
   } else if (T.cols() != mesh.nodes_per_element()) {
-    report.add("bad connectivity shapes", "T has " + std::to_string(T.cols()) +
-                                              " columns, order " + std::to_string(mesh.order) +
-                                              " needs " + std::to_string(mesh.nodes_per_element()));
+    report.add("bad connectivity shapes", "T has " + std::to_string(T.cols()) + " columns, order " +
+                                              std::to_string(mesh.order) + " needs " +
+                                              std::to_string(mesh.nodes_per_element()));
   } else if (n_elem == 0 || n_nodes == 0) {
-    report.add("empty meshes", std::to_string(n_nodes) + " nodes, " + std::to_string(n_elem) +
-                                   " elements");
+    report.add("empty meshes", std::to_string(n_nodes) + " nodes, " + std::to_string(n_elem) + " elements");
   }
   if (!report.empty()) {
     report.write(result);
@@ -96,8 +91,7 @@ MeshCheck check_closed_surface(const Mesh& mesh) {
     for (Eigen::Index c = 0; c < T.cols(); ++c)
       if (T(e, c) < 0 || T(e, c) >= n_nodes)
         report.add("node indices out of range [0, " + std::to_string(n_nodes) + ")",
-                   element_name(e) + ", column " + std::to_string(c) + ": index " +
-                       std::to_string(T(e, c)));
+                   element_name(e) + ", column " + std::to_string(c) + ": index " + std::to_string(T(e, c)));
   if (!report.empty()) {
     report.write(result);
     return result;
@@ -118,13 +112,11 @@ MeshCheck check_closed_surface(const Mesh& mesh) {
   for (Eigen::Index e = 0; e < n_elem; ++e) {
     const int a = T(e, 0), b = T(e, 1), c = T(e, 2);
     if (a == b || b == c || c == a) {
-      report.add("elements with a repeated vertex",
-                 element_name(e) + " (" + std::to_string(a) + ", " + std::to_string(b) + ", " +
-                     std::to_string(c) + ")");
+      report.add("elements with a repeated vertex", element_name(e) + " (" + std::to_string(a) + ", " +
+                                                        std::to_string(b) + ", " + std::to_string(c) + ")");
     } else if (!(area[static_cast<std::size_t>(e)] >= 1e-12 * mean_area)) {
       std::ostringstream s;
-      s << element_name(e) << ", area " << area[static_cast<std::size_t>(e)] << " vs mean "
-        << mean_area;
+      s << element_name(e) << ", area " << area[static_cast<std::size_t>(e)] << " vs mean " << mean_area;
       report.add("zero-area elements", s.str());
     }
   }
@@ -157,13 +149,13 @@ MeshCheck check_closed_surface(const Mesh& mesh) {
         edges_ok = false;
         if (i < j || n_rev == 0)
           report.add("non-manifold edges (shared by more than two elements)",
-                     edge_name(std::min(i, j), std::max(i, j)) + " is shared by " +
-                         std::to_string(n_total) + " elements, among them " + element_name(e));
+                     edge_name(std::min(i, j), std::max(i, j)) + " is shared by " + std::to_string(n_total) +
+                         " elements, among them " + element_name(e));
       } else if (same.size() == 2) {
         edges_ok = false;
         report.add("inconsistently oriented edges (directed edge used twice)",
-                   edge_name(i, j) + " is traversed in the same direction by " +
-                       element_name(same[0]) + " and " + element_name(same[1]));
+                   edge_name(i, j) + " is traversed in the same direction by " + element_name(same[0]) + " and " +
+                       element_name(same[1]));
       }
     }
 
@@ -220,21 +212,18 @@ MeshCheck check_closed_surface(const Mesh& mesh) {
         const auto [it, inserted] = mid_of_edge.try_emplace(key, m, e);
         if (!inserted && it->second.first != m)
           report.add("edges whose mid-edge node differs between neighbours",
-                     edge_name(std::min(i, j), std::max(i, j)) + ": node " +
-                         std::to_string(it->second.first) + " in " +
-                         element_name(it->second.second) + ", node " + std::to_string(m) +
-                         " in " + element_name(e));
+                     edge_name(std::min(i, j), std::max(i, j)) + ": node " + std::to_string(it->second.first) + " in " +
+                         element_name(it->second.second) + ", node " + std::to_string(m) + " in " + element_name(e));
         const auto [jt, fresh] = edge_of_mid.try_emplace(m, key);
         if (!fresh && jt->second != key)
           report.add("mid-edge nodes shared by two different edges",
-                     "node " + std::to_string(m) + " on " + edge_name(std::min(i, j), std::max(i, j)) +
-                         " of " + element_name(e) + " and on another edge");
+                     "node " + std::to_string(m) + " on " + edge_name(std::min(i, j), std::max(i, j)) + " of " +
+                         element_name(e) + " and on another edge");
       }
   }
 
   for (int v = 0; v < n_nodes; ++v)
-    if (!used[static_cast<std::size_t>(v)])
-      report.add("unreferenced nodes", "node " + std::to_string(v));
+    if (!used[static_cast<std::size_t>(v)]) report.add("unreferenced nodes", "node " + std::to_string(v));
 
   // Orientation: the sign of the volume is only meaningful for a closed, consistent surface.
   if (edges_ok) {

@@ -25,9 +25,9 @@ std::vector<std::array<int, 3>> edge_neighbours(const Triangles& T);
 
 struct FoldCheck {
   bool ok = true;
-  int element = -1;            ///< the element turned over the most (smallest J_e; −1 if ok)
-  double area_ratio = 0.0;     ///< its signed area ratio J_e (see above)
-  std::string message;         ///< names the element and the test it failed
+  int element = -1;         ///< the element turned over the most (smallest J_e; −1 if ok)
+  double area_ratio = 0.0;  ///< its signed area ratio J_e (see above)
+  std::string message;      ///< names the element and the test it failed
 };
 
 /// Tests the wall at positions X (#nodes×3) against its reference X0 (#nodes×3, the same

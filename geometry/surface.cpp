@@ -12,8 +12,8 @@
 #include <string>
 
 #include "geometry/curved_geometry.hpp"
-#include "geometry/p2_shape.hpp"
 #include "geometry/mesh.hpp"
+#include "geometry/p2_shape.hpp"
 #include "geometry/quadrature/dunavant.hpp"
 
 namespace capsim::geo {
@@ -47,8 +47,7 @@ double enclosed_volume(const Points& X, const Triangles& T) {
   const Eigen::Vector3d p = X.colwise().mean().transpose();
   double six_v = 0.0;
   for (Eigen::Index e = 0; e < T.rows(); ++e) {
-    const Eigen::Vector3d a = node(X, T(e, 0)) - p, b = node(X, T(e, 1)) - p,
-                          c = node(X, T(e, 2)) - p;
+    const Eigen::Vector3d a = node(X, T(e, 0)) - p, b = node(X, T(e, 1)) - p, c = node(X, T(e, 2)) - p;
     six_v += a.dot(b.cross(c));
   }
   return six_v / 6.0;
@@ -74,8 +73,7 @@ VolumeMoments volume_moments(const Points& X, const Triangles& T) {
   Eigen::Vector3d M1 = Eigen::Vector3d::Zero();
   Eigen::Matrix3d M2 = Eigen::Matrix3d::Zero();
   for (Eigen::Index e = 0; e < T.rows(); ++e) {
-    const Eigen::Vector3d a = node(X, T(e, 0)) - p, b = node(X, T(e, 1)) - p,
-                          c = node(X, T(e, 2)) - p;
+    const Eigen::Vector3d a = node(X, T(e, 0)) - p, b = node(X, T(e, 1)) - p, c = node(X, T(e, 2)) - p;
     const double v = a.dot(b.cross(c)) / 6.0;
     const Eigen::Vector3d s = a + b + c;
     V += v;
@@ -100,7 +98,7 @@ VolumeMoments volume_moments_p2(const Points& Xg, const Triangles& Tg) {
       const P2Shape sh = p2_shape(rule.xi[q], rule.eta[q]);
       const Eigen::Vector3d xq = x * sh.N;
       const Eigen::Vector3d a = (x * sh.dxi).cross(x * sh.deta);  // n dS / (dξ dη)
-      const double flux = 0.5 * rule.w[q] * xq.dot(a);      // reference area 1/2
+      const double flux = 0.5 * rule.w[q] * xq.dot(a);            // reference area 1/2
       V += flux / 3.0;
       M1 += (flux / 4.0) * xq;
       M2 += (flux / 5.0) * (xq * xq.transpose());

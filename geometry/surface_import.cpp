@@ -41,14 +41,17 @@ std::optional<SurfaceDefect> find_element_defect(const Points& X, const Triangle
       const int v = T(e, k);
       if (v < 0 || v >= n)
         return SurfaceDefect{"triangle " + std::to_string(e) + " names vertex " + std::to_string(v) + ", outside [0, " +
-                                 std::to_string(n) + ")", e};
+                                 std::to_string(n) + ")",
+                             e};
       if (!X.row(v).allFinite())
-        return SurfaceDefect{"vertex " + std::to_string(v) + " (used by triangle " + std::to_string(e) +
-                                 ") has a non-finite coordinate", e, v};
+        return SurfaceDefect{
+            "vertex " + std::to_string(v) + " (used by triangle " + std::to_string(e) + ") has a non-finite coordinate",
+            e, v};
     }
     if (T(e, 0) == T(e, 1) || T(e, 1) == T(e, 2) || T(e, 2) == T(e, 0))
       return SurfaceDefect{"triangle " + std::to_string(e) + " repeats a vertex (" + std::to_string(T(e, 0)) + ", " +
-                               std::to_string(T(e, 1)) + ", " + std::to_string(T(e, 2)) + ")", e};
+                               std::to_string(T(e, 1)) + ", " + std::to_string(T(e, 2)) + ")",
+                           e};
     const Eigen::Vector3d x0 = vertex(X, T(e, 0));
     area[static_cast<size_t>(e)] = 0.5 * (vertex(X, T(e, 1)) - x0).cross(vertex(X, T(e, 2)) - x0).norm();
   }
@@ -76,10 +79,13 @@ std::optional<SurfaceDefect> collect_edges(const Triangles& T, EdgeUses& uses) {
       const size_t count = uses.at(edge_key(i, j)).size();
       if (count == 1)
         return SurfaceDefect{edge_text(i, j) + " of triangle " + std::to_string(e) +
-                                 " has no neighbour: the surface is open (a hole or a missing triangle)", e};
+                                 " has no neighbour: the surface is open (a hole or a missing triangle)",
+                             e};
       if (count > 2)
-        return SurfaceDefect{edge_text(i, j) + " is shared by " + std::to_string(count) + " triangles, among them triangle " +
-                                 std::to_string(e) + ": the surface is not a 2-manifold", e};
+        return SurfaceDefect{edge_text(i, j) + " is shared by " + std::to_string(count) +
+                                 " triangles, among them triangle " + std::to_string(e) +
+                                 ": the surface is not a 2-manifold",
+                             e};
     }
   return std::nullopt;
 }
@@ -114,8 +120,11 @@ std::optional<SurfaceDefect> propagate_orientation(const Triangles& T, const Edg
             o.piece[static_cast<size_t>(f)] = o.pieces;
             queue.push_back(f);
           } else if (s != want) {
-            return SurfaceDefect{"the surface cannot be oriented (a one-sided surface such as a Moebius strip): the "
-                                 "orientation carried around reaches triangle " + std::to_string(f) + " both ways", f};
+            return SurfaceDefect{
+                "the surface cannot be oriented (a one-sided surface such as a Moebius strip): the "
+                "orientation carried around reaches triangle " +
+                    std::to_string(f) + " both ways",
+                f};
           }
         }
       }
@@ -190,11 +199,13 @@ std::optional<SurfaceDefect> orient_closed_surface(const Points& X, Triangles& T
   if (auto d = find_pinched_vertex(T)) return d;
   if (const auto c = find_crossing_triangles(X, T))
     return SurfaceDefect{"triangles " + std::to_string((*c)[0]) + " and " + std::to_string((*c)[1]) +
-                             " cross each other: the surface intersects itself", (*c)[0]};
+                             " cross each other: the surface intersects itself",
+                         (*c)[0]};
   if (o.pieces > 1) {
     const int first = static_cast<int>(std::find(o.piece.begin(), o.piece.end(), 1) - o.piece.begin());
     return SurfaceDefect{"the surface has " + std::to_string(o.pieces) + " separate pieces (triangle " +
-                             std::to_string(first) + " is the first of the second one); a capsule is one closed surface",
+                             std::to_string(first) +
+                             " is the first of the second one); a capsule is one closed surface",
                          first};
   }
   const double v6 = six_volume(X, T);
@@ -209,7 +220,8 @@ namespace capsim::geo {
 namespace {
 
 /// Six times the signed volume of the tetrahedron (a, b, c, d).
-double orient3d(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, const Eigen::Vector3d& d) {
+double orient3d(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                const Eigen::Vector3d& d) {
   return (b - a).cross(c - a).dot(d - a);
 }
 
@@ -261,7 +273,9 @@ std::optional<std::array<int, 2>> find_crossing_triangles(const Points& X, const
   // then fills 2^21 cells, not more; a key packs three 21-bit indices).
   const double h = std::max(edge_sum / (3.0 * ne), (hi - lo).maxCoeff() / 128.0);
   auto cell = [&](const Eigen::Array3d& p) { return ((p - lo) / h).floor().cast<std::int64_t>().eval(); };
-  auto key = [](std::int64_t i, std::int64_t j, std::int64_t k) { return std::uint64_t(i) << 42 | std::uint64_t(j) << 21 | std::uint64_t(k); };
+  auto key = [](std::int64_t i, std::int64_t j, std::int64_t k) {
+    return std::uint64_t(i) << 42 | std::uint64_t(j) << 21 | std::uint64_t(k);
+  };
   std::unordered_map<std::uint64_t, std::vector<int>> grid;
   for (int e = 0; e < ne; ++e) {
     const auto a = cell(blo[e]), b = cell(bhi[e]);

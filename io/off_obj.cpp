@@ -20,8 +20,10 @@ std::string read_text_file(const std::string& path) {
 namespace {
 void check_index(const TextScanner& sc, long v, long n, long base) {
   if (v < 0 || v >= n)
-    sc.fail("vertex index " + std::to_string(v + base) + " is outside the " + std::to_string(n) + " vertices (" +
-            (base ? "1 to " + std::to_string(n) + ", or -1 to -" + std::to_string(n) : "0 to " + std::to_string(n - 1)) + ")");
+    sc.fail(
+        "vertex index " + std::to_string(v + base) + " is outside the " + std::to_string(n) + " vertices (" +
+        (base ? "1 to " + std::to_string(n) + ", or -1 to -" + std::to_string(n) : "0 to " + std::to_string(n - 1)) +
+        ")");
 }
 }  // namespace
 
@@ -30,23 +32,28 @@ SurfaceFile read_off(const std::string& path) {
   TextScanner sc(text, path, '#');
   const std::string_view head = sc.expect("the header 'OFF'");
   if (head != "OFF")
-    sc.fail("the file starts with '" + std::string(head) + "', not 'OFF' (only plain OFF is read: no COFF, NOFF, 4OFF or binary OFF)");
+    sc.fail("the file starts with '" + std::string(head) +
+            "', not 'OFF' (only plain OFF is read: no COFF, NOFF, 4OFF or binary OFF)");
   const long nv = sc.integer("the number of vertices"), nf = sc.integer("the number of faces");
   sc.integer("the number of edges");
-  if (nv <= 0 || nf <= 0) sc.fail("the header counts " + std::to_string(nv) + " vertices and " + std::to_string(nf) + " faces");
+  if (nv <= 0 || nf <= 0)
+    sc.fail("the header counts " + std::to_string(nv) + " vertices and " + std::to_string(nf) + " faces");
   SurfaceFile f;
   f.path = path;
   f.X.resize(nv, 3);
   f.T.resize(nf, 3);
   for (long i = 0; i < nv; ++i) {
-    for (int k = 0; k < 3; ++k) f.X(i, k) = sc.number("coordinate " + std::to_string(k) + " of vertex " + std::to_string(i));
+    for (int k = 0; k < 3; ++k)
+      f.X(i, k) = sc.number("coordinate " + std::to_string(k) + " of vertex " + std::to_string(i));
     f.vertex_line.push_back(sc.line());
     sc.skip_line();
   }
   for (long e = 0; e < nf; ++e) {
     const long n = sc.integer("the vertex count of face " + std::to_string(e));
     f.triangle_line.push_back(sc.line());
-    if (n != 3) sc.fail("face " + std::to_string(e) + " has " + std::to_string(n) + " vertices; capsim reads triangles only (triangulate the mesh first)");
+    if (n != 3)
+      sc.fail("face " + std::to_string(e) + " has " + std::to_string(n) +
+              " vertices; capsim reads triangles only (triangulate the mesh first)");
     for (int k = 0; k < 3; ++k) {
       const long v = sc.integer("vertex " + std::to_string(k) + " of face " + std::to_string(e));
       check_index(sc, v, nv, 0);
@@ -55,7 +62,8 @@ SurfaceFile read_off(const std::string& path) {
     sc.skip_line();
   }
   std::string_view extra;
-  if (sc.next(extra)) sc.fail("text after the " + std::to_string(nf) + " faces the header counts: '" + std::string(extra) + "'");
+  if (sc.next(extra))
+    sc.fail("text after the " + std::to_string(nf) + " faces the header counts: '" + std::string(extra) + "'");
   return f;
 }
 
@@ -91,7 +99,9 @@ SurfaceFile read_obj(const std::string& path) {
       int n = 0;
       for (std::string_view c; sc.more_on_line() && sc.next(c); ++n)
         if (n < 3) tri.push_back(obj_corner(sc, c, static_cast<long>(f.vertex_line.size())));
-      if (n != 3) sc.fail("a face of " + std::to_string(n) + " vertices; capsim reads triangles only (triangulate the mesh first)");
+      if (n != 3)
+        sc.fail("a face of " + std::to_string(n) +
+                " vertices; capsim reads triangles only (triangulate the mesh first)");
     }
     sc.skip_line();  // the rest of a v line (w), and every other statement (vn, vt, g, o, s, usemtl, ...)
   }

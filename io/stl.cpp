@@ -29,7 +29,8 @@ void merge_corners(SurfaceFile& f, const geo::Points& C) {
   f.T.resize(C.rows() / 3, 3);
   for (Eigen::Index c = 0; c < C.rows(); ++c) {
     const Eigen::Array3d q = ((C.row(c).transpose().array() - lo) / h).floor();
-    if (!q.allFinite()) throw MeshFileError(f.where_triangle(static_cast<int>(c / 3)) + ": a corner with a non-finite coordinate");
+    if (!q.allFinite())
+      throw MeshFileError(f.where_triangle(static_cast<int>(c / 3)) + ": a corner with a non-finite coordinate");
     const std::int64_t i = std::int64_t(q(0)), j = std::int64_t(q(1)), k = std::int64_t(q(2));
     int found = -1;
     for (int a = -1; a <= 1 && found < 0; ++a)
@@ -37,7 +38,8 @@ void merge_corners(SurfaceFile& f, const geo::Points& C) {
         for (int d = -1; d <= 1 && found < 0; ++d)
           if (const auto it = cells.find(key(i + a, j + b, k + d)); it != cells.end())
             for (int v : it->second)
-              if ((verts[static_cast<size_t>(v)] - C.row(c)).cwiseAbs().maxCoeff() <= tol && (found < 0 || v < found)) found = v;
+              if ((verts[static_cast<size_t>(v)] - C.row(c)).cwiseAbs().maxCoeff() <= tol && (found < 0 || v < found))
+                found = v;
     if (found < 0) {
       found = static_cast<int>(verts.size());
       verts.push_back(C.row(c));
@@ -101,11 +103,13 @@ SurfaceFile read_stl(const std::string& path) {
     if (n == 0) throw MeshFileError(path + ": a binary STL of no facets");
     f.binary = true;
     C = read_binary_corners(bytes, f);
-  } else if (bytes.find_first_not_of(" \t\r\n") != std::string::npos && bytes.compare(bytes.find_first_not_of(" \t\r\n"), 5, "solid") == 0) {
+  } else if (bytes.find_first_not_of(" \t\r\n") != std::string::npos &&
+             bytes.compare(bytes.find_first_not_of(" \t\r\n"), 5, "solid") == 0) {
     C = read_ascii_corners(bytes, f);
   } else {
-    throw MeshFileError(path + ": neither ASCII STL (starting with 'solid') nor binary STL (84 + 50 N bytes for the N = " +
-                        std::to_string(n) + " facets its header counts; the file has " + std::to_string(bytes.size()) + ")");
+    throw MeshFileError(
+        path + ": neither ASCII STL (starting with 'solid') nor binary STL (84 + 50 N bytes for the N = " +
+        std::to_string(n) + " facets its header counts; the file has " + std::to_string(bytes.size()) + ")");
   }
   merge_corners(f, C);
   return f;

@@ -41,7 +41,9 @@ SurfaceFile read_surface_file(const std::string& path) {
 geo::Mesh import_closed_surface(const std::string& path) {
   SurfaceFile f = read_surface_file(path);
   if (const auto d = geo::orient_closed_surface(f.X, f.T)) {
-    const std::string where = d->vertex >= 0 ? f.where_vertex(d->vertex) : d->triangle >= 0 ? f.where_triangle(d->triangle) : path;
+    const std::string where = d->vertex >= 0     ? f.where_vertex(d->vertex)
+                              : d->triangle >= 0 ? f.where_triangle(d->triangle)
+                                                 : path;
     throw MeshFileError(where + ": " + d->problem);
   }
   geo::Mesh m;

@@ -24,12 +24,12 @@ class MeshFileError : public std::runtime_error {
 /// A triangle surface as its file holds it, before any check.
 struct SurfaceFile {
   std::string path;
-  geo::Points X;                   ///< #vertices×3, file order (STL: merged, order of first use)
-  geo::Triangles T;                ///< #triangles×3, 0-based vertex indices, file order
-  std::vector<long> vertex_line;   ///< where each vertex is: its line, or 0 (binary STL)
-  std::vector<long> triangle_line; ///< where each triangle is: its line, or its facet number (binary STL)
-  bool binary = false;             ///< binary STL: triangle_line holds facet numbers (from 0)
-  double time = 0;                 ///< .vtp: the TimeValue capsim writes (0 for the other formats)
+  geo::Points X;                    ///< #vertices×3, file order (STL: merged, order of first use)
+  geo::Triangles T;                 ///< #triangles×3, 0-based vertex indices, file order
+  std::vector<long> vertex_line;    ///< where each vertex is: its line, or 0 (binary STL)
+  std::vector<long> triangle_line;  ///< where each triangle is: its line, or its facet number (binary STL)
+  bool binary = false;              ///< binary STL: triangle_line holds facet numbers (from 0)
+  double time = 0;                  ///< .vtp: the TimeValue capsim writes (0 for the other formats)
   /// "PATH: triangle E (line L)": the place of triangle e for a message.
   std::string where_triangle(int e) const;
   /// "PATH: vertex V (line L)".

@@ -60,16 +60,20 @@ class TextScanner {
     double v = 0;
     const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
     if (r.ec == std::errc::result_out_of_range) return std::strtod(std::string(t).c_str(), nullptr);  // ±inf, ±0
-    if (r.ec != std::errc() || r.ptr != t.data() + t.size()) fail("expected " + what + " (a number), found '" + std::string(t) + "'");
+    if (r.ec != std::errc() || r.ptr != t.data() + t.size())
+      fail("expected " + what + " (a number), found '" + std::string(t) + "'");
     return v;
   }
   long to_integer(std::string_view t, const std::string& what) const {
     long v = 0;
     const auto r = std::from_chars(t.data(), t.data() + t.size(), v);
-    if (r.ec != std::errc() || r.ptr != t.data() + t.size()) fail("expected " + what + " (an integer), found '" + std::string(t) + "'");
+    if (r.ec != std::errc() || r.ptr != t.data() + t.size())
+      fail("expected " + what + " (an integer), found '" + std::string(t) + "'");
     return v;
   }
-  [[noreturn]] void fail(const std::string& why) const { throw MeshFileError(path_ + ":" + std::to_string(token_line_) + ": " + why); }
+  [[noreturn]] void fail(const std::string& why) const {
+    throw MeshFileError(path_ + ":" + std::to_string(token_line_) + ": " + why);
+  }
 
  private:
   static bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' || c == '\v'; }
@@ -79,8 +83,10 @@ class TextScanner {
   void skip_space() {
     for (;;) {
       while (p_ < s_.size() && is_space(s_[p_])) line_ += s_[p_++] == '\n';
-      if (p_ < s_.size() && comment_ && s_[p_] == comment_) skip_line();
-      else return;
+      if (p_ < s_.size() && comment_ && s_[p_] == comment_)
+        skip_line();
+      else
+        return;
     }
   }
   std::string_view s_;

@@ -14,8 +14,10 @@ geo::Mesh unit_sphere_mesh(const Scene& s) {
 }
 /// Unit-sphere nodes mapped to capsule.shape (ℓ = 1), node for node.
 void map_to_shape(geo::Points& X, const Scene& s) {
-  if (s.capsule.shape == "rbc") geo::map_to_evans_fung(X, s.capsule.orientation_deg);
-  else geo::map_to_spheroid(X, s.capsule.shape == "spheroid" ? s.capsule.aspect_ratio : 1.0, s.capsule.orientation_deg);
+  if (s.capsule.shape == "rbc")
+    geo::map_to_evans_fung(X, s.capsule.orientation_deg);
+  else
+    geo::map_to_spheroid(X, s.capsule.shape == "spheroid" ? s.capsule.aspect_ratio : 1.0, s.capsule.orientation_deg);
 }
 
 SceneError mesh_file_error(const Scene& s, const std::string& why) {
@@ -46,9 +48,11 @@ geo::Mesh file_reference_mesh(const Scene& s) {
   if (s.capsule.reference != "initial") {
     if (s.capsule.mesh_scaling == "none") geo::centre_and_scale_to_unit_radius(m.X, m.T);
     if (const int e = geo::project_radially_on_unit_sphere(m.X, m.T); e >= 0)
-      throw mesh_file_error(s, "capsule.reference = \"" + s.capsule.reference + "\" projects the mesh radially onto the sphere, which needs a "
-                               "shape star-shaped about its volume centroid; triangle " + std::to_string(e) +
-                               " is not seen counter-clockwise from there. Use capsule.reference = \"initial\"");
+      throw mesh_file_error(s, "capsule.reference = \"" + s.capsule.reference +
+                                   "\" projects the mesh radially onto the sphere, which needs a "
+                                   "shape star-shaped about its volume centroid; triangle " +
+                                   std::to_string(e) +
+                                   " is not seen counter-clockwise from there. Use capsule.reference = \"initial\"");
     if (s.capsule.reference == "spheroid") geo::map_to_spheroid(m.X, s.capsule.reference_aspect_ratio, 0.0);
   }
   tilt(m.X, s);
@@ -59,8 +63,11 @@ geo::Mesh file_reference_mesh(const Scene& s) {
 geo::Mesh build_reference_mesh(const Scene& s) {
   if (s.capsule.shape == "file") return file_reference_mesh(s);
   geo::Mesh m = unit_sphere_mesh(s);
-  if (s.capsule.reference == "initial") map_to_shape(m.X, s);
-  else geo::map_to_spheroid(m.X, s.capsule.reference == "spheroid" ? s.capsule.reference_aspect_ratio : 1.0, s.capsule.orientation_deg);
+  if (s.capsule.reference == "initial")
+    map_to_shape(m.X, s);
+  else
+    geo::map_to_spheroid(m.X, s.capsule.reference == "spheroid" ? s.capsule.reference_aspect_ratio : 1.0,
+                         s.capsule.orientation_deg);
   return m;
 }
 

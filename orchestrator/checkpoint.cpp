@@ -16,7 +16,10 @@ constexpr uint32_t kFormat = 5;  // 4: + RKC spectral radius and its step; 5: + 
 
 class Writer {
  public:
-  template <class T> void put(const T& v) { bytes.append(reinterpret_cast<const char*>(&v), sizeof(T)); }
+  template <class T>
+  void put(const T& v) {
+    bytes.append(reinterpret_cast<const char*>(&v), sizeof(T));
+  }
   void put_doubles(const double* p, size_t n) {
     put<uint64_t>(n);
     bytes.append(reinterpret_cast<const char*>(p), n * sizeof(double));
@@ -27,7 +30,8 @@ class Writer {
 class Reader {
  public:
   explicit Reader(const std::string& b) : b_(b) {}
-  template <class T> T get() {
+  template <class T>
+  T get() {
     need(sizeof(T));
     T v;
     std::memcpy(&v, b_.data() + pos_, sizeof(T));
@@ -36,7 +40,8 @@ class Reader {
   }
   std::vector<double> get_doubles() {
     const uint64_t n = get<uint64_t>();
-    if (n > (b_.size() - pos_) / sizeof(double)) throw std::runtime_error("truncated (array of " + std::to_string(n) + " doubles)");
+    if (n > (b_.size() - pos_) / sizeof(double))
+      throw std::runtime_error("truncated (array of " + std::to_string(n) + " doubles)");
     std::vector<double> v(n);
     // An empty vector's data() may be null, and memcpy from or to null is undefined even for 0
     // bytes (UBSan, a checkpoint with an empty array).
@@ -83,8 +88,8 @@ std::string encode_checkpoint(const RunState& s, uint64_t scene_hash) {
   w.put_doubles(s.X.data(), static_cast<size_t>(s.X.size()));
   w.put_doubles(s.wall_state.data(), s.wall_state.size());
   w.put_doubles(s.last_velocity.data(), static_cast<size_t>(s.last_velocity.size()));
-  for (long v : {s.rows_written, s.next_output, s.next_vtk, s.next_checkpoint, s.vtk_written,
-                 s.fluid_evaluations, s.wall_evaluations, s.rejected_steps, s.good_steps_since_rejection})
+  for (long v : {s.rows_written, s.next_output, s.next_vtk, s.next_checkpoint, s.vtk_written, s.fluid_evaluations,
+                 s.wall_evaluations, s.rejected_steps, s.good_steps_since_rejection})
     w.put<int64_t>(v);
   w.put(s.wall_time_s);
   w.put(s.last_row_t);
@@ -102,13 +107,18 @@ RunState decode_checkpoint(const std::string& bytes, uint64_t scene_hash) {
   if (bytes.size() < 16) throw std::runtime_error("truncated");
   uint64_t stored;
   std::memcpy(&stored, bytes.data() + bytes.size() - 8, 8);
-  if (fnv1a64(bytes.data(), bytes.size() - 8) != stored) throw std::runtime_error("checksum mismatch (corrupt or truncated)");
+  if (fnv1a64(bytes.data(), bytes.size() - 8) != stored)
+    throw std::runtime_error("checksum mismatch (corrupt or truncated)");
   Reader r(bytes);
   for (int i = 0; i < 8; ++i) (void)r.get<char>();
   const auto format = r.get<uint32_t>();
   if (format == 4)
-    throw std::runtime_error("format version 4, written before the tracked motion axis (format 5): its run cannot resume to the same rows; rerun it");
-  if (format != kFormat) throw std::runtime_error("format version " + std::to_string(format) + " (expected " + std::to_string(kFormat) + ")");
+    throw std::runtime_error(
+        "format version 4, written before the tracked motion axis (format 5): its run cannot resume to the same rows; "
+        "rerun it");
+  if (format != kFormat)
+    throw std::runtime_error("format version " + std::to_string(format) + " (expected " + std::to_string(kFormat) +
+                             ")");
   if (r.get<uint64_t>() != scene_hash) throw std::runtime_error("written for a different scene");
   RunState s;
   s.t = r.get<double>();
@@ -150,8 +160,8 @@ std::string write_checkpoint(const std::string& dir, const RunState& s, uint64_t
   return path;
 }
 
-std::optional<RunState> latest_checkpoint(const std::string& dir, uint64_t scene_hash, std::vector<std::string>* skipped,
-                                          long max_rows) {
+std::optional<RunState> latest_checkpoint(const std::string& dir, uint64_t scene_hash,
+                                          std::vector<std::string>* skipped, long max_rows) {
   namespace fs = std::filesystem;
   if (!fs::is_directory(dir)) return std::nullopt;
   std::vector<fs::path> all;
@@ -163,8 +173,9 @@ std::optional<RunState> latest_checkpoint(const std::string& dir, uint64_t scene
       RunState s = decode_checkpoint(read_file(p.string()), scene_hash);
       if (max_rows < 0 || s.rows_written <= max_rows) return s;
       if (skipped)
-        skipped->push_back(p.string() + ": counts " + std::to_string(s.rows_written) + " timeseries rows, the CSV holds " +
-                           std::to_string(max_rows) + " (falling back to an older checkpoint)");
+        skipped->push_back(p.string() + ": counts " + std::to_string(s.rows_written) +
+                           " timeseries rows, the CSV holds " + std::to_string(max_rows) +
+                           " (falling back to an older checkpoint)");
     } catch (const std::exception& e) {
       if (skipped) skipped->push_back(p.string() + ": " + e.what());
     }

@@ -17,21 +17,21 @@ namespace capsim::orch {
 struct RunState {
   double t = 0.0;
   long step = 0;
-  double dt = 0.0;              ///< current step size (may have been halved after failures)
-  geo::Points X;                ///< #nodes×3 positions
+  double dt = 0.0;  ///< current step size (may have been halved after failures)
+  geo::Points X;    ///< #nodes×3 positions
   std::vector<double> wall_state;
-  geo::Points last_velocity;    ///< #nodes×3 or empty: warm start of the next fluid solve
-  long rows_written = 0;        ///< data rows in timeseries.csv
-  long next_output = 0;         ///< index k of the next row time k·output.every
+  geo::Points last_velocity;  ///< #nodes×3 or empty: warm start of the next fluid solve
+  long rows_written = 0;      ///< data rows in timeseries.csv
+  long next_output = 0;       ///< index k of the next row time k·output.every
   long next_vtk = 0;
   long next_checkpoint = 1;
   long vtk_written = 0;
   long fluid_evaluations = 0, wall_evaluations = 0, rejected_steps = 0;
   long good_steps_since_rejection = 0;  ///< fixed-step runs: dt doubles back after 50
-  double wall_time_s = 0.0;     ///< accumulated over all sessions of the run
-  double last_row_t = -1.0;     ///< time of the last timeseries row (−1: none yet)
-  double spectral_radius = 0.0; ///< RKC: last estimate of ρ(∂v/∂x) (0: none yet)
-  long spectral_radius_step = -1;  ///< step at which it was estimated
+  double wall_time_s = 0.0;             ///< accumulated over all sessions of the run
+  double last_row_t = -1.0;             ///< time of the last timeseries row (−1: none yet)
+  double spectral_radius = 0.0;         ///< RKC: last estimate of ρ(∂v/∂x) (0: none yet)
+  long spectral_radius_step = -1;       ///< step at which it was estimated
   /// The tracked inertia axis (observables.hpp track_motion_axis): followed step by step, so
   /// it is run state, not recomputable from X alone.
   Eigen::Vector3d motion_axis = Eigen::Vector3d::UnitZ();

@@ -87,8 +87,9 @@ double spectral_radius(const StageFunction& f, double t, const geo::Points& X, c
   return rho;
 }
 
-StepControl control_step_rkc(double dt, double error, double tolerance) { return control(dt, error, tolerance, 3, 0.8); }
-
+StepControl control_step_rkc(double dt, double error, double tolerance) {
+  return control(dt, error, tolerance, 3, 0.8);
+}
 
 StepControl control_step(double dt, double error, double tolerance) { return control(dt, error, tolerance, 2, 0.9); }
 
@@ -135,7 +136,7 @@ StepResult advance(Integrator method, const StageFunction& f, double t, double d
       c[0] = 0.0;
       c[1] = c[2] / ch.dT[2];
       auto a = [&](int j) { return 1.0 - b[j] * ch.T[j]; };
-      geo::Points Y2 = X;                                   // Y_{j−2}
+      geo::Points Y2 = X;                                      // Y_{j−2}
       geo::Points Y1 = X + (b[1] * w1 * dt) * first.velocity;  // Y_1
       Stage last = first;
       std::vector<double> state = first.wall.state;

@@ -36,16 +36,16 @@ struct Stage {
 
 /// v(x, t): wall then fluid. `state` is the wall state to start from, `warm` a warm start for
 /// the fluid (#nodes×3 or empty). Throws SideError.
-using StageFunction = std::function<Stage(double t, const geo::Points& X, const std::vector<double>& state,
-                                          const geo::Points& warm)>;
+using StageFunction =
+    std::function<Stage(double t, const geo::Points& X, const std::vector<double>& state, const geo::Points& warm)>;
 
 struct StepResult {
-  geo::Points X;                  ///< positions at t + dt
-  std::vector<double> wall_state; ///< wall state to carry to the next step
-  geo::Points last_velocity;      ///< velocity of the last stage (next warm start)
-  int stages = 0;                 ///< stage evaluations done here (the first is given)
-  double error_estimate = 0.0;    ///< max over nodes of |x_Heun − x_Euler| (RK2, adaptive); RKC2: of
-                                  ///< (12 (x_n − x_n+1) + 6 dt (v_n + v_n+1))/15
+  geo::Points X;                   ///< positions at t + dt
+  std::vector<double> wall_state;  ///< wall state to carry to the next step
+  geo::Points last_velocity;       ///< velocity of the last stage (next warm start)
+  int stages = 0;                  ///< stage evaluations done here (the first is given)
+  double error_estimate = 0.0;     ///< max over nodes of |x_Heun − x_Euler| (RK2, adaptive); RKC2: of
+                                   ///< (12 (x_n − x_n+1) + 6 dt (v_n + v_n+1))/15
   /// RKC2: the stage at (t + dt, X) (its velocity enters the error estimate): the next step's
   /// first stage.
   std::optional<Stage> next_first;
@@ -87,6 +87,5 @@ double spectral_radius(const StageFunction& f, double t, const geo::Points& X, c
 /// acceptable = false and, for the adaptive methods, an infinite error estimate.
 StepResult advance(Integrator method, const StageFunction& f, double t, double dt, const geo::Points& X,
                    const Stage& first, int rkc_stages = 2, const StepFinisher& finish = {});
-
 
 }  // namespace capsim::orch

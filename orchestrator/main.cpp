@@ -7,13 +7,13 @@
 #include <iostream>
 #include <limits>
 
+#include "analysis/motion_analysis.hpp"
+#include "analysis/wrinkles.hpp"
 #include "orchestrator/capsule_shape.hpp"
+#include "orchestrator/outputs.hpp"
 #include "orchestrator/post_scripts.hpp"
 #include "orchestrator/run.hpp"
 #include "orchestrator/scene.hpp"
-#include "analysis/motion_analysis.hpp"
-#include "analysis/wrinkles.hpp"
-#include "orchestrator/outputs.hpp"
 #include "protocol/curve.hpp"
 
 namespace {
@@ -41,7 +41,9 @@ int main(int argc, char** argv) {
   auto* resume = app.add_subcommand("resume", "continue a run from its newest valid checkpoint");
   resume->add_option("dir", resume_dir, "output folder of the run")->required()->check(CLI::ExistingDirectory);
   resume->add_option("--t-end", t_end, "new end time");
-  resume->add_option("--set", sets, "change a flow.* or time.* key from the resumed time on, e.g. --set flow.capillary=0.9 (repeatable; recorded in DIR/changes.csv)");
+  resume->add_option("--set", sets,
+                     "change a flow.* or time.* key from the resumed time on, e.g. --set flow.capillary=0.9 "
+                     "(repeatable; recorded in DIR/changes.csv)");
   resume->add_flag("--quiet", quiet, "no progress line");
 
   auto* check = app.add_subcommand("check", "validate a scene and print it resolved");
@@ -51,7 +53,8 @@ int main(int argc, char** argv) {
   app.add_subcommand("keys", "list every scene key with its default");
 
   std::string key_prefix;
-  auto* keygen = app.add_subcommand("keygen", "write a CURVE key pair PREFIX.public and PREFIX.secret (docs/remote.md)");
+  auto* keygen =
+      app.add_subcommand("keygen", "write a CURVE key pair PREFIX.public and PREFIX.secret (docs/remote.md)");
   keygen->add_option("prefix", key_prefix, "path prefix of the two files (neither may exist)")->required();
 
   // analyze wrinkles DIR: seed §5.4.4 on a VTK snapshot of a run (analysis/wrinkles.hpp)
@@ -61,8 +64,11 @@ int main(int argc, char** argv) {
   double wr_time = -1;
   bool wr_json = false, wr_section = false;
   WrinkleOptions wr_opt;
-  auto* wrinkles = analyze->add_subcommand("wrinkles", "wrinkle wavelength and amplitude in the yz-plane section (seed 5.4.4)");
-  wrinkles->add_option("dir", wr_dir, "output folder of the run (needs output.vtk_every > 0)")->required()->check(CLI::ExistingDirectory);
+  auto* wrinkles =
+      analyze->add_subcommand("wrinkles", "wrinkle wavelength and amplitude in the yz-plane section (seed 5.4.4)");
+  wrinkles->add_option("dir", wr_dir, "output folder of the run (needs output.vtk_every > 0)")
+      ->required()
+      ->check(CLI::ExistingDirectory);
   wrinkles->add_option("--time", wr_time, "snapshot nearest this time (default: the last)");
   wrinkles->add_option("--window", wr_opt.window, "|s| range around the shear plane")->capture_default_str();
   wrinkles->add_option("--hysteresis", wr_opt.hysteresis, "minimum jump between extrema (default dx^2/4)");
@@ -73,11 +79,13 @@ int main(int argc, char** argv) {
   std::string mo_dir;
   bool mo_json = false, mo_series = false;
   double mo_from = -std::numeric_limits<double>::infinity(), mo_to = std::numeric_limits<double>::infinity();
-  auto* motion = analyze->add_subcommand("motion", "period, moving averages, equilibrium values, regime, tau (seed 6.2.4, 7.2.3, Eq. 7.8)");
+  auto* motion = analyze->add_subcommand(
+      "motion", "period, moving averages, equilibrium values, regime, tau (seed 6.2.4, 7.2.3, Eq. 7.8)");
   motion->add_option("dir", mo_dir, "output folder of the run")->required()->check(CLI::ExistingDirectory);
   motion->add_flag("--json", mo_json, "JSON output");
   motion->add_flag("--series", mo_series, "with --json: include t and the moving averages");
-  motion->add_option("--from", mo_from, "analyze only the rows with t >= this (a phase of a run, e.g. of flow.capillary_after)");
+  motion->add_option("--from", mo_from,
+                     "analyze only the rows with t >= this (a phase of a run, e.g. of flow.capillary_after)");
   motion->add_option("--to", mo_to, "analyze only the rows with t <= this");
 
   // sweep SPEC --out DIR / plot DIR: post/sweep.py, post/plot.py (docs/sweeps.md)
@@ -87,8 +95,12 @@ int main(int argc, char** argv) {
   auto* sweep = app.add_subcommand("sweep", "run a grid of scenes through Snakemake (docs/sweeps.md)");
   sweep->add_option("spec", sweep_spec, "sweep specification (TOML)")->required()->check(CLI::ExistingFile);
   sweep->add_option("--out", sweep_out, "sweep folder (runs/, summary.csv, ...)")->required();
-  sweep->add_option("--jobs", sweep_jobs, "points run at the same time")->capture_default_str()->check(CLI::PositiveNumber);
-  sweep->add_option("--engine", sweep_engine, "where the points run")->capture_default_str()->check(CLI::IsMember({"local", "slurm"}));
+  sweep->add_option("--jobs", sweep_jobs, "points run at the same time")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sweep->add_option("--engine", sweep_engine, "where the points run")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"local", "slurm"}));
   sweep->add_flag("--dry-run", sweep_dry, "print what would run, run nothing");
   auto* plot = app.add_subcommand("plot", "PNG figures and their data (CSV) of a run or a sweep, into DIR/plots/");
   plot->add_option("dir", plot_dir, "run or sweep folder")->required()->check(CLI::ExistingDirectory);
@@ -110,14 +122,16 @@ int main(int argc, char** argv) {
     if (analyze->got_subcommand("motion")) {
       Table t = read_csv((std::filesystem::path(mo_dir) / "timeseries.csv").string());
       const size_t tc = t.col("t");
-      std::erase_if(t.rows, [&](const std::vector<double>& r) { return r.size() <= tc || r[tc] < mo_from || r[tc] > mo_to; });
+      std::erase_if(t.rows,
+                    [&](const std::vector<double>& r) { return r.size() <= tc || r[tc] < mo_from || r[tc] > mo_to; });
       const MotionAnalysis a = analyze_motion(motion_series(t.columns, t.rows));
       std::cout << (mo_json ? motion_json(a, mo_series) : motion_text(a));
       return 0;
     }
 
     if (app.got_subcommand("sweep")) {
-      std::vector<std::string> a{sweep_spec, "--out", sweep_out, "--jobs", std::to_string(sweep_jobs), "--engine", sweep_engine, "--capsim", self_executable()};
+      std::vector<std::string> a{sweep_spec, "--out",      sweep_out,  "--jobs",         std::to_string(sweep_jobs),
+                                 "--engine", sweep_engine, "--capsim", self_executable()};
       if (sweep_dry) a.push_back("--dry-run");
       exec_post_script("sweep.py", a);
     }
@@ -126,8 +140,10 @@ int main(int argc, char** argv) {
       const SurfaceSnapshot snap = snapshot_at(wr_dir, wr_time);
       WrinkleResult r = analyze_wrinkles(snap.X, snap.T, wr_opt);
       r.time = snap.t;
-      if (wr_json) std::cout << wrinkles_json(r, wr_section);
-      else std::cout << snap.path << "\n" << wrinkles_text(r);
+      if (wr_json)
+        std::cout << wrinkles_json(r, wr_section);
+      else
+        std::cout << snap.path << "\n" << wrinkles_text(r);
       return 0;
     }
     if (app.got_subcommand("check")) {
@@ -147,9 +163,12 @@ int main(int argc, char** argv) {
       out = execute(c, {.out_dir = out_dir, .resume = false, .force = force, .quiet = quiet}, *factory);
     } else {
       const std::string scene_file = (std::filesystem::path(resume_dir) / "scene.toml").string();
-      if (!std::filesystem::exists(scene_file)) throw SceneError("cannot resume " + resume_dir + ": no scene.toml there");
+      if (!std::filesystem::exists(scene_file))
+        throw SceneError("cannot resume " + resume_dir + ": no scene.toml there");
       SceneConfig c = SceneConfig::from_file(scene_file);
-      out = execute(c, {.out_dir = resume_dir, .resume = true, .t_end_override = t_end, .resume_sets = &sets, .quiet = quiet}, *factory);
+      out = execute(
+          c, {.out_dir = resume_dir, .resume = true, .t_end_override = t_end, .resume_sets = &sets, .quiet = quiet},
+          *factory);
     }
     if (out.exit_code != 0) std::fprintf(stderr, "capsim: %s: %s\n", out.status.c_str(), out.message.c_str());
     return out.exit_code;

@@ -13,15 +13,16 @@ namespace capsim::orch {
 
 const std::vector<std::string>& timeseries_columns() {
   static const std::vector<std::string> c = {
-      "t", "Dxy", "theta_deg", "D12", "D13", "D23", "L1", "L2", "L3", "volume", "volume_error", "area",
-      "energy", "tension_min", "tension_max",
+      "t", "Dxy", "theta_deg", "D12", "D13", "D23", "L1", "L2", "L3", "volume", "volume_error", "area", "energy",
+      "tension_min", "tension_max",
       // Extensions (docs/outputs.md): step, dt, normal load, marker, solver effort.
       "step", "dt", "max_normal_load", "marker_angle_deg", "marker_x", "marker_y", "marker_z", "fluid_iterations",
       "newton_iterations", "volume_flux_removed",
       // Large-deformation measures (geometry/profile.hpp, docs/validation.md "Large deformation").
       "r_max", "r_min", "D_r", "D_section", "area_ratio_max", "power",
       // Motion (docs/outputs.md "Motion"): Lz, the tracked axis, its tip M, the material pole A.
-      "Lz", "axis_x", "axis_y", "axis_z", "zeta_deg", "tip_x", "tip_y", "tip_z", "pole_x", "pole_y", "pole_z", "xi_deg"};
+      "Lz", "axis_x", "axis_y", "axis_z", "zeta_deg", "tip_x", "tip_y", "tip_z", "pole_x", "pole_y", "pole_z",
+      "xi_deg"};
   return c;
 }
 
@@ -39,7 +40,8 @@ Eigen::Vector3d track_motion_axis(const ObservableContext& ctx, const geo::Point
   return analysis::continue_principal_axis(shape_moments(ctx, X).second_moment, previous);
 }
 
-ObservableContext make_observable_context(const geo::Mesh& reference, bool curved_shape, const Eigen::Vector3d& revolution_axis) {
+ObservableContext make_observable_context(const geo::Mesh& reference, bool curved_shape,
+                                          const Eigen::Vector3d& revolution_axis) {
   ObservableContext c;
   c.T = reference.T;
   c.X0 = reference.X;
@@ -47,7 +49,8 @@ ObservableContext make_observable_context(const geo::Mesh& reference, bool curve
   c.revolution_axis = revolution_axis.normalized();
   const Eigen::Vector3d axis0 = initial_motion_axis(c, reference.X);
   c.pole = analysis::intersect_ray(analysis::make_motion_surface(reference.X, reference.T, curved_shape),
-                                   shape_moments(c, reference.X).centroid, axis0).at;
+                                   shape_moments(c, reference.X).centroid, axis0)
+               .at;
   c.volume0 = geo::enclosed_volume(reference.X, reference.T);
   double best = -INFINITY;
   for (int i = 0; i < reference.num_nodes(); ++i) {
@@ -61,7 +64,7 @@ geo::Points area_weighted_normals(const geo::Points& X, const geo::Triangles& T)
   geo::Points N = geo::Points::Zero(X.rows(), 3);
   for (Eigen::Index e = 0; e < T.rows(); ++e) {
     const Eigen::RowVector3d a = X.row(T(e, 1)) - X.row(T(e, 0)), b = X.row(T(e, 2)) - X.row(T(e, 0));
-    const Eigen::RowVector3d n = a.cross(b);  // |n| = 2·area: area weighting
+    const Eigen::RowVector3d n = a.cross(b);                          // |n| = 2·area: area weighting
     for (Eigen::Index c = 0; c < T.cols(); ++c) N.row(T(e, c)) += n;  // P2: mid-edge nodes too
   }
   N.rowwise().normalize();
@@ -79,14 +82,14 @@ std::vector<double> motion_columns(const ObservableContext& ctx, const geo::Poin
   const analysis::MotionSurface surface = analysis::make_motion_surface(X, ctx.T, ctx.curved_shape);
   const Eigen::Vector3d tip = analysis::intersect_ray(surface, O, axis).x;
   const Eigen::Vector3d pole = analysis::point_at(surface, ctx.pole);
-  return {ell.L(k), axis(0), axis(1), axis(2), analysis::angle_to_vorticity_deg(axis), tip(0), tip(1), tip(2),
-          pole(0), pole(1), pole(2), analysis::angle_to_vorticity_deg(pole - O)};
+  return {ell.L(k), axis(0), axis(1), axis(2), analysis::angle_to_vorticity_deg(axis),    tip(0), tip(1),
+          tip(2),   pole(0), pole(1), pole(2), analysis::angle_to_vorticity_deg(pole - O)};
 }
 }  // namespace
 
-std::vector<double> observe(const ObservableContext& ctx, double t, long step, double dt,
-                            const geo::Points& X, const WallOutput& wall, int fluid_iterations,
-                            double flux_removed, const Eigen::Vector3d& motion_axis, const geo::Points& velocity) {
+std::vector<double> observe(const ObservableContext& ctx, double t, long step, double dt, const geo::Points& X,
+                            const WallOutput& wall, int fluid_iterations, double flux_removed,
+                            const Eigen::Vector3d& motion_axis, const geo::Points& velocity) {
   // Volume (and its error) stay polyhedral: that is the volume the orchestrator's correction
   // conserves (volume_gradient); the shape comes from the curved surface when asked.
   const geo::VolumeMoments m = geo::volume_moments(X, ctx.T);
@@ -106,11 +109,37 @@ std::vector<double> observe(const ObservableContext& ctx, double t, long step, d
   const bool have_power = wall.load.rows() == X.rows() && velocity.rows() == X.rows();
   const double power = have_power ? geo::surface_power(X, ctx.T, wall.load, velocity) : NAN;
   const std::vector<double> motion = motion_columns(ctx, X, shape, ell, motion_axis);
-  std::vector<double> row = {t, tp.Dxy, tp.theta_deg, tp.D12, tp.D13, tp.D23, ell.L(0), ell.L(1), ell.L(2), m.volume,
-          std::abs(m.volume - ctx.volume0) / ctx.volume0, area, wall.energy, wall.tension_min, wall.tension_max,
-          static_cast<double>(step), dt, max_qn, marker_angle, X(ctx.marker_node, 0), X(ctx.marker_node, 1),
-          X(ctx.marker_node, 2), static_cast<double>(fluid_iterations), static_cast<double>(wall.newton_iterations), flux_removed,
-          nodes.r_max, nodes.r_min, nodes.taylor(), section.taylor(), geo::max_area_ratio(X, ctx.X0, ctx.T), power};
+  std::vector<double> row = {t,
+                             tp.Dxy,
+                             tp.theta_deg,
+                             tp.D12,
+                             tp.D13,
+                             tp.D23,
+                             ell.L(0),
+                             ell.L(1),
+                             ell.L(2),
+                             m.volume,
+                             std::abs(m.volume - ctx.volume0) / ctx.volume0,
+                             area,
+                             wall.energy,
+                             wall.tension_min,
+                             wall.tension_max,
+                             static_cast<double>(step),
+                             dt,
+                             max_qn,
+                             marker_angle,
+                             X(ctx.marker_node, 0),
+                             X(ctx.marker_node, 1),
+                             X(ctx.marker_node, 2),
+                             static_cast<double>(fluid_iterations),
+                             static_cast<double>(wall.newton_iterations),
+                             flux_removed,
+                             nodes.r_max,
+                             nodes.r_min,
+                             nodes.taylor(),
+                             section.taylor(),
+                             geo::max_area_ratio(X, ctx.X0, ctx.T),
+                             power};
   row.insert(row.end(), motion.begin(), motion.end());
   return row;
 }

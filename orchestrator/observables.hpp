@@ -1,6 +1,6 @@
-// Observables of one state (docs/outputs.md, "timeseries.csv columns"; seed §4.2, §6.2.4): volume and its error, area, the
-// inertia ellipsoid, Taylor parameters, wall energy and tension extrema as the wall reports
-// them, the largest normal load, and a Lagrangian marker for the tank-treading motion.
+// Observables of one state (docs/outputs.md, "timeseries.csv columns"; seed §4.2, §6.2.4): volume and its error, area,
+// the inertia ellipsoid, Taylor parameters, wall energy and tension extrema as the wall reports them, the largest
+// normal load, and a Lagrangian marker for the tank-treading motion.
 #pragma once
 
 #include <Eigen/Core>
@@ -46,9 +46,9 @@ Eigen::Vector3d track_motion_axis(const ObservableContext& ctx, const geo::Point
 /// One timeseries row (values in timeseries_columns() order); `motion_axis` the tracked axis at
 /// this state. `velocity` (#nodes×3, the one the integrator moves the nodes with) gives the
 /// column power = ∫ q·v dS; empty: power = NaN.
-std::vector<double> observe(const ObservableContext& ctx, double t, long step, double dt,
-                            const geo::Points& X, const WallOutput& wall, int fluid_iterations,
-                            double flux_removed, const Eigen::Vector3d& motion_axis, const geo::Points& velocity = {});
+std::vector<double> observe(const ObservableContext& ctx, double t, long step, double dt, const geo::Points& X,
+                            const WallOutput& wall, int fluid_iterations, double flux_removed,
+                            const Eigen::Vector3d& motion_axis, const geo::Points& velocity = {});
 
 /// Area-weighted outward node normals (#nodes×3, unit), from the flat vertex triangles; P2
 /// mid-edge nodes get the mean of their two elements' normals.

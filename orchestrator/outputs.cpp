@@ -46,7 +46,8 @@ std::string kept_rows(const std::string& path, long keep_rows) {
     ++n;
   }
   if (n < keep_rows)
-    throw std::runtime_error(path + " holds " + std::to_string(std::max(0L, n)) + " rows, the checkpoint expects " + std::to_string(keep_rows));
+    throw std::runtime_error(path + " holds " + std::to_string(std::max(0L, n)) + " rows, the checkpoint expects " +
+                             std::to_string(keep_rows));
   return kept;
 }
 }  // namespace
@@ -81,7 +82,8 @@ void TimeseriesWriter::append(const std::vector<double>& row) {
   try {
     write_all(fd_, line, path_);
   } catch (const OutputError&) {
-    if (::ftruncate(fd_, bytes_) != 0) {}  // best effort: drop the torn row (read_csv skips it anyway)
+    if (::ftruncate(fd_, bytes_) != 0) {
+    }  // best effort: drop the torn row (read_csv skips it anyway)
     throw;
   }
   bytes_ += static_cast<long long>(line.size());
@@ -144,8 +146,8 @@ std::string vtk_snapshot_name(long index) {
   return name;
 }
 
-void write_vtk_snapshot(const std::string& dir, long index, double t, const geo::Points& X,
-                        const geo::Triangles& T, const VtkFields& f) {
+void write_vtk_snapshot(const std::string& dir, long index, double t, const geo::Points& X, const geo::Triangles& T,
+                        const VtkFields& f) {
   create_folders((fs::path(dir) / "vtk").string());
   const long n = X.rows();
   std::vector<io::VtpPointArray> arrays;

@@ -66,8 +66,8 @@ struct VtkFields {
 
 /// Write DIR/vtk/step_XXXXXXXX.vtp (PolyData with binary appended data, io/vtk_writer.hpp):
 /// positions, triangles and the fields given, plus normal_load = q · n (area-weighted normals).
-void write_vtk_snapshot(const std::string& dir, long index, double t, const geo::Points& X,
-                        const geo::Triangles& T, const VtkFields& fields);
+void write_vtk_snapshot(const std::string& dir, long index, double t, const geo::Points& X, const geo::Triangles& T,
+                        const VtkFields& fields);
 /// "vtk/step_XXXXXXXX.vtp": the snapshot file of `index`, relative to the run folder.
 std::string vtk_snapshot_name(long index);
 /// Rewrite DIR/capsule.pvd listing the snapshots (index, time) written so far.

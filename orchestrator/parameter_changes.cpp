@@ -52,21 +52,24 @@ std::vector<ParameterChange> scheduled_changes(const Scene& a, const Scene& b, d
     out.push_back({t, step, kinds.key, "\"" + std::string(kinds.spelling(a.flow.kind)) + "\"",
                    "\"" + std::string(kinds.spelling(b.flow.kind)) + "\"", "schedule"});
   if (a.flow.capillary != b.flow.capillary)
-    out.push_back({t, step, "flow.capillary", scene_number_text(a.flow.capillary), scene_number_text(b.flow.capillary), "schedule"});
+    out.push_back({t, step, "flow.capillary", scene_number_text(a.flow.capillary), scene_number_text(b.flow.capillary),
+                   "schedule"});
   return out;
 }
 
 void check_resume_assignment(const std::string& assignment) {
   const std::string key = assignment.substr(0, assignment.find('='));
   if (key.rfind("flow.", 0) != 0 && key.rfind("time.", 0) != 0)
-    throw SceneError("capsim resume --set " + key + ": only flow.* and time.* keys may change when a run is resumed; '" + key +
+    throw SceneError("capsim resume --set " + key +
+                     ": only flow.* and time.* keys may change when a run is resumed; '" + key +
                      "' is part of the run's identity (start a new run with capsim run --set " + key + "=...)");
 }
 
 std::vector<ParameterChange> resume_changes(const SceneConfig& before, const SceneConfig& after, double t, long step) {
   std::vector<ParameterChange> out;
   for (const std::string& k : after.keys())
-    if (before.value_text(k) != after.value_text(k)) out.push_back({t, step, k, before.value_text(k), after.value_text(k), "resume"});
+    if (before.value_text(k) != after.value_text(k))
+      out.push_back({t, step, k, before.value_text(k), after.value_text(k), "resume"});
   return out;
 }
 
@@ -76,7 +79,8 @@ void record_changes(const std::string& dir, const std::vector<ParameterChange>& 
   std::string text = "t,step,key,from,to,by\n";
   if (std::filesystem::exists(path)) text = read_file(path);
   for (const auto& c : changes)
-    text += scene_number_text(c.t) + "," + std::to_string(c.step) + "," + c.key + "," + csv_field(c.from) + "," + csv_field(c.to) + "," + c.by + "\n";
+    text += scene_number_text(c.t) + "," + std::to_string(c.step) + "," + c.key + "," + csv_field(c.from) + "," +
+            csv_field(c.to) + "," + c.by + "\n";
   write_file_atomic(path, text);
 }
 

@@ -79,13 +79,15 @@ std::string ServerProcess::read_ready_line(std::chrono::milliseconds timeout) {
   const auto deadline = std::chrono::steady_clock::now() + timeout;
   std::string line;
   while (ready_fd_ >= 0) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() <= 0) break;
     pollfd p{ready_fd_, POLLIN, 0};
     const int r = ::poll(&p, 1, static_cast<int>(std::min<long>(left.count(), 100)));
     if (r < 0 && errno == EINTR) continue;
     if (r <= 0) {
-      if (!alive()) throw std::runtime_error("server " + executable_ + " " + last_exit_ + " before it reported its endpoint");
+      if (!alive())
+        throw std::runtime_error("server " + executable_ + " " + last_exit_ + " before it reported its endpoint");
       continue;
     }
     char buf[256];
@@ -93,8 +95,9 @@ std::string ServerProcess::read_ready_line(std::chrono::milliseconds timeout) {
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
       std::this_thread::sleep_for(std::chrono::milliseconds(50));  // let an exiting child be reaped
-      throw std::runtime_error("server " + executable_ + " closed its ready pipe (descriptor " + std::to_string(kReadyFd) +
-                               ") without reporting its endpoint (" + (alive() ? "still running" : last_exit_) + ")");
+      throw std::runtime_error("server " + executable_ + " closed its ready pipe (descriptor " +
+                               std::to_string(kReadyFd) + ") without reporting its endpoint (" +
+                               (alive() ? "still running" : last_exit_) + ")");
     }
     line.append(buf, static_cast<size_t>(n));
     if (const auto nl = line.find('\n'); nl != std::string::npos) {
@@ -113,7 +116,7 @@ bool ServerProcess::alive() {
   const pid_t r = ::waitpid(pid_, &status, WNOHANG);
   if (r == 0) return true;
   if (r == pid_) {
-    last_exit_ = WIFEXITED(status) ? "exited with status " + std::to_string(WEXITSTATUS(status))
+    last_exit_ = WIFEXITED(status)     ? "exited with status " + std::to_string(WEXITSTATUS(status))
                  : WIFSIGNALED(status) ? "killed by signal " + std::to_string(WTERMSIG(status))
                                        : "ended";
   }

@@ -110,20 +110,26 @@ Envelope Connection::exchange(Envelope request, bool allow_replay) {
         continue;
       }
       switch (code) {
-        case E::NUMERICAL_FAILURE: throw SideError(FailureKind::kNumerical, msg);
-        case E::INTERNAL: throw SideError(FailureKind::kInternal, msg);
-        default: throw SideError(FailureKind::kBadArgument, msg);
+        case E::NUMERICAL_FAILURE:
+          throw SideError(FailureKind::kNumerical, msg);
+        case E::INTERNAL:
+          throw SideError(FailureKind::kInternal, msg);
+        default:
+          throw SideError(FailureKind::kBadArgument, msg);
       }
     }
-    if (r.status == protocol::ClientStatus::kBadReply) throw SideError(FailureKind::kInternal, describe() + ": " + r.message);
+    if (r.status == protocol::ClientStatus::kBadReply)
+      throw SideError(FailureKind::kInternal, describe() + ": " + r.message);
     if (r.status == protocol::ClientStatus::kUnauthorized) throw SideError(FailureKind::kBadArgument, r.message);
     // Timeout, lost link or dead peer.
     if (!process_) throw SideError(FailureKind::kUnreachable, r.message);
     if (restarts_ >= options_.max_restarts)
-      throw SideError(FailureKind::kUnreachable, r.message + "; gave up after " + std::to_string(restarts_) + " restarts");
+      throw SideError(FailureKind::kUnreachable,
+                      r.message + "; gave up after " + std::to_string(restarts_) + " restarts");
     ++restarts_;
     const std::string why = process_->alive() ? r.message : process_->last_exit();
-    spdlog::warn("{}: {} — restarting it ({} of at most {}) and retrying", describe(), why, restarts_, options_.max_restarts);
+    spdlog::warn("{}: {} — restarting it ({} of at most {}) and retrying", describe(), why, restarts_,
+                 options_.max_restarts);
     process_->stop(std::chrono::milliseconds(500));
     start_server();
     if (setup_) (void)exchange(*setup_, false);
@@ -217,8 +223,10 @@ WallOutput wall_output_of(const Envelope& rep, int num_nodes, const std::string&
   out.tension_min = r.tension_min();
   out.tension_max = r.tension_max();
   out.newton_iterations = static_cast<int>(r.newton_iterations());
-  if (r.node_tension_min_size() == num_nodes) out.node_tension_min = Eigen::Map<const Eigen::VectorXd>(r.node_tension_min().data(), num_nodes);
-  if (r.node_tension_max_size() == num_nodes) out.node_tension_max = Eigen::Map<const Eigen::VectorXd>(r.node_tension_max().data(), num_nodes);
+  if (r.node_tension_min_size() == num_nodes)
+    out.node_tension_min = Eigen::Map<const Eigen::VectorXd>(r.node_tension_min().data(), num_nodes);
+  if (r.node_tension_max_size() == num_nodes)
+    out.node_tension_max = Eigen::Map<const Eigen::VectorXd>(r.node_tension_max().data(), num_nodes);
   out.compute_seconds = r.compute_seconds();
   return out;
 }

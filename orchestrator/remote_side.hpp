@@ -19,10 +19,10 @@
 namespace capsim::orch {
 
 struct ConnectionOptions {
-  std::string target = "spawn";      ///< "spawn" or an endpoint
-  std::string server_executable;     ///< for spawn: absolute path
+  std::string target = "spawn";          ///< "spawn" or an endpoint
+  std::string server_executable;         ///< for spawn: absolute path
   std::vector<std::string> server_args;  ///< extra args for spawn (--threads …)
-  std::string log_path;              ///< for spawn: child's stdout/stderr
+  std::string log_path;                  ///< for spawn: child's stdout/stderr
   double timeout_s = 120.0;
   int retries = 3;
   int max_restarts = 5;
@@ -65,7 +65,8 @@ class Connection {
 // The messages a RemoteFluid / RemoteWall sends and how it reads the replies, as pure functions
 // (no socket), so tests can put the orchestrator's own requests through the services in-process.
 protocol::Envelope fluid_setup_request(const FluidSetupData& data);
-protocol::Envelope fluid_evaluate_request(double t, const geo::Points& X, const geo::Points& q, const geo::Points& warm);
+protocol::Envelope fluid_evaluate_request(double t, const geo::Points& X, const geo::Points& q,
+                                          const geo::Points& warm);
 /// Throws SideError(kInternal) naming `who` when the reply is not a well-formed FluidResult.
 FluidOutput fluid_output_of(const protocol::Envelope& reply, int num_nodes, const std::string& who);
 protocol::Envelope wall_setup_request(const WallSetupData& data);

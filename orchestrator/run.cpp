@@ -78,11 +78,13 @@ class StandardFactory : public SideFactory {
  public:
   std::unique_ptr<FluidSide> make_fluid(const Scene& s, const std::string& dir, const std::string& sid) override {
     if (s.solvers.fluid == "stub") return std::make_unique<FreeFlowFluid>();
-    return std::make_unique<RemoteFluid>(ctx_, options(s, s.solvers.fluid, s.solvers.fluid_public_key, "capsim-fluid", dir, "fluid", sid));
+    return std::make_unique<RemoteFluid>(
+        ctx_, options(s, s.solvers.fluid, s.solvers.fluid_public_key, "capsim-fluid", dir, "fluid", sid));
   }
   std::unique_ptr<WallSide> make_wall(const Scene& s, const std::string& dir, const std::string& sid) override {
     if (s.solvers.shell == "stub") return std::make_unique<ZeroLoadWall>();
-    return std::make_unique<RemoteWall>(ctx_, options(s, s.solvers.shell, s.solvers.shell_public_key, "capsim-shell", dir, "shell", sid));
+    return std::make_unique<RemoteWall>(
+        ctx_, options(s, s.solvers.shell, s.solvers.shell_public_key, "capsim-shell", dir, "shell", sid));
   }
 
  private:
@@ -120,7 +122,8 @@ void setup_logging(const std::string& dir, bool quiet) {
 
 class Progress {
  public:
-  Progress(bool quiet, double every_s, double t_end) : tty_(!quiet && ::isatty(STDERR_FILENO)), every_s_(every_s), t_end_(t_end) {}
+  Progress(bool quiet, double every_s, double t_end)
+      : tty_(!quiet && ::isatty(STDERR_FILENO)), every_s_(every_s), t_end_(t_end) {}
   void update(double t, long step, double dxy, long steps_this_session) {
     const auto now = Clock::now();
     const double since = std::chrono::duration<double>(now - last_).count();
@@ -131,9 +134,12 @@ class Progress {
     const double t_rate = (t - t_start_) / std::max(elapsed, 1e-9);
     const double eta = t_rate > 0 ? (t_end_ - t) / t_rate : 0.0;
     char line[256];
-    std::snprintf(line, sizeof(line), "t = %.4f / %.4g  step %ld  Dxy = %.5f  %.2f steps/s  ETA %.0f s", t, t_end_, step, dxy, rate, eta);
-    if (tty_) std::fprintf(stderr, "\r%s\033[K", line);
-    else spdlog::info("{}", line);
+    std::snprintf(line, sizeof(line), "t = %.4f / %.4g  step %ld  Dxy = %.5f  %.2f steps/s  ETA %.0f s", t, t_end_,
+                  step, dxy, rate, eta);
+    if (tty_)
+      std::fprintf(stderr, "\r%s\033[K", line);
+    else
+      spdlog::info("{}", line);
   }
   void start(double t) {
     t_start_ = t;
@@ -152,7 +158,8 @@ class Progress {
 /// List in the manifest every fixed-name output of a run before any of them is written
 /// (checkpoints and snapshots are listed one by one as they are written).
 void record_outputs(RunFolder& folder, const Scene& s) {
-  for (const char* e : {"capsim.log", "scene.toml", "summary.json", "timeseries.csv", "checkpoints/", "logs/"}) folder.record(e);
+  for (const char* e : {"capsim.log", "scene.toml", "summary.json", "timeseries.csv", "checkpoints/", "logs/"})
+    folder.record(e);
   if (s.solvers.fluid == "spawn") folder.record("logs/fluid.log");
   if (s.solvers.shell == "spawn") folder.record("logs/shell.log");
   if (s.output.vtk_every > 0) folder.record("vtk/"), folder.record("capsule.pvd");
@@ -169,9 +176,12 @@ RunState resume_state(const std::string& dir, uint64_t hash, const geo::Mesh& me
   for (const auto& s : skipped) spdlog::warn("skipping checkpoint {}", s);
   if (!ck)
     throw SceneError("cannot resume " + dir + ": no valid checkpoint in " + ckdir +
-                     (skipped.empty() ? "" : " (" + std::to_string(skipped.size()) + " skipped, see capsim.log); start again with capsim run --force"));
+                     (skipped.empty() ? ""
+                                      : " (" + std::to_string(skipped.size()) +
+                                            " skipped, see capsim.log); start again with capsim run --force"));
   if (ck->X.rows() != mesh.num_nodes())
-    throw SceneError("cannot resume " + dir + ": checkpoint has " + std::to_string(ck->X.rows()) + " nodes, the scene's mesh " + std::to_string(mesh.num_nodes()));
+    throw SceneError("cannot resume " + dir + ": checkpoint has " + std::to_string(ck->X.rows()) +
+                     " nodes, the scene's mesh " + std::to_string(mesh.num_nodes()));
   spdlog::info("resuming {} at t = {}, step {}", dir, ck->t, ck->step);
   return std::move(*ck);
 }
@@ -224,7 +234,8 @@ Capsule build_capsule(const Scene& scene) {
     if (const auto chk = geo::check_closed_surface(*m); !chk.ok) {
       std::string p;
       for (const auto& q : chk.problems) p += q + "; ";
-      throw SceneError(std::string(m == &c.reference ? "reference" : "initial") + " mesh is not a valid closed wall: " + p);
+      throw SceneError(std::string(m == &c.reference ? "reference" : "initial") +
+                       " mesh is not a valid closed wall: " + p);
     }
   c.obs = make_observable_context(c.initial, scene.output.shape_measure == "curved",
                                   geo::spheroid_axis(scene.capsule.orientation_deg));
@@ -232,9 +243,7 @@ Capsule build_capsule(const Scene& scene) {
   return c;
 }
 
-MeshInfo mesh_info(const geo::Mesh& m) {
-  return {m.num_nodes(), m.num_elements(), geo::mean_edge_length(m.X, m.T)};
-}
+MeshInfo mesh_info(const geo::Mesh& m) { return {m.num_nodes(), m.num_elements(), geo::mean_edge_length(m.X, m.T)}; }
 
 /// One session of a run or resume: the state, the two sides, the stepper and the outputs that
 /// execute() drives, one step per pass.
@@ -252,8 +261,10 @@ class Session {
         active_(scene),
         volume_(capsule_.reference.T, capsule_.obs.volume0, scene.time.volume_correction, scene.time.max_volume_error),
         stepper_(
-            with_step_tolerance(scene, capsule_.initial), [this](double t, const geo::Points& X, const std::vector<double>& s,
-                          const geo::Points& warm) { return evaluate(t, X, s, warm); },
+            with_step_tolerance(scene, capsule_.initial),
+            [this](double t, const geo::Points& X, const std::vector<double>& s, const geo::Points& warm) {
+              return evaluate(t, X, s, warm);
+            },
             [this](geo::Points& X, double t) { return volume_.check_and_project(X, t); }),
         schedule_(scene),
         summary_(dir_, scene.time.t_end, mesh_info(capsule_.initial)),
@@ -359,12 +370,15 @@ void Session::resume_from_checkpoint(const SceneConfig& config_in) {
     st_ = resume_state(dir_, hash_, capsule_.reference);
   } catch (const SceneError& e) {
     spdlog::error("{}", e.what());
-    if (const std::string err = mark_summary(dir_, "failed", e.what()); !err.empty()) spdlog::error("summary.json: {}", err);
+    if (const std::string err = mark_summary(dir_, "failed", e.what()); !err.empty())
+      spdlog::error("summary.json: {}", err);
     throw;
   }
   if (scene_.time.t_end < st_.t - 1e-12 * std::max(1.0, st_.t))
-    throw SceneError(fmt::format("--t-end {:.10g} is below the run's current time t = {:.10g}: a run cannot be shortened; "
-                                 "give --t-end >= {:.10g}", scene_.time.t_end, st_.t, st_.t));
+    throw SceneError(
+        fmt::format("--t-end {:.10g} is below the run's current time t = {:.10g}: a run cannot be shortened; "
+                    "give --t-end >= {:.10g}",
+                    scene_.time.t_end, st_.t, st_.t));
   const auto changes = resume_changes(config_in, config_, st_.t, st_.step);
   bool numerics = false;  // a new end time alone leaves the steps as they were
   for (const auto& c : changes) numerics = numerics || c.key != "time.t_end";
@@ -534,8 +548,13 @@ void request_interrupt() { g_interrupt = 1; }
 std::unique_ptr<SideFactory> default_side_factory() { return std::make_unique<StandardFactory>(); }
 
 FluidSetupData fluid_setup_data(const Scene& scene, const geo::Mesh& mesh) {
-  return FluidSetupData{mesh, flow_of(scene), scene.flow.viscosity_ratio, scene.solvers.fluid_model,
-                        scene.solvers.fluid_method, scene.solvers.fluid_quadrature, scene.solvers.fluid_tolerance,
+  return FluidSetupData{mesh,
+                        flow_of(scene),
+                        scene.flow.viscosity_ratio,
+                        scene.solvers.fluid_model,
+                        scene.solvers.fluid_method,
+                        scene.solvers.fluid_quadrature,
+                        scene.solvers.fluid_tolerance,
                         scene.solvers.fluid_geometry};
 }
 
@@ -571,9 +590,9 @@ RunOutcome execute(const SceneConfig& config_in, const RunOptions& opt, SideFact
       run.write_checkpoint_if_due();
       if (run.stop_if_interrupted()) break;
       if (run.change_phase_if_due()) continue;  // flow.stop_at, flow.capillary_after
-      run.step();  // x_{n+1} from v (Eq. 2.75), the volume projection, the step control
+      run.step();                               // x_{n+1} from v (Eq. 2.75), the volume projection, the step control
     } catch (const SideError& e) {
-      run.fail_or_retry(e);  // docs/errors.md: halve dt and retry, or stop
+      run.fail_or_retry(e);           // docs/errors.md: halve dt and retry, or stop
     } catch (const OutputError& e) {  // full disk, file-size limit, I/O error: the rows so far stay valid
       run.fail(e.what(), 2);
     } catch (const std::exception& e) {

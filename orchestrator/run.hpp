@@ -24,18 +24,19 @@ WallSetupData wall_setup_data(const Scene& scene, const geo::Mesh& mesh);
 struct RunOptions {
   std::string out_dir;
   bool resume = false;
-  bool force = false;          ///< run --force: replace a run folder (only what its manifest lists)
+  bool force = false;  ///< run --force: replace a run folder (only what its manifest lists)
   double t_end_override = std::numeric_limits<double>::quiet_NaN();  ///< resume --t-end (NaN: keep)
   /// resume --set KEY=VALUE: flow.* and time.* keys only (SceneError otherwise); each change is
   /// recorded in DIR/changes.csv with the time it takes effect (orchestrator/parameter_changes.hpp).
   /// (A pointer, so that the designated initialisers that leave it out stay warning-free.)
   const std::vector<std::string>* resume_sets = nullptr;
-  bool quiet = false;          ///< no terminal progress line
+  bool quiet = false;  ///< no terminal progress line
 };
 
 struct RunOutcome {
-  int exit_code = 0;  ///< 0 completed, 1 scene or run-folder error, 2 failed (solver, numerical, a write), 3 unreachable, 130 interrupted
-  std::string status; ///< "completed", "interrupted" or "failed" (as summary.json)
+  int exit_code = 0;    ///< 0 completed, 1 scene or run-folder error, 2 failed (solver, numerical, a write), 3
+                        ///< unreachable, 130 interrupted
+  std::string status;   ///< "completed", "interrupted" or "failed" (as summary.json)
   std::string message;  ///< the cause, for "failed" and "interrupted"
 };
 

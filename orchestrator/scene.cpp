@@ -1,5 +1,6 @@
 #include "orchestrator/scene.hpp"
 
+#include <toml++/toml.h>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -8,7 +9,6 @@
 #include <fstream>
 #include <functional>
 #include <sstream>
-#include <toml++/toml.h>
 
 namespace capsim::orch {
 namespace {
@@ -28,63 +28,281 @@ struct KeySpec {
 /// The schema row of a choice: its spellings and default from the choice's table (protocol/choices.hpp).
 template <class Table>
 KeySpec choice_key(const Table& table, const char* doc) {
-  return {table.key, Type::kString, std::string(table.default_spelling()), table.spellings(), -INFINITY, INFINITY, false, doc};
+  return {
+      table.key, Type::kString, std::string(table.default_spelling()), table.spellings(), -INFINITY, INFINITY, false,
+      doc};
 }
 
 const std::vector<KeySpec>& schema() {
   static const std::vector<KeySpec> s = {
-      {"capsule.shape", Type::kString, std::string("sphere"), {"sphere", "spheroid", "rbc", "file"}, -INFINITY, INFINITY, false, "initial shape, equal-volume radius 1: sphere, spheroid of capsule.aspect_ratio, rbc (the Evans-Fung biconcave disc), or file (the mesh of capsule.mesh_file)"},
-      {"capsule.mesh_file", Type::kString, std::string(""), {}, -INFINITY, INFINITY, false, "the closed P1 triangle surface of capsule.shape = \"file\": .off, .obj (triangles only), .stl (ASCII or binary) or .vtp (ASCII or appended raw, as capsim writes it); checked closed, manifold, connected, not self-intersecting, and turned outward; a relative path is taken from the scene file's folder (from the working folder in --set)"},
-      {"capsule.mesh_scaling", Type::kString, std::string("equal-volume"), {"equal-volume", "none"}, -INFINITY, INFINITY, false, "capsule.mesh_file's coordinates: equal-volume = volume centroid moved to the origin and scaled to equal-volume radius 1 (flat facets), none = used as written (a mesh already in units of the radius, e.g. a capsim vtk/step_*.vtp)"},
-      {"capsule.aspect_ratio", Type::kNumber, 1.0, {}, 0.0, INFINITY, true, "a/b of the spheroid (> 1 prolate, < 1 oblate)"},
-      {"capsule.orientation_deg", Type::kNumber, 0.0, {}, -360, 360, false, "zeta0: tilt of the revolution axis (e_z; of a file shape, the file's z axis) about e_x, degrees"},
-      {"capsule.reference", Type::kString, std::string("initial"), {"initial", "sphere", "spheroid"}, -INFINITY, INFINITY, false, "stress-free shape of the wall, equal-volume radius 1: the initial shape, the sphere, or a spheroid of capsule.reference_aspect_ratio tilted like the capsule (of a file shape: its radial projection, for star-shaped meshes only)"},
+      {"capsule.shape",
+       Type::kString,
+       std::string("sphere"),
+       {"sphere", "spheroid", "rbc", "file"},
+       -INFINITY,
+       INFINITY,
+       false,
+       "initial shape, equal-volume radius 1: sphere, spheroid of capsule.aspect_ratio, rbc (the Evans-Fung biconcave "
+       "disc), or file (the mesh of capsule.mesh_file)"},
+      {"capsule.mesh_file",
+       Type::kString,
+       std::string(""),
+       {},
+       -INFINITY,
+       INFINITY,
+       false,
+       "the closed P1 triangle surface of capsule.shape = \"file\": .off, .obj (triangles only), .stl (ASCII or "
+       "binary) or .vtp (ASCII or appended raw, as capsim writes it); checked closed, manifold, connected, not "
+       "self-intersecting, and turned outward; a relative path is taken from the scene file's folder (from the working "
+       "folder in --set)"},
+      {"capsule.mesh_scaling",
+       Type::kString,
+       std::string("equal-volume"),
+       {"equal-volume", "none"},
+       -INFINITY,
+       INFINITY,
+       false,
+       "capsule.mesh_file's coordinates: equal-volume = volume centroid moved to the origin and scaled to equal-volume "
+       "radius 1 (flat facets), none = used as written (a mesh already in units of the radius, e.g. a capsim "
+       "vtk/step_*.vtp)"},
+      {"capsule.aspect_ratio",
+       Type::kNumber,
+       1.0,
+       {},
+       0.0,
+       INFINITY,
+       true,
+       "a/b of the spheroid (> 1 prolate, < 1 oblate)"},
+      {"capsule.orientation_deg",
+       Type::kNumber,
+       0.0,
+       {},
+       -360,
+       360,
+       false,
+       "zeta0: tilt of the revolution axis (e_z; of a file shape, the file's z axis) about e_x, degrees"},
+      {"capsule.reference",
+       Type::kString,
+       std::string("initial"),
+       {"initial", "sphere", "spheroid"},
+       -INFINITY,
+       INFINITY,
+       false,
+       "stress-free shape of the wall, equal-volume radius 1: the initial shape, the sphere, or a spheroid of "
+       "capsule.reference_aspect_ratio tilted like the capsule (of a file shape: its radial projection, for "
+       "star-shaped meshes only)"},
       {"capsule.reference_aspect_ratio", Type::kNumber, 1.0, {}, 0.0, INFINITY, true, "a/b of the reference spheroid"},
-      {"capsule.prestress", Type::kNumber, 0.0, {}, -1.0, INFINITY, true, "alpha_p: the initial positions are (1 + alpha_p) times those of capsule.shape (Lac & Barthes-Biesel 2005)"},
-      {"mesh.base", Type::kString, std::string("icosahedron"), {"icosahedron", "octahedron"}, -INFINITY, INFINITY, false, "solid subdivided into the sphere mesh"},
-      {"mesh.subdivisions", Type::kInteger, 3.0, {}, 0, 7, false, "s: N_E = 20*4^s (icosahedron) or 8*4^s (octahedron)"},
-      {"mesh.element", Type::kString, std::string("p1"), {"p1", "p2"}, -INFINITY, INFINITY, false, "p1 flat or p2 curved triangles"},
+      {"capsule.prestress",
+       Type::kNumber,
+       0.0,
+       {},
+       -1.0,
+       INFINITY,
+       true,
+       "alpha_p: the initial positions are (1 + alpha_p) times those of capsule.shape (Lac & Barthes-Biesel 2005)"},
+      {"mesh.base",
+       Type::kString,
+       std::string("icosahedron"),
+       {"icosahedron", "octahedron"},
+       -INFINITY,
+       INFINITY,
+       false,
+       "solid subdivided into the sphere mesh"},
+      {"mesh.subdivisions",
+       Type::kInteger,
+       3.0,
+       {},
+       0,
+       7,
+       false,
+       "s: N_E = 20*4^s (icosahedron) or 8*4^s (octahedron)"},
+      {"mesh.element",
+       Type::kString,
+       std::string("p1"),
+       {"p1", "p2"},
+       -INFINITY,
+       INFINITY,
+       false,
+       "p1 flat or p2 curved triangles"},
       choice_key(protocol::kWallModels, "2D membrane or MITC3 thin shell"),
       choice_key(protocol::kWallLaws, "membrane constitutive law"),
       {"wall.skalak_c", Type::kNumber, 1.0, {}, -0.5, INFINITY, true, "C of the Skalak law (> -1/2)"},
       {"wall.poisson", Type::kNumber, 0.5, {}, -1.0, 1.0, true, "nu_s (membrane Hooke, < 1) or nu (shell, <= 0.5)"},
       {"wall.thickness", Type::kNumber, 0.01, {}, 0.0, 0.5, true, "alpha = h/l (shell)"},
-      choice_key(protocol::kMassMatrices, "membrane: mass matrix of M q = dW/dx (default: row-sum on p1, consistent on p2; consistent is the seed's Eq. 3.7; row-sum and voronoi: diagonal, p1 only)"),
+      choice_key(protocol::kMassMatrices,
+                 "membrane: mass matrix of M q = dW/dx (default: row-sum on p1, consistent on p2; consistent is the "
+                 "seed's Eq. 3.7; row-sum and voronoi: diagonal, p1 only)"),
       choice_key(protocol::kFlowKinds, "background flow"),
       {"flow.capillary", Type::kNumber, 0.6, {}, 0.0, INFINITY, true, "Ca_s = mu*gamma_dot*l/G_s"},
       {"flow.viscosity_ratio", Type::kNumber, 1.0, {}, 0.0, INFINITY, true, "lambda = inner/outer viscosity"},
-      {"flow.gradient", Type::kNumberList, std::vector<double>{}, {}, -INFINITY, INFINITY, false, "9 values, row-major traceless A (linear flow)"},
+      {"flow.gradient",
+       Type::kNumberList,
+       std::vector<double>{},
+       {},
+       -INFINITY,
+       INFINITY,
+       false,
+       "9 values, row-major traceless A (linear flow)"},
       {"flow.centerline_velocity", Type::kNumber, 1.0, {}, -INFINITY, INFINITY, false, "U (poiseuille)"},
       {"flow.tube_radius", Type::kNumber, 10.0, {}, 0.0, INFINITY, true, "R (poiseuille)"},
-      {"flow.stop_at", Type::kNumber, 0.0, {}, 0.0, INFINITY, false, "time the far flow is switched off: the capsule relaxes in fluid at rest (0 = never)"},
-      {"flow.capillary_after", Type::kNumberList, std::vector<double>{}, {}, -INFINITY, INFINITY, false, "[T1, Ca1, T2, Ca2, ...]: Ca_s becomes Ca_i from time T_i on (times increasing)"},
-      {"time.integrator", Type::kString, std::string("adaptive-rkc2"), {"euler", "rk2", "adaptive", "rkc2", "adaptive-rkc2"}, -INFINITY, INFINITY, false, "time integrator (adaptive: Heun-Euler pair; rkc2: Runge-Kutta-Chebyshev, stages from the spectral radius)"},
+      {"flow.stop_at",
+       Type::kNumber,
+       0.0,
+       {},
+       0.0,
+       INFINITY,
+       false,
+       "time the far flow is switched off: the capsule relaxes in fluid at rest (0 = never)"},
+      {"flow.capillary_after",
+       Type::kNumberList,
+       std::vector<double>{},
+       {},
+       -INFINITY,
+       INFINITY,
+       false,
+       "[T1, Ca1, T2, Ca2, ...]: Ca_s becomes Ca_i from time T_i on (times increasing)"},
+      {"time.integrator",
+       Type::kString,
+       std::string("adaptive-rkc2"),
+       {"euler", "rk2", "adaptive", "rkc2", "adaptive-rkc2"},
+       -INFINITY,
+       INFINITY,
+       false,
+       "time integrator (adaptive: Heun-Euler pair; rkc2: Runge-Kutta-Chebyshev, stages from the spectral radius)"},
       {"time.dt", Type::kNumber, 0.0, {}, 0.0, INFINITY, false, "time step (0 = automatic from the stability limit)"},
       {"time.t_end", Type::kNumber, 10.0, {}, 0.0, INFINITY, true, "end time (units of 1/gamma_dot)"},
-      {"time.tolerance", Type::kNumber, 0.0, {}, 0.0, 1.0, false, "adaptive: max local position error per step (units of l); 0 = tied to the mesh, dx^3 clamped to [1e-5, 1e-2] (docs/performance.md)"},
-      {"time.on_failure", Type::kString, std::string("halve"), {"halve", "stop"}, -INFINITY, INFINITY, false, "on a numerical failure (a server's NUMERICAL_FAILURE, e.g. a shell Newton that does not converge, or non-finite positions / a volume error above time.max_volume_error after a step): retry the step with dt/2, down to dt/1024 (dt grows back after 50 good steps), or stop with a checkpoint"},
-      {"time.volume_correction", Type::kBool, true, {}, -INFINITY, INFINITY, false, "remove the discrete normal flux of the velocities so the volume is conserved (the removed flux is the column volume_flux_removed)"},
-      {"time.max_volume_error", Type::kNumber, 0.05, {}, 0.0, INFINITY, true, "relative volume error treated as a blow-up"},
+      {"time.tolerance",
+       Type::kNumber,
+       0.0,
+       {},
+       0.0,
+       1.0,
+       false,
+       "adaptive: max local position error per step (units of l); 0 = tied to the mesh, dx^3 clamped to [1e-5, 1e-2] "
+       "(docs/performance.md)"},
+      {"time.on_failure",
+       Type::kString,
+       std::string("halve"),
+       {"halve", "stop"},
+       -INFINITY,
+       INFINITY,
+       false,
+       "on a numerical failure (a server's NUMERICAL_FAILURE, e.g. a shell Newton that does not converge, or "
+       "non-finite positions / a volume error above time.max_volume_error after a step): retry the step with dt/2, "
+       "down to dt/1024 (dt grows back after 50 good steps), or stop with a checkpoint"},
+      {"time.volume_correction",
+       Type::kBool,
+       true,
+       {},
+       -INFINITY,
+       INFINITY,
+       false,
+       "remove the discrete normal flux of the velocities so the volume is conserved (the removed flux is the column "
+       "volume_flux_removed)"},
+      {"time.max_volume_error",
+       Type::kNumber,
+       0.05,
+       {},
+       0.0,
+       INFINITY,
+       true,
+       "relative volume error treated as a blow-up"},
       {"output.every", Type::kNumber, 0.1, {}, 0.0, INFINITY, true, "timeseries row interval"},
       {"output.vtk_every", Type::kNumber, 0.0, {}, 0.0, INFINITY, false, "VTK snapshot interval (0 = off)"},
       {"output.checkpoint_every", Type::kNumber, 1.0, {}, 0.0, INFINITY, false, "checkpoint interval (0 = off)"},
-      {"output.shape_measure", Type::kString, std::string("curved"), {"curved", "flat"}, -INFINITY, INFINITY, false, "surface the shape columns (Dxy, theta, D*, L*) are measured on: curved lift through the nodes or the flat facets"},
-      {"output.progress_every_s", Type::kNumber, 10.0, {}, 0.0, INFINITY, true, "wall seconds between log progress lines (non-terminal)"},
-      {"solvers.fluid", Type::kString, std::string("spawn"), {}, -INFINITY, INFINITY, false, "\"spawn\", \"stub\" (in-process free flow) or an endpoint tcp://host:port, ipc://path"},
-      {"solvers.shell", Type::kString, std::string("spawn"), {}, -INFINITY, INFINITY, false, "\"spawn\", \"stub\" (in-process zero load) or an endpoint"},
+      {"output.shape_measure",
+       Type::kString,
+       std::string("curved"),
+       {"curved", "flat"},
+       -INFINITY,
+       INFINITY,
+       false,
+       "surface the shape columns (Dxy, theta, D*, L*) are measured on: curved lift through the nodes or the flat "
+       "facets"},
+      {"output.progress_every_s",
+       Type::kNumber,
+       10.0,
+       {},
+       0.0,
+       INFINITY,
+       true,
+       "wall seconds between log progress lines (non-terminal)"},
+      {"solvers.fluid",
+       Type::kString,
+       std::string("spawn"),
+       {},
+       -INFINITY,
+       INFINITY,
+       false,
+       "\"spawn\", \"stub\" (in-process free flow) or an endpoint tcp://host:port, ipc://path"},
+      {"solvers.shell",
+       Type::kString,
+       std::string("spawn"),
+       {},
+       -INFINITY,
+       INFINITY,
+       false,
+       "\"spawn\", \"stub\" (in-process zero load) or an endpoint"},
       choice_key(protocol::kFluidModels, "physics the fluid server runs (free-flow: v = v_inf, a test stub)"),
       choice_key(protocol::kWallPhysics, "physics the shell server runs (springs/zero-load: test stubs)"),
       choice_key(protocol::kFluidMethods, "iterative method for lambda != 1"),
-      choice_key(protocol::kFluidQuadratures, "quadrature on regular elements: distance-adaptive (its far field by the treecode from 5000 nodes on), tree = the treecode at any size, or full = the seed's 12 points everywhere (default = the server's: full)"),
-      choice_key(protocol::kFluidGeometries, "integration surface of P1 walls: curved through the nodes, or the flat facets (the seed's)"),
-      {"solvers.fluid_tolerance", Type::kNumber, 0.0, {}, 0.0, 1.0, false, "relative residual for lambda != 1 (0 = server default)"},
+      choice_key(
+          protocol::kFluidQuadratures,
+          "quadrature on regular elements: distance-adaptive (its far field by the treecode from 5000 nodes on), tree "
+          "= the treecode at any size, or full = the seed's 12 points everywhere (default = the server's: full)"),
+      choice_key(protocol::kFluidGeometries,
+                 "integration surface of P1 walls: curved through the nodes, or the flat facets (the seed's)"),
+      {"solvers.fluid_tolerance",
+       Type::kNumber,
+       0.0,
+       {},
+       0.0,
+       1.0,
+       false,
+       "relative residual for lambda != 1 (0 = server default)"},
       {"solvers.threads", Type::kInteger, 0.0, {}, 0, 1024, false, "threads per spawned server (0 = all cores)"},
       {"solvers.timeout_s", Type::kNumber, 120.0, {}, 0.0, INFINITY, true, "seconds to wait for one reply"},
-      {"solvers.retries", Type::kInteger, 3.0, {}, 1, 100, false, "tries per request before a remote server counts as lost"},
-      {"solvers.fluid_public_key", Type::kString, std::string(""), {}, -INFINITY, INFINITY, false, "file with the fluid server's CURVE public key (capsim keygen): connect to the solvers.fluid endpoint with CURVE (docs/remote.md)"},
-      {"solvers.shell_public_key", Type::kString, std::string(""), {}, -INFINITY, INFINITY, false, "file with the shell server's CURVE public key: connect to the solvers.shell endpoint with CURVE"},
-      {"solvers.client_secret_key", Type::kString, std::string(""), {}, -INFINITY, INFINITY, false, "file with this orchestrator's CURVE secret key (mode 0600); needed with either public key"},
-      {"solvers.max_restarts", Type::kInteger, 5.0, {}, 0, 1000, false, "restarts of a spawned server before the run stops"},
+      {"solvers.retries",
+       Type::kInteger,
+       3.0,
+       {},
+       1,
+       100,
+       false,
+       "tries per request before a remote server counts as lost"},
+      {"solvers.fluid_public_key",
+       Type::kString,
+       std::string(""),
+       {},
+       -INFINITY,
+       INFINITY,
+       false,
+       "file with the fluid server's CURVE public key (capsim keygen): connect to the solvers.fluid endpoint with "
+       "CURVE (docs/remote.md)"},
+      {"solvers.shell_public_key",
+       Type::kString,
+       std::string(""),
+       {},
+       -INFINITY,
+       INFINITY,
+       false,
+       "file with the shell server's CURVE public key: connect to the solvers.shell endpoint with CURVE"},
+      {"solvers.client_secret_key",
+       Type::kString,
+       std::string(""),
+       {},
+       -INFINITY,
+       INFINITY,
+       false,
+       "file with this orchestrator's CURVE secret key (mode 0600); needed with either public key"},
+      {"solvers.max_restarts",
+       Type::kInteger,
+       5.0,
+       {},
+       0,
+       1000,
+       false,
+       "restarts of a spawned server before the run stops"},
   };
   return s;
 }
@@ -97,11 +315,16 @@ const KeySpec* find_spec(const std::string& key) {
 
 std::string type_name(Type t) {
   switch (t) {
-    case Type::kString: return "a string";
-    case Type::kNumber: return "a number";
-    case Type::kInteger: return "an integer";
-    case Type::kBool: return "true or false";
-    case Type::kNumberList: return "a list of numbers";
+    case Type::kString:
+      return "a string";
+    case Type::kNumber:
+      return "a number";
+    case Type::kInteger:
+      return "an integer";
+    case Type::kBool:
+      return "true or false";
+    case Type::kNumberList:
+      return "a list of numbers";
   }
   return "?";
 }
@@ -129,9 +352,12 @@ std::string toml_quoted(const std::string& s) {
 
 std::string show(const SceneValue& v) {
   std::ostringstream o;
-  if (auto s = std::get_if<std::string>(&v)) o << toml_quoted(*s);
-  else if (auto d = std::get_if<double>(&v)) o << format_double(*d);
-  else if (auto b = std::get_if<bool>(&v)) o << (*b ? "true" : "false");
+  if (auto s = std::get_if<std::string>(&v))
+    o << toml_quoted(*s);
+  else if (auto d = std::get_if<double>(&v))
+    o << format_double(*d);
+  else if (auto b = std::get_if<bool>(&v))
+    o << (*b ? "true" : "false");
   else {
     o << '[';
     const auto& l = std::get<std::vector<double>>(v);
@@ -191,7 +417,8 @@ void check_value(const KeySpec& k, const SceneValue& v) {
   if (k.type == Type::kString) {
     const auto& s = std::get<std::string>(v);
     if (!plain_utf8(s))
-      throw SceneError("scene key '" + std::string(k.key) + "': a string must be valid UTF-8 without control characters");
+      throw SceneError("scene key '" + std::string(k.key) +
+                       "': a string must be valid UTF-8 without control characters");
     if (!k.allowed.empty() && std::find(k.allowed.begin(), k.allowed.end(), s) == k.allowed.end())
       fail("allowed values are " + join(k.allowed));
     return;
@@ -247,7 +474,9 @@ std::string absolute_path(const std::string& path, const std::filesystem::path& 
 
 /// flow.capillary_after: pairs (T_i, Ca_i), T_i > 0 increasing, Ca_i > 0.
 void check_capillary_schedule(const std::vector<double>& v) {
-  auto fail = [&](const std::string& why) { throw SceneError("scene key 'flow.capillary_after' = " + show(v) + ": " + why); };
+  auto fail = [&](const std::string& why) {
+    throw SceneError("scene key 'flow.capillary_after' = " + show(v) + ": " + why);
+  };
   if (v.size() % 2) fail("expected pairs [T1, Ca1, T2, Ca2, ...] (an even number of values)");
   for (size_t i = 0; i < v.size(); i += 2) {
     if (!(v[i] > (i ? v[i - 2] : 0.0))) fail("the times must be > 0 and increasing");
@@ -265,14 +494,18 @@ T get(const std::map<std::string, SceneValue>& m, const std::string& key) {
 void check_file_shape(const std::map<std::string, SceneValue>& m) {
   const bool file = get<std::string>(m, "capsule.shape") == "file";
   const std::string& path = get<std::string>(m, "capsule.mesh_file");
-  if (file && path.empty()) throw SceneError("scene key 'capsule.mesh_file' is empty: capsule.shape = \"file\" needs the path of a mesh file");
+  if (file && path.empty())
+    throw SceneError("scene key 'capsule.mesh_file' is empty: capsule.shape = \"file\" needs the path of a mesh file");
   if (!file && !path.empty())
-    throw SceneError("scene key 'capsule.mesh_file' = \"" + path + "\": only used with capsule.shape = \"file\"; set the shape or remove the key");
+    throw SceneError("scene key 'capsule.mesh_file' = \"" + path +
+                     "\": only used with capsule.shape = \"file\"; set the shape or remove the key");
   if (!file && get<std::string>(m, "capsule.mesh_scaling") != "equal-volume")
-    throw SceneError("scene key 'capsule.mesh_scaling' = " + show(m.at("capsule.mesh_scaling")) + ": only used with capsule.shape = \"file\"");
+    throw SceneError("scene key 'capsule.mesh_scaling' = " + show(m.at("capsule.mesh_scaling")) +
+                     ": only used with capsule.shape = \"file\"");
   if (!file) return;
   if (get<std::string>(m, "mesh.element") != "p1")
-    throw SceneError("scene key 'mesh.element' = " + show(m.at("mesh.element")) + ": capsule.shape = \"file\" reads flat P1 triangles; use \"p1\"");
+    throw SceneError("scene key 'mesh.element' = " + show(m.at("mesh.element")) +
+                     ": capsule.shape = \"file\" reads flat P1 triangles; use \"p1\"");
   for (const char* key : {"mesh.subdivisions", "mesh.base"})
     if (!(m.at(key) == find_spec(key)->default_value))
       throw SceneError("scene key '" + std::string(key) + "' = " + show(m.at(key)) +
@@ -299,13 +532,16 @@ SceneConfig SceneConfig::from_toml(const std::string& text, const std::string& o
     root = toml::parse(text, origin);
   } catch (const toml::parse_error& e) {
     std::ostringstream m;
-    m << origin << ":" << e.source().begin.line << ":" << e.source().begin.column << ": TOML syntax error: " << e.description();
+    m << origin << ":" << e.source().begin.line << ":" << e.source().begin.column
+      << ": TOML syntax error: " << e.description();
     throw SceneError(m.str());
   }
   for (const auto& [tname, tnode] : root) {
     const std::string table(tname.str());
     const auto* tab = tnode.as_table();
-    if (!tab) throw SceneError(origin + ": top-level key '" + table + "' must be a table ([" + table + "]); " + known_keys_hint(table + "."));
+    if (!tab)
+      throw SceneError(origin + ": top-level key '" + table + "' must be a table ([" + table + "]); " +
+                       known_keys_hint(table + "."));
     for (const auto& [kname, knode] : *tab) {
       const std::string key = table + "." + std::string(kname.str());
       const KeySpec* k = find_spec(key);
@@ -359,43 +595,53 @@ void SceneConfig::validate() const {
   auto fail = [](const std::string& s) { throw SceneError(s); };
   if (get<std::string>(m, "flow.kind") == "linear") {
     const auto g = get<std::vector<double>>(m, "flow.gradient");
-    if (g.size() != 9) fail("scene key 'flow.gradient' = " + show(g) + ": flow.kind = \"linear\" needs 9 values (row-major 3x3)");
+    if (g.size() != 9)
+      fail("scene key 'flow.gradient' = " + show(g) + ": flow.kind = \"linear\" needs 9 values (row-major 3x3)");
     const double tr = g[0] + g[4] + g[8];
     double scale = 1.0;
     for (double x : g) scale = std::max(scale, std::abs(x));
-    if (std::abs(tr) > 1e-12 * scale) fail("scene key 'flow.gradient': must be traceless (incompressible flow), trace = " + show(tr));
+    if (std::abs(tr) > 1e-12 * scale)
+      fail("scene key 'flow.gradient': must be traceless (incompressible flow), trace = " + show(tr));
   }
   check_capillary_schedule(get<std::vector<double>>(m, "flow.capillary_after"));
   if (get<std::string>(m, "capsule.shape") != "spheroid" && get<double>(m, "capsule.aspect_ratio") != 1.0)
-    fail("scene key 'capsule.aspect_ratio' = " + show(m.at("capsule.aspect_ratio")) + ": only used with capsule.shape = \"spheroid\"; set the shape or remove the key");
+    fail("scene key 'capsule.aspect_ratio' = " + show(m.at("capsule.aspect_ratio")) +
+         ": only used with capsule.shape = \"spheroid\"; set the shape or remove the key");
   check_file_shape(m);
   if (get<std::string>(m, "capsule.reference") != "spheroid" && get<double>(m, "capsule.reference_aspect_ratio") != 1.0)
-    fail("scene key 'capsule.reference_aspect_ratio' = " + show(m.at("capsule.reference_aspect_ratio")) + ": only used with capsule.reference = \"spheroid\"; set the reference or remove the key");
+    fail("scene key 'capsule.reference_aspect_ratio' = " + show(m.at("capsule.reference_aspect_ratio")) +
+         ": only used with capsule.reference = \"spheroid\"; set the reference or remove the key");
   if (get<std::string>(m, "wall.model") == "shell" && get<double>(m, "wall.poisson") > 0.5)
     fail("scene key 'wall.poisson' = " + show(m.at("wall.poisson")) + ": the shell's Poisson ratio must be <= 0.5");
   for (const char* side : {"solvers.fluid", "solvers.shell"}) {
     const auto& s = get<std::string>(m, side);
     if (s != "spawn" && s != "stub" && s.rfind("tcp://", 0) != 0 && s.rfind("ipc://", 0) != 0)
-      fail("scene key '" + std::string(side) + "' = \"" + s + "\": allowed values are \"spawn\", \"stub\", \"tcp://HOST:PORT\" or \"ipc://PATH\"");
+      fail("scene key '" + std::string(side) + "' = \"" + s +
+           "\": allowed values are \"spawn\", \"stub\", \"tcp://HOST:PORT\" or \"ipc://PATH\"");
   }
   const bool client_key = !get<std::string>(m, "solvers.client_secret_key").empty();
   bool any_server_key = false;
-  for (const auto& [side, key] : {std::pair{"solvers.fluid", "solvers.fluid_public_key"}, std::pair{"solvers.shell", "solvers.shell_public_key"}}) {
+  for (const auto& [side, key] : {std::pair{"solvers.fluid", "solvers.fluid_public_key"},
+                                  std::pair{"solvers.shell", "solvers.shell_public_key"}}) {
     if (get<std::string>(m, key).empty()) continue;
     any_server_key = true;
     const auto& target = get<std::string>(m, side);
     if (target == "spawn" || target == "stub")
       fail("scene key '" + std::string(key) + "': CURVE is for a remote endpoint, but " + side + " = \"" + target +
            "\" (spawned servers use a private ipc socket)");
-    if (!client_key) fail("scene key '" + std::string(key) + "' needs solvers.client_secret_key (the client's own secret key file)");
+    if (!client_key)
+      fail("scene key '" + std::string(key) + "' needs solvers.client_secret_key (the client's own secret key file)");
   }
   if (client_key && !any_server_key)
     fail("scene key 'solvers.client_secret_key' needs solvers.fluid_public_key or solvers.shell_public_key");
   if (get<std::string>(m, "mesh.element") == "p2" && get<std::string>(m, "wall.model") != "membrane")
-    fail("scene key 'mesh.element' = \"p2\": curved P2 elements are for wall.model = \"membrane\"; the shell uses \"p1\" (MITC3)");
+    fail(
+        "scene key 'mesh.element' = \"p2\": curved P2 elements are for wall.model = \"membrane\"; the shell uses "
+        "\"p1\" (MITC3)");
   if (get<std::string>(m, "mesh.element") == "p2" && get<std::string>(m, "wall.mass_matrix") != "consistent" &&
       get<std::string>(m, "wall.mass_matrix") != "default")
-    fail("scene key 'wall.mass_matrix' = " + show(m.at("wall.mass_matrix")) + ": diagonal mass matrices are P1 only; use \"consistent\" with mesh.element = \"p2\"");
+    fail("scene key 'wall.mass_matrix' = " + show(m.at("wall.mass_matrix")) +
+         ": diagonal mass matrices are P1 only; use \"consistent\" with mesh.element = \"p2\"");
 }
 
 /// The typed value of a validated choice key.
@@ -479,12 +725,14 @@ std::string SceneConfig::to_toml() const {
     }
     o << key.substr(key.find('.') + 1) << " = ";
     const SceneValue& v = values_.at(key);
-    if (k.type == Type::kInteger) o << static_cast<long long>(std::get<double>(v));
+    if (k.type == Type::kInteger)
+      o << static_cast<long long>(std::get<double>(v));
     else if (const double* d = std::get_if<double>(&v)) {
       std::string s = format_double(*d);
       if (s.find_first_of(".eEn") == std::string::npos) s += ".0";  // keep it a TOML float
       o << s;
-    } else o << show(v);
+    } else
+      o << show(v);
     o << "  # " << k.doc << "\n";
   }
   return o.str();

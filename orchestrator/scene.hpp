@@ -24,13 +24,13 @@ using SceneValue = std::variant<std::string, double, bool, std::vector<double>>;
 /// Typed view of a validated scene (what the run uses).
 struct Scene {
   struct {
-    std::string shape = "sphere";  ///< initial shape: "sphere" | "spheroid" | "rbc" | "file"
-    double aspect_ratio = 1.0;     ///< a/b
-    double orientation_deg = 0.0;  ///< ζ0 about e_x
-    std::string reference = "initial";   ///< stress-free shape: "initial" | "sphere" | "spheroid"
-    double reference_aspect_ratio = 1.0;  ///< a/b of the reference spheroid
-    double prestress = 0.0;               ///< α_p: initial = (1 + α_p) × capsule.shape
-    std::string mesh_file;                ///< shape "file": the mesh's path (absolute once loaded from a file)
+    std::string shape = "sphere";               ///< initial shape: "sphere" | "spheroid" | "rbc" | "file"
+    double aspect_ratio = 1.0;                  ///< a/b
+    double orientation_deg = 0.0;               ///< ζ0 about e_x
+    std::string reference = "initial";          ///< stress-free shape: "initial" | "sphere" | "spheroid"
+    double reference_aspect_ratio = 1.0;        ///< a/b of the reference spheroid
+    double prestress = 0.0;                     ///< α_p: initial = (1 + α_p) × capsule.shape
+    std::string mesh_file;                      ///< shape "file": the mesh's path (absolute once loaded from a file)
     std::string mesh_scaling = "equal-volume";  ///< shape "file": "equal-volume" | "none"
   } capsule;
   struct {
@@ -54,14 +54,14 @@ struct Scene {
     std::vector<double> gradient;  ///< 9 values, linear
     double centerline_velocity = 1.0;
     double tube_radius = 10.0;
-    double stop_at = 0.0;                  ///< far flow off from this time on (0 = never)
+    double stop_at = 0.0;                 ///< far flow off from this time on (0 = never)
     std::vector<double> capillary_after;  ///< [T1, Ca1, T2, Ca2, ...]: Ca_s = Ca_i from T_i on
   } flow;
   struct {
     std::string integrator = "adaptive-rkc2";
     double dt = 0.0;  ///< 0 = automatic from the stability limit
     double t_end = 10.0;
-    double tolerance = 0.0;  ///< 0: tied to the mesh (orchestrator/time_stepper.hpp, step_tolerance)
+    double tolerance = 0.0;            ///< 0: tied to the mesh (orchestrator/time_stepper.hpp, step_tolerance)
     std::string on_failure = "halve";  ///< "stop" | "halve"
     double max_volume_error = 0.05;
     bool volume_correction = true;

@@ -1,5 +1,5 @@
-// The orchestrator's view of the two solvers (docs/architecture.md: kernels, services, servers, the orchestrator): one interface per side.
-// Implementations: a remote server over the capsim.v1 protocol (spawned child or endpoint,
+// The orchestrator's view of the two solvers (docs/architecture.md: kernels, services, servers, the orchestrator): one
+// interface per side. Implementations: a remote server over the capsim.v1 protocol (spawned child or endpoint,
 // remote_side.hpp) and in-process stubs (stub_sides.hpp). The time integrator sees only
 // v = velocity(x, t) built from these and never knows which is behind it.
 // Convention: loads q are by the fluids on the wall (Eq. 2.62); arrays #nodes×3 node-major.
@@ -55,8 +55,7 @@ class FluidSide {
   virtual ~FluidSide() = default;
   virtual void setup(const FluidSetupData& data) = 0;
   /// Throws SideError.
-  virtual FluidOutput evaluate(double t, const geo::Points& X, const geo::Points& q,
-                               const geo::Points& warm_start) = 0;
+  virtual FluidOutput evaluate(double t, const geo::Points& X, const geo::Points& q, const geo::Points& warm_start) = 0;
   virtual std::string describe() const = 0;
   /// Server restarts so far (0 for in-process sides).
   virtual int restarts() const { return 0; }
@@ -74,8 +73,8 @@ struct WallSetupData {
 };
 
 struct WallOutput {
-  geo::Points load;            ///< #nodes×3 q
-  std::vector<double> state;   ///< opaque, sent back next time
+  geo::Points load;           ///< #nodes×3 q
+  std::vector<double> state;  ///< opaque, sent back next time
   double energy = 0.0, tension_min = 0.0, tension_max = 0.0;
   int newton_iterations = 0;
   Eigen::VectorXd node_tension_min, node_tension_max;  ///< #nodes or empty

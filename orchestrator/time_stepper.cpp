@@ -14,7 +14,8 @@ namespace capsim::orch {
 double automatic_dt(const Scene& s, const geo::Mesh& mesh, const StepperOptions& o) {
   const double dx = geo::mean_edge_length(mesh.X, mesh.T);  // Δx of Eq. 3.1 / Table 3.1
   double dt = o.stability_fraction * dx * s.flow.capillary;
-  if (s.solvers.wall_physics != protocol::WallPhysics::kFiniteElement || s.time.integrator == "rkc2") dt = o.accuracy_travel * dx;
+  if (s.solvers.wall_physics != protocol::WallPhysics::kFiniteElement || s.time.integrator == "rkc2")
+    dt = o.accuracy_travel * dx;
   dt = std::min(dt, s.output.every);
   // Land exactly on the output grid: an integer number of steps per output interval.
   const double n = std::ceil(s.output.every / dt - o.grid_tolerance);

@@ -102,7 +102,8 @@ PrivateSocketDir::~PrivateSocketDir() {
 }
 
 std::string PrivateSocketDir::endpoint(const std::string& tag) const {
-  if (tag.empty() || tag.find('/') != std::string::npos) throw std::invalid_argument("socket tag '" + tag + "' is not a file name");
+  if (tag.empty() || tag.find('/') != std::string::npos)
+    throw std::invalid_argument("socket tag '" + tag + "' is not a file name");
   return "ipc://" + path_ + "/" + tag + ".sock";
 }
 

@@ -17,8 +17,7 @@ using ErrorCode = capsim::v1::Error::Code;
 /// Thrown by validation and services; the server loop turns it into an Error reply.
 class RequestError : public std::runtime_error {
  public:
-  RequestError(ErrorCode code, const std::string& message)
-      : std::runtime_error(message), code_(code) {}
+  RequestError(ErrorCode code, const std::string& message) : std::runtime_error(message), code_(code) {}
   ErrorCode code() const { return code_; }
 
  private:

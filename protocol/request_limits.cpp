@@ -56,8 +56,8 @@ void check_double(double v, const std::string& name, int index = -1) {
 void require_session_id(const Envelope& request) {
   if (request.session_id().size() > kMaxSessionIdBytes)
     throw RequestError(E::BAD_ARGUMENT, "session_id of " + std::to_string(request.session_id().size()) +
-                                            " bytes is longer than the limit of " +
-                                            std::to_string(kMaxSessionIdBytes) + " bytes");
+                                            " bytes is longer than the limit of " + std::to_string(kMaxSessionIdBytes) +
+                                            " bytes");
 }
 
 void require_known_enums(const Message& m, const std::string& path) {
@@ -73,8 +73,8 @@ void require_known_enums(const Message& m, const std::string& path) {
 void require_solver_limits(double tolerance, uint32_t max_iterations, const std::string& what) {
   if (tolerance != 0.0 && !(tolerance >= kMinSolverTolerance && std::isfinite(tolerance))) {
     std::ostringstream m;
-    m << what << ".tolerance = " << tolerance << ": must be 0 (the server default) or in ["
-      << kMinSolverTolerance << ", 1)";
+    m << what << ".tolerance = " << tolerance << ": must be 0 (the server default) or in [" << kMinSolverTolerance
+      << ", 1)";
     throw RequestError(E::BAD_ARGUMENT, m.str());
   }
   if (max_iterations > kMaxSolverIterations)

@@ -41,7 +41,8 @@ void ServerCli::add_options(CLI::App& app) {
                "with --allow-remote: serve other machines without authentication or encryption");
   app.add_option("--curve-secret", curve_secret_file, "file with this server's CURVE secret key (capsim keygen)");
   app.add_option("--curve-allow", curve_allow_file, "file of authorised client CURVE public keys, one per line");
-  app.add_option("--ready-fd", ready_fd, "after binding, write 'listening on ENDPOINT' to this file descriptor and close it")
+  app.add_option("--ready-fd", ready_fd,
+                 "after binding, write 'listening on ENDPOINT' to this file descriptor and close it")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--threads", threads, "OpenMP threads for the solver (0 = all cores)")->check(CLI::NonNegativeNumber);
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, off")

@@ -28,7 +28,8 @@ class SessionCache {
   void put(const std::string& id, std::unique_ptr<Session> s, size_t bytes = 0) {
     if (id.empty()) throw RequestError(capsim::v1::Error::BAD_ARGUMENT, "session_id must not be empty");
     if (id.size() > kMaxSessionIdBytes)
-      throw RequestError(capsim::v1::Error::BAD_ARGUMENT, "session_id longer than " + std::to_string(kMaxSessionIdBytes) + " bytes");
+      throw RequestError(capsim::v1::Error::BAD_ARGUMENT,
+                         "session_id longer than " + std::to_string(kMaxSessionIdBytes) + " bytes");
     erase(id);
     sessions_[id] = {std::move(s), id.size() + bytes};
     bytes_ += id.size() + bytes;
@@ -39,9 +40,8 @@ class SessionCache {
   Session& get(const std::string& id, const char* setup_name) const {
     const auto it = sessions_.find(id);
     if (it == sessions_.end())
-      throw RequestError(capsim::v1::Error::NO_SESSION,
-                         "no setup for session '" + id + "': send " + setup_name +
-                             " first (a server forgets its sessions when it restarts)");
+      throw RequestError(capsim::v1::Error::NO_SESSION, "no setup for session '" + id + "': send " + setup_name +
+                                                            " first (a server forgets its sessions when it restarts)");
     return *it->second.first;
   }
 

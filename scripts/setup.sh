@@ -10,7 +10,8 @@
 #                              Snakemake, Slurm + munge for the one-node cluster of the
 #                              Slurm sweep test (tests/python/test_sweep_slurm.py), and VTK's
 #                              Python reader (python3-vtk9) that reads capsim's .vtp files
-#                              back (tests/unit/io/test_vtk_writer.cpp)
+#                              back (tests/unit/io/test_vtk_writer.cpp), and clang-format for
+#                              the `format` test (scripts/format.sh --check)
 set -euo pipefail
 
 PACKAGES=(
@@ -25,7 +26,7 @@ PACKAGES=(
   iproute2
 )
 SWEEP_PACKAGES=(snakemake)
-TEST_PACKAGES=(clang libclang-rt-14-dev llvm-14 "${SWEEP_PACKAGES[@]}" slurm-wlm munge python3-vtk9)
+TEST_PACKAGES=(clang clang-format libclang-rt-14-dev llvm-14 "${SWEEP_PACKAGES[@]}" slurm-wlm munge python3-vtk9)
 if [ "${1:-}" = "--test" ]; then
   PACKAGES+=("${TEST_PACKAGES[@]}")
 elif [ "${1:-}" = "--sweep" ]; then

@@ -15,9 +15,9 @@
 namespace capsim::wall {
 
 struct ShellModel {
-  Eigen::MatrixX3d X;                ///< #nodes×3 reference mid-surface positions
-  Eigen::MatrixX3i triangles;        ///< #elements×3 node indices
-  std::vector<DirectorFrame> frames; ///< #nodes director frames
+  Eigen::MatrixX3d X;                 ///< #nodes×3 reference mid-surface positions
+  Eigen::MatrixX3i triangles;         ///< #elements×3 node indices
+  std::vector<DirectorFrame> frames;  ///< #nodes director frames
   Mitc3Material material;
   int num_nodes() const { return static_cast<int>(X.rows()); }
   int num_dofs() const { return 5 * num_nodes(); }
@@ -37,13 +37,16 @@ struct DofConstraints {
   std::vector<bool> fixed;  ///< num_dofs
   Eigen::VectorXd value;    ///< num_dofs prescribed values (read where fixed)
   explicit DofConstraints(int num_dofs) : fixed(num_dofs, false), value(Eigen::VectorXd::Zero(num_dofs)) {}
-  void fix(int dof, double v = 0.0) { fixed.at(dof) = true; value(dof) = v; }
+  void fix(int dof, double v = 0.0) {
+    fixed.at(dof) = true;
+    value(dof) = v;
+  }
   int num_free() const;
 };
 
 struct LinearSolveResult {
-  Eigen::VectorXd u;     ///< num_dofs, fixed entries equal the prescribed values
-  SparseStatus status;   ///< CHOLMOD outcome (not SPD: a mechanism left unconstrained)
+  Eigen::VectorXd u;    ///< num_dofs, fixed entries equal the prescribed values
+  SparseStatus status;  ///< CHOLMOD outcome (not SPD: a mechanism left unconstrained)
   int free_dofs = 0;
 };
 

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   if (benchmark.selected()) return benchmark.run();
   if (cli.threads > 0) omp_set_num_threads(cli.threads);
-  capsim::wall::WallService service({.max_session_bytes = limits.session_cache_bytes(), .deadline_s = limits.deadline_s});
+  capsim::wall::WallService service(
+      {.max_session_bytes = limits.session_cache_bytes(), .deadline_s = limits.deadline_s});
   return cli.run([&](const capsim::protocol::Envelope& r) { return service.handle(r); }, service.capabilities());
 }

@@ -92,8 +92,7 @@ std::vector<double> assemble_consistent_mass(const MassPattern& pattern, const g
 }
 
 std::vector<double> assemble_consistent_mass_p2(const MassPattern& pattern, const geo::Points& X,
-                                                const geo::Triangles& T,
-                                                const geo::TriangleRule& rule) {
+                                                const geo::Triangles& T, const geo::TriangleRule& rule) {
   if (X.rows() != pattern.n || pattern.nodes_per_element != 6 || T.cols() != 6 ||
       static_cast<size_t>(T.rows()) * 36 != pattern.slots.size()) {
     throw std::invalid_argument("assemble_consistent_mass_p2: sizes do not match the P2 pattern");
@@ -129,8 +128,7 @@ Eigen::VectorXd assemble_voronoi_mass(const geo::Points& X, const geo::Triangles
   std::vector<Eigen::Vector3d> part(ne);
 #pragma omp parallel for schedule(static) if (ne >= 4096)
   for (int e = 0; e < ne; ++e) {
-    const Eigen::Vector3d x[3] = {X.row(T(e, 0)).transpose(), X.row(T(e, 1)).transpose(),
-                                  X.row(T(e, 2)).transpose()};
+    const Eigen::Vector3d x[3] = {X.row(T(e, 0)).transpose(), X.row(T(e, 1)).transpose(), X.row(T(e, 2)).transpose()};
     const double area = 0.5 * (x[1] - x[0]).cross(x[2] - x[0]).norm();
     Eigen::Vector3d d;  // d(k) = (x_{k+1} − x_k)·(x_{k+2} − x_k), > 0 iff angle k is acute
     for (int k = 0; k < 3; ++k) d(k) = (x[(k + 1) % 3] - x[k]).dot(x[(k + 2) % 3] - x[k]);
@@ -139,8 +137,7 @@ Eigen::VectorXd assemble_voronoi_mass(const geo::Points& X, const geo::Triangles
       // cot of the angle at vertex k = d(k) / (2A); part of P: (|PR|² cot Q + |PQ|² cot R)/8.
       for (int k = 0; k < 3; ++k) {
         const int q = (k + 1) % 3, r = (k + 2) % 3;
-        a(k) = ((x[k] - x[r]).squaredNorm() * d(q) + (x[k] - x[q]).squaredNorm() * d(r)) /
-               (16.0 * area);
+        a(k) = ((x[k] - x[r]).squaredNorm() * d(q) + (x[k] - x[q]).squaredNorm() * d(r)) / (16.0 * area);
       }
     } else {
       for (int k = 0; k < 3; ++k) a(k) = d(k) < 0.0 ? 0.5 * area : 0.25 * area;
@@ -154,8 +151,7 @@ Eigen::VectorXd assemble_voronoi_mass(const geo::Points& X, const geo::Triangles
   return m;
 }
 
-Eigen::SparseMatrix<double> consistent_mass_matrix(const geo::Points& X,
-                                                   const geo::Triangles& T) {
+Eigen::SparseMatrix<double> consistent_mass_matrix(const geo::Points& X, const geo::Triangles& T) {
   if (T.cols() == 6) {
     std::vector<Eigen::Triplet<double>> trip;
     const geo::TriangleRule& rule = geo::dunavant(6);
@@ -163,7 +159,8 @@ Eigen::SparseMatrix<double> consistent_mass_matrix(const geo::Points& X,
       Eigen::Matrix<double, 3, 6> x;
       for (int a = 0; a < 6; ++a) x.col(a) = X.row(T(e, a)).transpose();
       const Eigen::Matrix<double, 6, 6> Me = p2_mass(rule, x);
-      for (int a = 0; a < 6; ++a) for (int b = 0; b < 6; ++b) trip.emplace_back(T(e, a), T(e, b), Me(a, b));
+      for (int a = 0; a < 6; ++a)
+        for (int b = 0; b < 6; ++b) trip.emplace_back(T(e, a), T(e, b), Me(a, b));
     }
     Eigen::SparseMatrix<double> M(X.rows(), X.rows());
     M.setFromTriplets(trip.begin(), trip.end());

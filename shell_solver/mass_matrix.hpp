@@ -35,13 +35,11 @@ MassPattern make_mass_pattern(const geo::Triangles& T, int num_nodes);
 
 /// P1 consistent mass values (nnz, matching `pattern.row_ind`) at positions `X` (#nodes×3).
 /// Deterministic: element areas in parallel, accumulation in element order.
-std::vector<double> assemble_consistent_mass(const MassPattern& pattern, const geo::Points& X,
-                                             const geo::Triangles& T);
+std::vector<double> assemble_consistent_mass(const MassPattern& pattern, const geo::Points& X, const geo::Triangles& T);
 
 /// P2 consistent mass values on the curved elements of X (#nodes×3), T #elements×6, by `rule`.
 std::vector<double> assemble_consistent_mass_p2(const MassPattern& pattern, const geo::Points& X,
-                                                const geo::Triangles& T,
-                                                const geo::TriangleRule& rule);
+                                                const geo::Triangles& T, const geo::TriangleRule& rule);
 
 /// Lumped (row-sum) P1 mass: node area A_i = Σ_{e ∋ i} A_e / 3, #nodes.
 Eigen::VectorXd assemble_lumped_mass(const geo::Points& X, const geo::Triangles& T);
@@ -54,7 +52,6 @@ Eigen::VectorXd assemble_voronoi_mass(const geo::Points& X, const geo::Triangles
 
 /// The consistent mass as a full symmetric Eigen matrix (tests, diagnostics): P1 for 3-column
 /// T, P2 (Dunavant degree 6) for 6-column T.
-Eigen::SparseMatrix<double> consistent_mass_matrix(const geo::Points& X,
-                                                   const geo::Triangles& T);
+Eigen::SparseMatrix<double> consistent_mass_matrix(const geo::Points& X, const geo::Triangles& T);
 
 }  // namespace capsim::wall

@@ -51,9 +51,9 @@ struct MembraneSolver::Impl {
   geo::Triangles T;
   int n = 0;
   int order = 1;
-  int k = 3;  // nodes per element
-  std::vector<P1Reference> refs;    // order 1
-  std::vector<P2Reference> refs2;   // order 2
+  int k = 3;                       // nodes per element
+  std::vector<P1Reference> refs;   // order 1
+  std::vector<P2Reference> refs2;  // order 2
   const geo::TriangleRule* rule = nullptr;
   // Node → (element, local index) incidence, in element order: fixed-order gathers.
   std::vector<int> inc_ptr;
@@ -92,8 +92,7 @@ MembraneSolver::MembraneSolver(const geo::Mesh& reference, const MembraneOptions
   if (p1) {
     m.refs.resize(ne);
     for (int e = 0; e < ne; ++e) {
-      m.refs[e] = make_p1_reference(reference.X.row(m.T(e, 0)).transpose(),
-                                    reference.X.row(m.T(e, 1)).transpose(),
+      m.refs[e] = make_p1_reference(reference.X.row(m.T(e, 0)).transpose(), reference.X.row(m.T(e, 1)).transpose(),
                                     reference.X.row(m.T(e, 2)).transpose());
     }
   } else {
@@ -106,7 +105,8 @@ MembraneSolver::MembraneSolver(const geo::Mesh& reference, const MembraneOptions
     }
   }
   m.inc_ptr.assign(m.n + 1, 0);
-  for (int e = 0; e < ne; ++e) for (int a = 0; a < m.k; ++a) ++m.inc_ptr[m.T(e, a) + 1];
+  for (int e = 0; e < ne; ++e)
+    for (int a = 0; a < m.k; ++a) ++m.inc_ptr[m.T(e, a) + 1];
   for (int i = 0; i < m.n; ++i) {
     if (m.inc_ptr[i + 1] == 0) {  // still a count here: a node no element uses has no mass
       throw std::invalid_argument("MembraneSolver: node " + std::to_string(i) + " belongs to no element");
@@ -141,8 +141,8 @@ int MembraneSolver::num_elements() const { return static_cast<int>(impl_->T.rows
 MembraneResult MembraneSolver::evaluate(const geo::Points& X) const {
   const Impl& m = *impl_;
   if (X.rows() != m.n) {
-    throw std::invalid_argument("MembraneSolver::evaluate: X has " + std::to_string(X.rows()) +
-                                " rows, the mesh " + std::to_string(m.n) + " nodes");
+    throw std::invalid_argument("MembraneSolver::evaluate: X has " + std::to_string(X.rows()) + " rows, the mesh " +
+                                std::to_string(m.n) + " nodes");
   }
   MembraneResult r;
   auto fail = [&r](std::string message) {
@@ -161,9 +161,8 @@ MembraneResult MembraneSolver::evaluate(const geo::Points& X) const {
   if (m.order == 1) {
 #pragma omp parallel for schedule(static) if (ne >= kParallelMin)
     for (int e = 0; e < ne; ++e) {
-      const P1MembraneResponse r1 = evaluate_p1_membrane(
-          m.refs[e], m.law, X.row(m.T(e, 0)).transpose(), X.row(m.T(e, 1)).transpose(),
-          X.row(m.T(e, 2)).transpose());
+      const P1MembraneResponse r1 = evaluate_p1_membrane(m.refs[e], m.law, X.row(m.T(e, 0)).transpose(),
+                                                         X.row(m.T(e, 1)).transpose(), X.row(m.T(e, 2)).transpose());
       el[e] = {r1.energy, r1.tension_min, r1.tension_max, r1.area, {}};
       el[e].gradient.leftCols<3>() = r1.gradient;
     }
@@ -184,8 +183,8 @@ MembraneResult MembraneSolver::evaluate(const geo::Points& X) const {
     const auto& x = el[e];
     if (!(x.area > 0.0) || !std::isfinite(x.energy) || !x.gradient.leftCols(m.k).allFinite() ||
         !std::isfinite(x.tension_min) || !std::isfinite(x.tension_max)) {
-      return fail("degenerate or non-finite element " + std::to_string(e) +
-                  " (current area " + std::to_string(x.area) + ")");
+      return fail("degenerate or non-finite element " + std::to_string(e) + " (current area " + std::to_string(x.area) +
+                  ")");
     }
     r.energy += x.energy;
     r.element_tension_min(e) = x.tension_min;
@@ -216,15 +215,13 @@ MembraneResult MembraneSolver::evaluate(const geo::Points& X) const {
   }
 
   if (m.options.lumped_mass) {
-    const Eigen::VectorXd ml = m.options.lumping == MassLumping::kVoronoi
-                                   ? assemble_voronoi_mass(X, m.T)
-                                   : assemble_lumped_mass(X, m.T);
+    const Eigen::VectorXd ml =
+        m.options.lumping == MassLumping::kVoronoi ? assemble_voronoi_mass(X, m.T) : assemble_lumped_mass(X, m.T);
     if (!(ml.minCoeff() > 0.0)) return fail("lumped mass has a non-positive node area");
     r.load = r.internal_force.array().colwise() / ml.array();
   } else {
-    const std::vector<double> values = m.order == 1
-                                           ? assemble_consistent_mass(m.pattern, X, m.T)
-                                           : assemble_consistent_mass_p2(m.pattern, X, m.T, *m.rule);
+    const std::vector<double> values = m.order == 1 ? assemble_consistent_mass(m.pattern, X, m.T)
+                                                    : assemble_consistent_mass_p2(m.pattern, X, m.T, *m.rule);
     const Eigen::MatrixXd rhs = r.internal_force;  // column-major n×3
     Eigen::MatrixXd q;
     std::lock_guard<std::mutex> lock(m.mutex);

@@ -1,8 +1,8 @@
 // Membrane wall (no bending), seed section 2.2 and 3.3: discrete strain energy
-// W(x) = Σ_e ∫ w_s dS0 on P1 flat or P2 curved triangles (mesh order 1 or 2), nodal internal force F = ∂W/∂x, and the load
-// q solving M q = F with M the consistent mass matrix of the CURRENT surface (Eq. 2.19).
-// Sign convention: q is the load exerted BY the fluids ON the wall: an inflated capsule has q
-// pointing outward (q = p n, p = 2T/λ for a sphere, Eq. 4.2–4.5). Units: G_s = 1/Ca_s.
+// W(x) = Σ_e ∫ w_s dS0 on P1 flat or P2 curved triangles (mesh order 1 or 2), nodal internal force F = ∂W/∂x, and the
+// load q solving M q = F with M the consistent mass matrix of the CURRENT surface (Eq. 2.19). Sign convention: q is the
+// load exerted BY the fluids ON the wall: an inflated capsule has q pointing outward (q = p n, p = 2T/λ for a sphere,
+// Eq. 4.2–4.5). Units: G_s = 1/Ca_s.
 #pragma once
 
 #include <Eigen/Core>
@@ -23,12 +23,12 @@ enum class MassLumping {
 
 struct MembraneOptions {
   Law law = Law::kNeoHookean;
-  double shear_modulus = 1.0;  ///< G_s (= 1/Ca_s in the dimensionless problem)
-  double skalak_c = 1.0;       ///< C of the Skalak law, > −1/2
-  double poisson = 0.5;        ///< ν_s of the generalized Hooke law, in (−1, 1)
-  bool lumped_mass = false;    ///< diagonal (lumped) M instead of the consistent one
+  double shear_modulus = 1.0;                  ///< G_s (= 1/Ca_s in the dimensionless problem)
+  double skalak_c = 1.0;                       ///< C of the Skalak law, > −1/2
+  double poisson = 0.5;                        ///< ν_s of the generalized Hooke law, in (−1, 1)
+  bool lumped_mass = false;                    ///< diagonal (lumped) M instead of the consistent one
   MassLumping lumping = MassLumping::kRowSum;  ///< which diagonal, when lumped_mass (P1 only)
-  int quadrature_degree = 6;   ///< P2 meshes: Dunavant degree (4, 5, 6) of the energy and mass rules
+  int quadrature_degree = 6;                   ///< P2 meshes: Dunavant degree (4, 5, 6) of the energy and mass rules
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };
@@ -40,13 +40,13 @@ enum class WallStatus { kOk, kNumericalFailure, kDeadlineExceeded };
 struct MembraneResult {
   WallStatus status = WallStatus::kOk;
   std::string message;
-  geo::Points load;               ///< #nodes×3 q, load per unit deformed area
-  double energy = 0.0;            ///< W = Σ ∫ w_s dS0
-  double tension_min = 0.0;       ///< min over elements of the smaller principal Cauchy tension
-  double tension_max = 0.0;       ///< max over elements of the larger principal Cauchy tension
-  Eigen::VectorXd node_tension_min;  ///< #nodes, area-weighted average of element values
-  Eigen::VectorXd node_tension_max;  ///< #nodes
-  geo::Points internal_force;        ///< #nodes×3 ∂W/∂x (= M q), the elastic nodal force
+  geo::Points load;                     ///< #nodes×3 q, load per unit deformed area
+  double energy = 0.0;                  ///< W = Σ ∫ w_s dS0
+  double tension_min = 0.0;             ///< min over elements of the smaller principal Cauchy tension
+  double tension_max = 0.0;             ///< max over elements of the larger principal Cauchy tension
+  Eigen::VectorXd node_tension_min;     ///< #nodes, area-weighted average of element values
+  Eigen::VectorXd node_tension_max;     ///< #nodes
+  geo::Points internal_force;           ///< #nodes×3 ∂W/∂x (= M q), the elastic nodal force
   Eigen::VectorXd element_tension_min;  ///< #elements T2 (smaller principal Cauchy tension;
                                         ///< P2: min over the element's integration points)
   Eigen::VectorXd element_tension_max;  ///< #elements T1 (P2: max over its points)

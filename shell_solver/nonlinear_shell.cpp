@@ -1,8 +1,8 @@
 #include "shell_solver/nonlinear_shell.hpp"
 
-#include <cmath>
 #include <Eigen/CholmodSupport>
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 namespace capsim::wall {
@@ -76,8 +76,8 @@ NewtonResult solve_newton(const ShellModel& model, ShellConfiguration& cur, cons
       if (map[d] >= 0) scale = std::max({scale, std::abs(f(d)), std::abs(A.internal_force(d))});
     res.residual = r.lpNorm<Eigen::Infinity>() / scale;
     res.iterations = it;
-    if (res.residual <= o.tolerance || (it > 0 && last_increment <= o.increment_tolerance &&
-                                        res.residual <= 1e3 * o.tolerance)) {
+    if (res.residual <= o.tolerance ||
+        (it > 0 && last_increment <= o.increment_tolerance && res.residual <= 1e3 * o.tolerance)) {
       res.converged = true;
       return res;
     }

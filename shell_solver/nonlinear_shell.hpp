@@ -15,15 +15,15 @@ namespace capsim::wall {
 
 /// Current configuration of a ShellModel.
 struct ShellConfiguration {
-  Eigen::MatrixX3d x;                ///< #nodes×3 current mid-surface positions
-  std::vector<DirectorFrame> frames; ///< #nodes current director frames
+  Eigen::MatrixX3d x;                 ///< #nodes×3 current mid-surface positions
+  std::vector<DirectorFrame> frames;  ///< #nodes current director frames
   /// The undeformed configuration of `model`.
   static ShellConfiguration reference(const ShellModel& model);
 };
 
 struct NonlinearAssembly {
   double energy = 0.0;
-  Eigen::VectorXd internal_force;   ///< num_dofs
+  Eigen::VectorXd internal_force;       ///< num_dofs
   Eigen::SparseMatrix<double> tangent;  ///< num_dofs², full symmetric storage, constant pattern
 };
 
@@ -34,19 +34,19 @@ NonlinearAssembly assemble_mitc3_nonlinear(const ShellModel& model, const ShellC
 void apply_increment(ShellConfiguration& cur, const Eigen::VectorXd& dq);
 
 struct NewtonOptions {
-  double tolerance = 1e-9;   ///< converged when ‖r_free‖∞ ≤ tolerance · max(|f_ext|, |f_int|)
+  double tolerance = 1e-9;  ///< converged when ‖r_free‖∞ ≤ tolerance · max(|f_ext|, |f_int|)
   /// or when the last increment ‖Δq‖∞ ≤ increment_tolerance (lengths scaled by the model size,
   /// rotations in radians) with ‖r_free‖ ≤ 1e3 · tolerance: the round-off floor of thin shells.
   double increment_tolerance = 1e-11;
   int max_iterations = 30;
-  void validate() const;     ///< throws std::invalid_argument
+  void validate() const;  ///< throws std::invalid_argument
 };
 
 struct NewtonResult {
   bool converged = false;
   int iterations = 0;
-  double residual = 0.0;     ///< final relative residual
-  SparseStatus status;       ///< sparse solver outcome of the last factorisation
+  double residual = 0.0;              ///< final relative residual
+  SparseStatus status;                ///< sparse solver outcome of the last factorisation
   int indefinite_factorizations = 0;  ///< iterates whose tangent was indefinite (solved by LDLᵀ)
   std::string message;
 };

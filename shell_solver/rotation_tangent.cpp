@@ -36,8 +36,7 @@ RotationTangent::RotationTangent(const geo::Triangles& T, int n) : T_(T) {
   }
 }
 
-void RotationTangent::assemble(const std::vector<Mitc3RotationResponse>& el, Eigen::VectorXd& R,
-                               bool with_tangent) {
+void RotationTangent::assemble(const std::vector<Mitc3RotationResponse>& el, Eigen::VectorXd& R, bool with_tangent) {
   R.setZero(K_.rows());
   double* value = K_.valuePtr();
   if (with_tangent) std::fill(value, value + K_.nonZeros(), 0.0);

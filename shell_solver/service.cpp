@@ -38,11 +38,13 @@ std::vector<std::string> WallService::capabilities() const {
 Envelope WallService::handle(const Envelope& request) {
   protocol::require_session_id(request);
   switch (request.body_case()) {
-    case Envelope::kShellSetup: return setup(request);
-    case Envelope::kShellEvaluate: return evaluate(request);
+    case Envelope::kShellSetup:
+      return setup(request);
+    case Envelope::kShellEvaluate:
+      return evaluate(request);
     default:
-      throw RequestError(E::BAD_MESSAGE, "the shell server does not handle '" +
-                                             protocol::body_name(request) + "' requests");
+      throw RequestError(E::BAD_MESSAGE,
+                         "the shell server does not handle '" + protocol::body_name(request) + "' requests");
   }
 }
 
@@ -51,7 +53,8 @@ void check_wall(const W& w) {
   auto bad = [](const std::string& m) { throw RequestError(E::BAD_ARGUMENT, m); };
   if (!(w.capillary() > 0) || !std::isfinite(w.capillary()))
     bad("wall.capillary must be > 0, got " + std::to_string(w.capillary()));
-  if (w.law() == W::SKALAK && !(w.skalak_c() > -0.5)) bad("wall.skalak_c must be > -1/2, got " + std::to_string(w.skalak_c()));
+  if (w.law() == W::SKALAK && !(w.skalak_c() > -0.5))
+    bad("wall.skalak_c must be > -1/2, got " + std::to_string(w.skalak_c()));
   if (w.model() == W::MEMBRANE && w.law() == W::HOOKE && !(w.poisson() > -1 && w.poisson() < 1))
     bad("wall.poisson must be in (-1, 1) for the membrane Hooke law, got " + std::to_string(w.poisson()));
   if (w.model() == W::SHELL && !(w.thickness() > 0 && std::isfinite(w.thickness())))
@@ -76,10 +79,15 @@ Envelope WallService::setup(const Envelope& request) {
   session->physics = s.physics();
   const double Gs = 1.0 / s.wall().capillary();
   switch (s.physics()) {
-    case capsim::v1::SPRINGS: session->springs.emplace(session->mesh, Gs); break;
-    case capsim::v1::ZERO_LOAD: break;
+    case capsim::v1::SPRINGS:
+      session->springs.emplace(session->mesh, Gs);
+      break;
+    case capsim::v1::ZERO_LOAD:
+      break;
     case capsim::v1::FINITE_ELEMENT: {
-      const Law law = s.wall().law() == W::SKALAK ? Law::kSkalak : s.wall().law() == W::HOOKE ? Law::kHooke : Law::kNeoHookean;
+      const Law law = s.wall().law() == W::SKALAK  ? Law::kSkalak
+                      : s.wall().law() == W::HOOKE ? Law::kHooke
+                                                   : Law::kNeoHookean;
       if (s.wall().model() == W::SHELL) {
         ShellWallOptions o;
         o.law = law;
@@ -111,7 +119,8 @@ Envelope WallService::setup(const Envelope& request) {
       }
       break;
     }
-    default: throw RequestError(E::BAD_ARGUMENT, "unknown wall physics " + std::to_string(s.physics()));
+    default:
+      throw RequestError(E::BAD_ARGUMENT, "unknown wall physics " + std::to_string(s.physics()));
   }
   sessions_.put(request.session_id(), std::move(session), session_bytes(s));
   Envelope r = protocol::reply_to(request);
@@ -153,19 +162,23 @@ Envelope WallService::evaluate(const Envelope& request) {
         if (res.status == WallStatus::kDeadlineExceeded)
           throw RequestError(E::DEADLINE_EXCEEDED, "shell solve ran past the server's deadline of " +
                                                        std::to_string(options_.deadline_s) + " s: " + res.message);
-        if (res.status != WallStatus::kOk) throw RequestError(E::NUMERICAL_FAILURE, "shell solve failed: " + res.message);
+        if (res.status != WallStatus::kOk)
+          throw RequestError(E::NUMERICAL_FAILURE, "shell solve failed: " + res.message);
         protocol::set_points(out->mutable_loads(), res.load);
         protocol::set_points(out->mutable_state(), res.directors);
         out->set_energy(res.energy);
         out->set_tension_min(res.tension_min);
         out->set_tension_max(res.tension_max);
         out->set_newton_iterations(static_cast<uint32_t>(res.newton_iterations));
-        for (Eigen::Index i = 0; i < res.node_tension_min.size(); ++i) out->add_node_tension_min(res.node_tension_min(i));
-        for (Eigen::Index i = 0; i < res.node_tension_max.size(); ++i) out->add_node_tension_max(res.node_tension_max(i));
+        for (Eigen::Index i = 0; i < res.node_tension_min.size(); ++i)
+          out->add_node_tension_min(res.node_tension_min(i));
+        for (Eigen::Index i = 0; i < res.node_tension_max.size(); ++i)
+          out->add_node_tension_max(res.node_tension_max(i));
         break;
       }
       const MembraneResult res = s.membrane->evaluate(X);
-      if (res.status != WallStatus::kOk) throw RequestError(E::NUMERICAL_FAILURE, "membrane solve failed: " + res.message);
+      if (res.status != WallStatus::kOk)
+        throw RequestError(E::NUMERICAL_FAILURE, "membrane solve failed: " + res.message);
       protocol::set_points(out->mutable_loads(), res.load);
       out->set_energy(res.energy);
       out->set_tension_min(res.tension_min);

@@ -53,8 +53,8 @@ struct ShellWallSolver::Impl {
   ShellWallOptions options;
   geo::Triangles T;
   int n = 0;
-  geo::Points X;                       // reference positions
-  geo::Points V0;                      // reference directors
+  geo::Points X;                           // reference positions
+  geo::Points V0;                          // reference directors
   std::vector<Mitc3BendingReference> ref;  // per element reference quantities
   Mitc3Material material;
   std::optional<MembraneSolver> membrane;
@@ -179,7 +179,8 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
   bool backtrack_allowed = false;
   for (int it = 0;; ++it) {
     if (deadline.expired()) {
-      fail("rotation Newton stopped by the deadline after " + std::to_string(r.newton_increments.size()) + " iterations");
+      fail("rotation Newton stopped by the deadline after " + std::to_string(r.newton_increments.size()) +
+           " iterations");
       r.status = WallStatus::kDeadlineExceeded;
       return r;
     }
@@ -190,8 +191,7 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
     // most likely at round-off: probe it without the tangent, which is added only if the
     // residual test below fails.
     const bool probe = !converged && last_increment <= kProbeStep;
-    if (const std::string err = assemble(!converged && !probe); !err.empty())
-      return fail(err);
+    if (const std::string err = assemble(!converged && !probe); !err.empty()) return fail(err);
     double energy = 0.0;
     for (int e = 0; e < ne; ++e) energy += el[e].energy;
     // The energy test guards large steps only: near the solution (‖Δθ‖∞ ≤ 1e-3, the quadratic
@@ -202,8 +202,8 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
       ++halvings;
       last_increment = INFINITY;
       for (int i = 0; i < m.n; ++i)
-        frames[i] = rotate_frame(frames_prev[i], step * (dth(2 * i, 0) * frames_prev[i].v1 +
-                                                         dth(2 * i + 1, 0) * frames_prev[i].v2));
+        frames[i] = rotate_frame(frames_prev[i],
+                                 step * (dth(2 * i, 0) * frames_prev[i].v1 + dth(2 * i + 1, 0) * frames_prev[i].v2));
       continue;
     }
     RotationTangent& tangent = *m.rotations;
@@ -221,8 +221,8 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
     }
     if (r.newton_iterations >= m.options.max_iterations) {
       std::ostringstream os;
-      os << "rotation Newton did not converge in " << r.newton_iterations << " iterations (last |dtheta| = "
-         << last_increment << ", |R_theta| = " << r.rotation_residual << ")";
+      os << "rotation Newton did not converge in " << r.newton_iterations
+         << " iterations (last |dtheta| = " << last_increment << ", |R_theta| = " << r.rotation_residual << ")";
       return fail(os.str());
     }
     double shift = 0.0;
@@ -239,8 +239,8 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
     energy_prev = energy;
     halvings = 0;
     for (int i = 0; i < m.n; ++i)
-      frames[i] = rotate_frame(frames_prev[i], step * (dth(2 * i, 0) * frames_prev[i].v1 +
-                                                       dth(2 * i + 1, 0) * frames_prev[i].v2));
+      frames[i] = rotate_frame(frames_prev[i],
+                               step * (dth(2 * i, 0) * frames_prev[i].v1 + dth(2 * i + 1, 0) * frames_prev[i].v2));
   }
 
   // R_s = ∂W_m/∂x + ∂W_bs/∂x at R_θ = 0 (Eq. 3.18a).
@@ -262,8 +262,8 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
   for (int i = 0; i < m.n; ++i) r.directors.row(i) = frames[i].vn.transpose();
 
   if (m.options.lumped_mass) {
-    const Eigen::VectorXd ml = m.options.lumping == MassLumping::kVoronoi ? assemble_voronoi_mass(x, m.T)
-                                                                          : assemble_lumped_mass(x, m.T);
+    const Eigen::VectorXd ml =
+        m.options.lumping == MassLumping::kVoronoi ? assemble_voronoi_mass(x, m.T) : assemble_lumped_mass(x, m.T);
     if (!(ml.minCoeff() > 0.0)) return fail("lumped mass has a non-positive node area");
     r.load = r.internal_force.array().colwise() / ml.array();
   } else {

@@ -52,19 +52,19 @@ struct ShellWallOptions {
 struct ShellWallResult {
   WallStatus status = WallStatus::kOk;
   std::string message;
-  geo::Points load;               ///< #nodes×3 q
-  geo::Points internal_force;     ///< #nodes×3 R_s = ∂W/∂x (= M q)
-  geo::Points directors;          ///< #nodes×3 converged directors (the state for the next call)
-  double energy = 0.0;            ///< W_m + W_bs
-  double membrane_energy = 0.0;   ///< W_m
-  double bending_energy = 0.0;    ///< W_bs (bending + transverse shear)
-  double tension_min = 0.0;       ///< membrane-law principal tensions (as MembraneResult)
+  geo::Points load;              ///< #nodes×3 q
+  geo::Points internal_force;    ///< #nodes×3 R_s = ∂W/∂x (= M q)
+  geo::Points directors;         ///< #nodes×3 converged directors (the state for the next call)
+  double energy = 0.0;           ///< W_m + W_bs
+  double membrane_energy = 0.0;  ///< W_m
+  double bending_energy = 0.0;   ///< W_bs (bending + transverse shear)
+  double tension_min = 0.0;      ///< membrane-law principal tensions (as MembraneResult)
   double tension_max = 0.0;
   Eigen::VectorXd node_tension_min, node_tension_max;
-  int newton_iterations = 0;      ///< Newton iterations on the rotations
+  int newton_iterations = 0;              ///< Newton iterations on the rotations
   std::vector<double> newton_increments;  ///< ‖Δθ‖∞ of each iteration (convergence diagnostics)
-  double rotation_residual = 0.0; ///< final ‖R_θ‖∞
-  int cg_iterations = 0;          ///< CG iterations over all increments (those by the Cholesky factor count 0)
+  double rotation_residual = 0.0;         ///< final ‖R_θ‖∞
+  int cg_iterations = 0;                  ///< CG iterations over all increments (those by the Cholesky factor count 0)
 };
 
 class ShellWallSolver {

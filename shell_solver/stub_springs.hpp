@@ -13,7 +13,7 @@
 namespace capsim::wall {
 
 struct SpringResult {
-  geo::Points load;          ///< #nodes×3
+  geo::Points load;  ///< #nodes×3
   double energy = 0.0;
   double tension_min = 0.0;  ///< min over edges of k (|x_i − x_j| − L_ij)
   double tension_max = 0.0;

@@ -52,3 +52,8 @@ add_subdirectory(unit/analysis)
 add_subdirectory(unit/io)
 add_subdirectory(unit/services)
 add_subdirectory(integration)
+
+# The whole C++ tree follows .clang-format (docs/architecture.md "Code style"): scripts/format.sh
+# --check lists each file that differs. clang-format comes from scripts/setup.sh --test.
+add_test(NAME format COMMAND ${PROJECT_SOURCE_DIR}/scripts/format.sh --check)
+set_tests_properties(format PROPERTIES LABELS "style;no-asan" TIMEOUT 120)

@@ -39,9 +39,9 @@ geo::Points strain_load(const geo::Mesh& m) {
 }
 
 // Plain reference loop: what the compiler makes of 1/std::sqrt (vsqrtpd + vdivpd).
-void plain_single_layer(int nt, const double* tx, const double* ty, const double* tz,
-                        std::ptrdiff_t n, const double* x, const double* y, const double* z,
-                        const double* fx, const double* fy, const double* fz, double* out) {
+void plain_single_layer(int nt, const double* tx, const double* ty, const double* tz, std::ptrdiff_t n, const double* x,
+                        const double* y, const double* z, const double* fx, const double* fy, const double* fz,
+                        double* out) {
   for (int i = 0; i < nt; ++i) {
     double s0 = 0, s1 = 0, s2 = 0;
 #pragma omp simd reduction(+ : s0, s1, s2)
@@ -65,9 +65,8 @@ void Kernel(benchmark::State& state) {
   for (int i = 0; i < 6 * n; ++i) p[i] = 3.0 + std::cos(i * 0.7);
   const double* P = p.data();
   for (auto _ : state) {
-    (kBatch ? fluid::sum_single_layer : plain_single_layer)(
-        nt, &t[0], &t[nt], &t[2 * nt], n, P, P + n, P + 2 * n, P + 3 * n, P + 4 * n, P + 5 * n,
-        out.data());
+    (kBatch ? fluid::sum_single_layer : plain_single_layer)(nt, &t[0], &t[nt], &t[2 * nt], n, P, P + n, P + 2 * n,
+                                                            P + 3 * n, P + 4 * n, P + 5 * n, out.data());
     benchmark::DoNotOptimize(out.data());
   }
   state.counters["interactions_per_s_per_core"] =
@@ -92,13 +91,10 @@ void evaluate(benchmark::State& state, int s, int threads, fluid::BimOptions o) 
   state.counters["nodes"] = m.num_nodes();
   state.counters["iterations"] = it;
   state.counters["interactions_per_s_per_core"] = benchmark::Counter(
-      double(m.num_nodes()) * 12.0 * m.num_elements() / threads,
-      benchmark::Counter::kIsIterationInvariantRate);
+      double(m.num_nodes()) * 12.0 * m.num_elements() / threads, benchmark::Counter::kIsIterationInvariantRate);
 }
 
-void Lambda1(benchmark::State& state) {
-  evaluate(state, int(state.range(0)), int(state.range(1)), {});
-}
+void Lambda1(benchmark::State& state) { evaluate(state, int(state.range(0)), int(state.range(1)), {}); }
 BENCHMARK(Lambda1)
     ->ArgsProduct({{3, 4, 5}, {1, 2}})
     ->ArgNames({"s", "threads"})
@@ -108,8 +104,7 @@ BENCHMARK(Lambda1)
 void Lambda5(benchmark::State& state) {
   fluid::BimOptions o;
   o.viscosity_ratio = 5.0;
-  o.method = state.range(1) == 0 ? fluid::IterativeMethod::kGmres
-                                 : fluid::IterativeMethod::kRelaxation;
+  o.method = state.range(1) == 0 ? fluid::IterativeMethod::kGmres : fluid::IterativeMethod::kRelaxation;
   state.SetLabel(state.range(1) == 0 ? "gmres" : "relaxation");
   evaluate(state, int(state.range(0)), int(state.range(2)), o);
 }
@@ -122,8 +117,7 @@ BENCHMARK(Lambda5)
 void Lambda02(benchmark::State& state) {
   fluid::BimOptions o;
   o.viscosity_ratio = 0.2;
-  o.method = state.range(1) == 0 ? fluid::IterativeMethod::kGmres
-                                 : fluid::IterativeMethod::kRelaxation;
+  o.method = state.range(1) == 0 ? fluid::IterativeMethod::kGmres : fluid::IterativeMethod::kRelaxation;
   state.SetLabel(state.range(1) == 0 ? "gmres" : "relaxation");
   evaluate(state, int(state.range(0)), int(state.range(2)), o);
 }
@@ -148,8 +142,7 @@ void Lambda5Adaptive(benchmark::State& state) {
   fluid::BimOptions o;
   o.viscosity_ratio = 5.0;
   o.quadrature = fluid::QuadratureMode::kAdaptive;
-  o.method = state.range(1) == 0 ? fluid::IterativeMethod::kGmres
-                                 : fluid::IterativeMethod::kRelaxation;
+  o.method = state.range(1) == 0 ? fluid::IterativeMethod::kGmres : fluid::IterativeMethod::kRelaxation;
   state.SetLabel(state.range(1) == 0 ? "gmres" : "relaxation");
   evaluate(state, int(state.range(0)), int(state.range(2)), o);
 }

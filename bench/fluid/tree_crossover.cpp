@@ -1,9 +1,9 @@
 // Timed CLI: one λ = 1 fluid evaluation (default options: curved single layer, strain load on
 // the icosphere, shear flow) with the full 12-point rule, the distance-adaptive rule (direct
 // sums, tree_min_nodes = 0) and the treecode far field, at the subdivisions given; the error
-// of each against the full rule, max over nodes |v − v_full| / max |v_full|. Times: minimum wall time, and minimum process
-// CPU time (all threads), of `reps` evaluations after one warm-up evaluation (the solver's
-// work arrays allocated), same process, same run.
+// of each against the full rule, max over nodes |v − v_full| / max |v_full|. Times: minimum wall time, and minimum
+// process CPU time (all threads), of `reps` evaluations after one warm-up evaluation (the solver's work arrays
+// allocated), same process, same run.
 //   capsim_tree_crossover [--threads T] [--reps R] [--degrees n1,n2,..] [--theta θ]
 //                         [--tree-only] s1 s2 ...
 // Prints one CSV row per (s, mode, degree): s,nodes,mode,degree,theta,threads,seconds,
@@ -59,13 +59,18 @@ int main(int argc, char** argv) {
   std::vector<int> levels;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--threads" && i + 1 < argc) threads = std::atoi(argv[++i]);
-    else if (a == "--reps" && i + 1 < argc) reps = std::atoi(argv[++i]);
+    if (a == "--threads" && i + 1 < argc)
+      threads = std::atoi(argv[++i]);
+    else if (a == "--reps" && i + 1 < argc)
+      reps = std::atoi(argv[++i]);
     else if (a == "--degrees" && i + 1 < argc)
       for (char* p = argv[++i]; *p;) degrees.push_back(static_cast<int>(std::strtol(p, &p, 10))), p += *p == ',';
-    else if (a == "--theta" && i + 1 < argc) theta = std::atof(argv[++i]);
-    else if (a == "--tree-only") skip_full = true;
-    else levels.push_back(std::atoi(a.c_str()));
+    else if (a == "--theta" && i + 1 < argc)
+      theta = std::atof(argv[++i]);
+    else if (a == "--tree-only")
+      skip_full = true;
+    else
+      levels.push_back(std::atoi(a.c_str()));
   }
   if (degrees.empty()) degrees.push_back(fluid::BimOptions{}.tree_degree);
   std::printf("s,nodes,mode,degree,theta,threads,seconds,cpu_seconds,error_vs_full\n");
@@ -79,9 +84,10 @@ int main(int argc, char** argv) {
     Timed full;
     if (!skip_full) full = time_evaluation(m, q, o, reps);
     auto row = [&](const char* mode, int degree, const Timed& t) {
-      const double err = skip_full ? -1 : (t.v - full.v).rowwise().norm().maxCoeff() / full.v.rowwise().norm().maxCoeff();
-      std::printf("%d,%d,%s,%d,%g,%d,%.4g,%.4g,%.3e\n", s, m.num_nodes(), mode, degree, theta, threads,
-                  t.seconds, t.cpu_seconds, err);
+      const double err =
+          skip_full ? -1 : (t.v - full.v).rowwise().norm().maxCoeff() / full.v.rowwise().norm().maxCoeff();
+      std::printf("%d,%d,%s,%d,%g,%d,%.4g,%.4g,%.3e\n", s, m.num_nodes(), mode, degree, theta, threads, t.seconds,
+                  t.cpu_seconds, err);
       std::fflush(stdout);
     };
     if (!skip_full) row("full", 0, full);

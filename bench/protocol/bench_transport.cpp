@@ -24,8 +24,8 @@
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
-#include <unistd.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -70,7 +70,8 @@ const Case& case_for(int nodes) {
   static std::vector<Case> cache(8);
   int s = 0;
   while (10 * (1 << (2 * s)) + 2 < nodes) ++s;
-  if (10 * (1 << (2 * s)) + 2 != nodes) throw std::invalid_argument("no icosphere has " + std::to_string(nodes) + " nodes");
+  if (10 * (1 << (2 * s)) + 2 != nodes)
+    throw std::invalid_argument("no icosphere has " + std::to_string(nodes) + " nodes");
   Case& c = cache[s];
   if (c.mesh.num_nodes() == 0) {
     c.mesh = geo::make_sphere(geo::BaseSolid::kIcosahedron, s);
@@ -108,7 +109,8 @@ Envelope service_like(const Envelope& request, const Case& c, double compute_ms 
   benchmark::DoNotOptimize(q.data());
   const auto t0 = std::chrono::steady_clock::now();
   double compute = 0;
-  while (compute_ms > 0 && (compute = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()) < 1e-3 * compute_ms) {
+  while (compute_ms > 0 &&
+         (compute = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()) < 1e-3 * compute_ms) {
   }
   Envelope r = protocol::reply_to(request);
   auto* out = r.mutable_fluid_result();
@@ -153,7 +155,8 @@ void EncodeDecode(benchmark::State& state) {
     const auto t3 = clock::now();
     // Client: parse the frame and read the velocities.
     Envelope parsed;
-    if (!parsed.ParseFromArray(reply_frame.data(), static_cast<int>(reply_frame.size()))) throw std::runtime_error("bad reply");
+    if (!parsed.ParseFromArray(reply_frame.data(), static_cast<int>(reply_frame.size())))
+      throw std::runtime_error("bad reply");
     const geo::Points v = read_reply(parsed, n);
     benchmark::DoNotOptimize(v.data());
     const auto t4 = clock::now();
@@ -231,7 +234,8 @@ void RoundTrip(benchmark::State& state) {
   co.retries = 1;
   protocol::Client client(context, ep, co);
   Envelope request;
-  if (c) request = fluid_request(*c);
+  if (c)
+    request = fluid_request(*c);
   else {
     request = protocol::make_request("bench-session", 0);
     request.mutable_ping();

@@ -117,9 +117,18 @@ void BM_BendingElements(benchmark::State& state) {
 // minimum over repetitions (`_min`) is the one least inflated by the load.
 double fastest(const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); }
 
-BENCHMARK(BM_ShellWarm)->ArgsProduct({{4, 5}, {0, 1}})->Unit(benchmark::kMillisecond)->ComputeStatistics("min", fastest);
-BENCHMARK(BM_ShellStage)->ArgsProduct({{4, 5}, {0, 1}})->Unit(benchmark::kMillisecond)->ComputeStatistics("min", fastest);
-BENCHMARK(BM_MembraneSame)->ArgsProduct({{4, 5}, {0, 1}})->Unit(benchmark::kMillisecond)->ComputeStatistics("min", fastest);
+BENCHMARK(BM_ShellWarm)
+    ->ArgsProduct({{4, 5}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("min", fastest);
+BENCHMARK(BM_ShellStage)
+    ->ArgsProduct({{4, 5}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("min", fastest);
+BENCHMARK(BM_MembraneSame)
+    ->ArgsProduct({{4, 5}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->ComputeStatistics("min", fastest);
 BENCHMARK(BM_BendingElements)->DenseRange(0, 3)->Unit(benchmark::kMillisecond)->ComputeStatistics("min", fastest);
 
 }  // namespace

@@ -11,9 +11,8 @@ namespace capsim::fluid {
 namespace {
 
 template <bool kSl, bool kDl>
-void entries(std::ptrdiff_t n, const double* rx_, const double* ry_, const double* rz_,
-             const double* ax_, const double* ay_, const double* az_, const double* W_,
-             double* const* j, double* const* k) {
+void entries(std::ptrdiff_t n, const double* rx_, const double* ry_, const double* rz_, const double* ax_,
+             const double* ay_, const double* az_, const double* W_, double* const* j, double* const* k) {
 #if defined(CAPSIM_FLUID_AVX512) || defined(CAPSIM_FLUID_AVX2)
   using namespace simd;
   const Vd m6 = vset(-6.0);
@@ -66,13 +65,15 @@ void entries(std::ptrdiff_t n, const double* rx_, const double* ry_, const doubl
 
 }  // namespace
 
-void correction_entries(std::ptrdiff_t n, const double* rx, const double* ry, const double* rz,
-                        const double* ax, const double* ay, const double* az, const double* W,
-                        double* const* j, double* const* k) {
+void correction_entries(std::ptrdiff_t n, const double* rx, const double* ry, const double* rz, const double* ax,
+                        const double* ay, const double* az, const double* W, double* const* j, double* const* k) {
   assert(n % kBatchPad == 0);
-  if (j && k) entries<true, true>(n, rx, ry, rz, ax, ay, az, W, j, k);
-  else if (j) entries<true, false>(n, rx, ry, rz, ax, ay, az, W, j, k);
-  else if (k) entries<false, true>(n, rx, ry, rz, ax, ay, az, W, j, k);
+  if (j && k)
+    entries<true, true>(n, rx, ry, rz, ax, ay, az, W, j, k);
+  else if (j)
+    entries<true, false>(n, rx, ry, rz, ax, ay, az, W, j, k);
+  else if (k)
+    entries<false, true>(n, rx, ry, rz, ax, ay, az, W, j, k);
 }
 
 }  // namespace capsim::fluid

@@ -14,8 +14,7 @@ namespace capsim::fluid {
 
 /// Entries for points [0, n), n a multiple of kBatchPad (stokeslet_batch.hpp); padding points
 /// need r ≠ 0 and W = 0. j (k) null: the single (double) layer entries are not computed.
-void correction_entries(std::ptrdiff_t n, const double* rx, const double* ry, const double* rz,
-                        const double* ax, const double* ay, const double* az, const double* W,
-                        double* const* j, double* const* k);
+void correction_entries(std::ptrdiff_t n, const double* rx, const double* ry, const double* rz, const double* ax,
+                        const double* ay, const double* az, const double* W, double* const* j, double* const* k);
 
 }  // namespace capsim::fluid

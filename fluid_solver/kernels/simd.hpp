@@ -27,9 +27,9 @@ inline Vd vzero() { return _mm512_setzero_pd(); }
 inline Vd vadd(Vd a, Vd b) { return _mm512_add_pd(a, b); }
 inline Vd vsub(Vd a, Vd b) { return _mm512_sub_pd(a, b); }
 inline Vd vmul(Vd a, Vd b) { return _mm512_mul_pd(a, b); }
-inline Vd vfma(Vd a, Vd b, Vd c) { return _mm512_fmadd_pd(a, b, c); }     // a*b + c
-inline Vd vfnma(Vd a, Vd b, Vd c) { return _mm512_fnmadd_pd(a, b, c); }   // c − a*b
-inline double vsum(Vd a) {  // fixed order: (lo + hi) halves, then pairs
+inline Vd vfma(Vd a, Vd b, Vd c) { return _mm512_fmadd_pd(a, b, c); }    // a*b + c
+inline Vd vfnma(Vd a, Vd b, Vd c) { return _mm512_fnmadd_pd(a, b, c); }  // c − a*b
+inline double vsum(Vd a) {                                               // fixed order: (lo + hi) halves, then pairs
   const __m256d h = _mm256_add_pd(_mm512_castpd512_pd256(a), _mm512_extractf64x4_pd(a, 1));
   const __m128d s = _mm_add_pd(_mm256_castpd256_pd128(h), _mm256_extractf128_pd(h, 1));
   return _mm_cvtsd_f64(_mm_add_sd(s, _mm_unpackhi_pd(s, s)));

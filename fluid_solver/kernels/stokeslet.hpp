@@ -34,8 +34,7 @@ inline Eigen::Matrix3d stresslet_normal_matrix(const Eigen::Vector3d& r, const E
 }
 
 /// v·K(r)·n = −6 (v·r)(r·n) r / r⁵.
-inline Eigen::Vector3d stresslet_apply(const Eigen::Vector3d& r, const Eigen::Vector3d& v,
-                                       const Eigen::Vector3d& n) {
+inline Eigen::Vector3d stresslet_apply(const Eigen::Vector3d& r, const Eigen::Vector3d& v, const Eigen::Vector3d& n) {
   const double r2 = r.squaredNorm();
   const double ri = 1.0 / std::sqrt(r2);
   const double ri5 = ri * ri * ri * ri * ri;

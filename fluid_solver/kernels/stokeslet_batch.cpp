@@ -4,8 +4,8 @@
 // two steps, ~1e-15). The scalar path is the reference and the fallback.
 #include "fluid_solver/kernels/stokeslet_batch.hpp"
 
-#include <cassert>
 #include <algorithm>
+#include <cassert>
 #include <cmath>
 #include <type_traits>
 
@@ -30,8 +30,8 @@ using namespace simd;
 #endif
 
 [[maybe_unused]] void single_layer_scalar(const double t[3], std::ptrdiff_t b, std::ptrdiff_t n, const double* x,
-                         const double* y, const double* z, const double* fx, const double* fy,
-                         const double* fz, double* out) {
+                                          const double* y, const double* z, const double* fx, const double* fy,
+                                          const double* fz, double* out) {
   double s0 = 0, s1 = 0, s2 = 0;
   for (std::ptrdiff_t p = b; p < n; ++p) {
     const double rx = x[p] - t[0], ry = y[p] - t[1], rz = z[p] - t[2];
@@ -44,10 +44,10 @@ using namespace simd;
   out[0] += s0, out[1] += s1, out[2] += s2;
 }
 
-[[maybe_unused]] void double_layer_scalar(const double t[3], const double vt[3], std::ptrdiff_t b,
-                         std::ptrdiff_t n, const double* x, const double* y, const double* z,
-                         const double* vx, const double* vy, const double* vz, const double* mx,
-                         const double* my, const double* mz, double* out) {
+[[maybe_unused]] void double_layer_scalar(const double t[3], const double vt[3], std::ptrdiff_t b, std::ptrdiff_t n,
+                                          const double* x, const double* y, const double* z, const double* vx,
+                                          const double* vy, const double* vz, const double* mx, const double* my,
+                                          const double* mz, double* out) {
   double s0 = 0, s1 = 0, s2 = 0;
   for (std::ptrdiff_t p = b; p < n; ++p) {
     const double rx = x[p] - t[0], ry = y[p] - t[1], rz = z[p] - t[2];
@@ -71,9 +71,8 @@ namespace {
 
 // Accumulate the single layer of NT targets over sources [b, e) into vector accumulators.
 template <int NT>
-inline void sl_block(const Vd (&t)[NT][3], Vd (&acc)[NT][3], std::ptrdiff_t b, std::ptrdiff_t e,
-                     const double* x, const double* y, const double* z, const double* fx,
-                     const double* fy, const double* fz) {
+inline void sl_block(const Vd (&t)[NT][3], Vd (&acc)[NT][3], std::ptrdiff_t b, std::ptrdiff_t e, const double* x,
+                     const double* y, const double* z, const double* fx, const double* fy, const double* fz) {
   for (std::ptrdiff_t p = b; p < e; p += kW) {
     const Vd px = vload(x + p), py = vload(y + p), pz = vload(z + p);
     const Vd qx = vload(fx + p), qy = vload(fy + p), qz = vload(fz + p);
@@ -91,10 +90,9 @@ inline void sl_block(const Vd (&t)[NT][3], Vd (&acc)[NT][3], std::ptrdiff_t b, s
 
 // Accumulate the subtracted double layer of NT targets (velocities u) over sources [b, e).
 template <int NT>
-inline void dl_block(const Vd (&t)[NT][3], const Vd (&u)[NT][3], Vd (&acc)[NT][3],
-                     std::ptrdiff_t b, std::ptrdiff_t e, const double* x, const double* y,
-                     const double* z, const double* vx, const double* vy, const double* vz,
-                     const double* mx, const double* my, const double* mz) {
+inline void dl_block(const Vd (&t)[NT][3], const Vd (&u)[NT][3], Vd (&acc)[NT][3], std::ptrdiff_t b, std::ptrdiff_t e,
+                     const double* x, const double* y, const double* z, const double* vx, const double* vy,
+                     const double* vz, const double* mx, const double* my, const double* mz) {
   const Vd m6 = vset(-6.0);
   for (std::ptrdiff_t p = b; p < e; p += kW) {
     const Vd px = vload(x + p), py = vload(y + p), pz = vload(z + p);
@@ -105,8 +103,7 @@ inline void dl_block(const Vd (&t)[NT][3], const Vd (&u)[NT][3], Vd (&acc)[NT][3
       const Vd r2 = vfma(rx, rx, vfma(ry, ry, vmul(rz, rz)));
       const Vd ri = vrsqrt(r2);
       const Vd ri2 = vmul(ri, ri);
-      const Vd rv = vfma(rx, vsub(ux, u[i][0]),
-                         vfma(ry, vsub(uy, u[i][1]), vmul(rz, vsub(uz, u[i][2]))));
+      const Vd rv = vfma(rx, vsub(ux, u[i][0]), vfma(ry, vsub(uy, u[i][1]), vmul(rz, vsub(uz, u[i][2]))));
       const Vd rm = vfma(rx, nx, vfma(ry, ny, vmul(rz, nz)));
       const Vd c = vmul(vmul(rv, rm), vmul(vmul(ri2, ri2), vmul(ri, m6)));
       acc[i][0] = vfma(rx, c, acc[i][0]);
@@ -117,8 +114,8 @@ inline void dl_block(const Vd (&t)[NT][3], const Vd (&u)[NT][3], Vd (&acc)[NT][3
 }
 
 template <int NT>
-inline void load_targets(int i0, const double* tx, const double* ty, const double* tz,
-                         Vd (&t)[NT][3], Vd (&acc)[NT][3]) {
+inline void load_targets(int i0, const double* tx, const double* ty, const double* tz, Vd (&t)[NT][3],
+                         Vd (&acc)[NT][3]) {
   for (int i = 0; i < NT; ++i) {
     t[i][0] = vset(tx[i0 + i]), t[i][1] = vset(ty[i0 + i]), t[i][2] = vset(tz[i0 + i]);
     acc[i][0] = acc[i][1] = acc[i][2] = vzero();
@@ -144,8 +141,7 @@ constexpr std::ptrdiff_t kTile = 2048;
 constexpr int kGroup = 16;
 
 template <class Block>
-void tiled(int nt, const double* tx, const double* ty, const double* tz, std::ptrdiff_t n,
-           double* out, Block&& block) {
+void tiled(int nt, const double* tx, const double* ty, const double* tz, std::ptrdiff_t n, double* out, Block&& block) {
   for (int g0 = 0; g0 < nt; g0 += kGroup) {
     const int ng = std::min(kGroup, nt - g0);
     Vd t[kGroup][3], acc[kGroup][3];
@@ -158,8 +154,7 @@ void tiled(int nt, const double* tx, const double* ty, const double* tz, std::pt
       int i = 0;
       for (; i + 2 <= ng; i += 2) {
         Vd tt[2][3] = {{t[i][0], t[i][1], t[i][2]}, {t[i + 1][0], t[i + 1][1], t[i + 1][2]}};
-        Vd aa[2][3] = {{acc[i][0], acc[i][1], acc[i][2]},
-                       {acc[i + 1][0], acc[i + 1][1], acc[i + 1][2]}};
+        Vd aa[2][3] = {{acc[i][0], acc[i][1], acc[i][2]}, {acc[i + 1][0], acc[i + 1][1], acc[i + 1][2]}};
         block(g0 + i, tt, aa, b, e);
         for (int k = 0; k < 3; ++k) acc[i][k] = aa[0][k], acc[i + 1][k] = aa[1][k];
       }
@@ -178,9 +173,9 @@ void tiled(int nt, const double* tx, const double* ty, const double* tz, std::pt
 }  // namespace
 #endif
 
-void sum_single_layer(int nt, const double* tx, const double* ty, const double* tz,
-                      std::ptrdiff_t n, const double* x, const double* y, const double* z,
-                      const double* fx, const double* fy, const double* fz, double* out) {
+void sum_single_layer(int nt, const double* tx, const double* ty, const double* tz, std::ptrdiff_t n, const double* x,
+                      const double* y, const double* z, const double* fx, const double* fy, const double* fz,
+                      double* out) {
   assert(n % kBatchPad == 0);
 #if defined(CAPSIM_FLUID_AVX512) || defined(CAPSIM_FLUID_AVX2)
   tiled(nt, tx, ty, tz, n, out, [&](int, const auto& t, auto& acc, std::ptrdiff_t b, std::ptrdiff_t e) {
@@ -195,20 +190,18 @@ void sum_single_layer(int nt, const double* tx, const double* ty, const double* 
 #endif
 }
 
-void sum_double_layer(int nt, const double* tx, const double* ty, const double* tz,
-                      const double* vt, std::ptrdiff_t n, const double* x, const double* y,
-                      const double* z, const double* vx, const double* vy, const double* vz,
-                      const double* mx, const double* my, const double* mz, double* out) {
+void sum_double_layer(int nt, const double* tx, const double* ty, const double* tz, const double* vt, std::ptrdiff_t n,
+                      const double* x, const double* y, const double* z, const double* vx, const double* vy,
+                      const double* vz, const double* mx, const double* my, const double* mz, double* out) {
   assert(n % kBatchPad == 0);
 #if defined(CAPSIM_FLUID_AVX512) || defined(CAPSIM_FLUID_AVX2)
-  tiled(nt, tx, ty, tz, n, out,
-        [&](int i0, const auto& t, auto& acc, std::ptrdiff_t b, std::ptrdiff_t e) {
-          constexpr int NT = std::extent_v<std::remove_reference_t<decltype(t)>>;
-          Vd u[NT][3];
-          for (int j = 0; j < NT; ++j)
-            for (int k = 0; k < 3; ++k) u[j][k] = vset(vt[3 * (i0 + j) + k]);
-          dl_block<NT>(t, u, acc, b, e, x, y, z, vx, vy, vz, mx, my, mz);
-        });
+  tiled(nt, tx, ty, tz, n, out, [&](int i0, const auto& t, auto& acc, std::ptrdiff_t b, std::ptrdiff_t e) {
+    constexpr int NT = std::extent_v<std::remove_reference_t<decltype(t)>>;
+    Vd u[NT][3];
+    for (int j = 0; j < NT; ++j)
+      for (int k = 0; k < 3; ++k) u[j][k] = vset(vt[3 * (i0 + j) + k]);
+    dl_block<NT>(t, u, acc, b, e, x, y, z, vx, vy, vz, mx, my, mz);
+  });
 #else
   for (int i = 0; i < nt; ++i) {
     const double t[3] = {tx[i], ty[i], tz[i]};
@@ -217,8 +210,8 @@ void sum_double_layer(int nt, const double* tx, const double* ty, const double* 
 #endif
 }
 
-void sum_single_layer_runs(int nt, const double* tx, const double* ty, const double* tz,
-                           const SourceArrays* L, const SourceRun* runs, int nr, double* out) {
+void sum_single_layer_runs(int nt, const double* tx, const double* ty, const double* tz, const SourceArrays* L,
+                           const SourceRun* runs, int nr, double* out) {
 #if defined(CAPSIM_FLUID_AVX512) || defined(CAPSIM_FLUID_AVX2)
   auto go = [&](auto NTc) {
     constexpr int NT = decltype(NTc)::value;
@@ -230,23 +223,23 @@ void sum_single_layer_runs(int nt, const double* tx, const double* ty, const dou
     }
     store<NT>(0, acc, out);
   };
-  if (nt == 2) go(std::integral_constant<int, 2>{});
-  else go(std::integral_constant<int, 1>{});
+  if (nt == 2)
+    go(std::integral_constant<int, 2>{});
+  else
+    go(std::integral_constant<int, 1>{});
 #else
   for (int i = 0; i < nt; ++i) {
     const double t[3] = {tx[i], ty[i], tz[i]};
     for (int r = 0; r < nr; ++r) {
       const SourceArrays& a = L[runs[r].level];
-      single_layer_scalar(t, runs[r].begin, runs[r].end, a.x, a.y, a.z, a.ax, a.ay, a.az,
-                          out + 3 * i);
+      single_layer_scalar(t, runs[r].begin, runs[r].end, a.x, a.y, a.z, a.ax, a.ay, a.az, out + 3 * i);
     }
   }
 #endif
 }
 
-void sum_double_layer_runs(int nt, const double* tx, const double* ty, const double* tz,
-                           const double* vt, const SourceArrays* L, const SourceRun* runs, int nr,
-                           double* out) {
+void sum_double_layer_runs(int nt, const double* tx, const double* ty, const double* tz, const double* vt,
+                           const SourceArrays* L, const SourceRun* runs, int nr, double* out) {
 #if defined(CAPSIM_FLUID_AVX512) || defined(CAPSIM_FLUID_AVX2)
   auto go = [&](auto NTc) {
     constexpr int NT = decltype(NTc)::value;
@@ -256,20 +249,21 @@ void sum_double_layer_runs(int nt, const double* tx, const double* ty, const dou
       for (int k = 0; k < 3; ++k) u[j][k] = vset(vt[3 * j + k]);
     for (int r = 0; r < nr; ++r) {
       const SourceArrays& a = L[runs[r].level];
-      dl_block<NT>(t, u, acc, runs[r].begin, runs[r].end, a.x, a.y, a.z, a.ax, a.ay, a.az, a.bx,
-                   a.by, a.bz);
+      dl_block<NT>(t, u, acc, runs[r].begin, runs[r].end, a.x, a.y, a.z, a.ax, a.ay, a.az, a.bx, a.by, a.bz);
     }
     store<NT>(0, acc, out);
   };
-  if (nt == 2) go(std::integral_constant<int, 2>{});
-  else go(std::integral_constant<int, 1>{});
+  if (nt == 2)
+    go(std::integral_constant<int, 2>{});
+  else
+    go(std::integral_constant<int, 1>{});
 #else
   for (int i = 0; i < nt; ++i) {
     const double t[3] = {tx[i], ty[i], tz[i]};
     for (int r = 0; r < nr; ++r) {
       const SourceArrays& a = L[runs[r].level];
-      double_layer_scalar(t, vt + 3 * i, runs[r].begin, runs[r].end, a.x, a.y, a.z, a.ax, a.ay,
-                          a.az, a.bx, a.by, a.bz, out + 3 * i);
+      double_layer_scalar(t, vt + 3 * i, runs[r].begin, runs[r].end, a.x, a.y, a.z, a.ax, a.ay, a.az, a.bx, a.by, a.bz,
+                          out + 3 * i);
     }
   }
 #endif
@@ -281,9 +275,8 @@ namespace {
 // The tile sweep shared by the tiled run sums: block(pair, t, acc, level arrays, b, e) adds the
 // sources [b, e) of one level to the pair's accumulators.
 template <bool kDl>
-void runs_tiled(int nt, const double* tx, const double* ty, const double* tz, const double* vt,
-                const SourceArrays* L, const std::vector<SourceRun>* runs,
-                const std::ptrdiff_t tile[3], double* out) {
+void runs_tiled(int nt, const double* tx, const double* ty, const double* tz, const double* vt, const SourceArrays* L,
+                const std::vector<SourceRun>* runs, const std::ptrdiff_t tile[3], double* out) {
   constexpr int kMaxPairs = kGroup / 2;
   const int np = (nt + 1) / 2;
   assert(np <= kMaxPairs);
@@ -318,8 +311,10 @@ void runs_tiled(int nt, const double* tx, const double* ty, const double* tz, co
             for (int c = 0; c < 3; ++c) acc[i + q][c] = aa[q][c];
         };
         if (b < e) {
-          if (n == 2) go(std::integral_constant<int, 2>{});
-          else go(std::integral_constant<int, 1>{});
+          if (n == 2)
+            go(std::integral_constant<int, 2>{});
+          else
+            go(std::integral_constant<int, 1>{});
         }
         if (run.end > hi) break;  // continues in the next tile
         ++cursor[k];
@@ -334,25 +329,23 @@ void runs_tiled(int nt, const double* tx, const double* ty, const double* tz, co
 }  // namespace
 #endif
 
-void sum_single_layer_runs_tiled(int nt, const double* tx, const double* ty, const double* tz,
-                                 const SourceArrays* L, const std::vector<SourceRun>* runs,
-                                 const std::ptrdiff_t tile[3], double* out) {
+void sum_single_layer_runs_tiled(int nt, const double* tx, const double* ty, const double* tz, const SourceArrays* L,
+                                 const std::vector<SourceRun>* runs, const std::ptrdiff_t tile[3], double* out) {
 #if defined(CAPSIM_FLUID_AVX512) || defined(CAPSIM_FLUID_AVX2)
   runs_tiled<false>(nt, tx, ty, tz, nullptr, L, runs, tile, out);
 #else
   (void)tile;
   for (int i = 0; i < nt; i += 2) {
     const std::vector<SourceRun>& r = runs[i / 2];
-    sum_single_layer_runs(std::min(2, nt - i), tx + i, ty + i, tz + i, L, r.data(),
-                          static_cast<int>(r.size()), out + 3 * i);
+    sum_single_layer_runs(std::min(2, nt - i), tx + i, ty + i, tz + i, L, r.data(), static_cast<int>(r.size()),
+                          out + 3 * i);
   }
 #endif
 }
 
-void sum_double_layer_runs_tiled(int nt, const double* tx, const double* ty, const double* tz,
-                                 const double* vt, const SourceArrays* L,
-                                 const std::vector<SourceRun>* runs, const std::ptrdiff_t tile[3],
-                                 double* out) {
+void sum_double_layer_runs_tiled(int nt, const double* tx, const double* ty, const double* tz, const double* vt,
+                                 const SourceArrays* L, const std::vector<SourceRun>* runs,
+                                 const std::ptrdiff_t tile[3], double* out) {
 #if defined(CAPSIM_FLUID_AVX512) || defined(CAPSIM_FLUID_AVX2)
   runs_tiled<true>(nt, tx, ty, tz, vt, L, runs, tile, out);
 #else

@@ -21,17 +21,16 @@ const char* batch_kernel_isa();
 
 /// Single-layer sums for `nt` targets (tx, ty, tz: nt positions) over `n` sources (n a multiple
 /// of kBatchPad). out: nt×3 row-major, ADDED to.
-void sum_single_layer(int nt, const double* tx, const double* ty, const double* tz,
-                      std::ptrdiff_t n, const double* x, const double* y, const double* z,
-                      const double* fx, const double* fy, const double* fz, double* out);
+void sum_single_layer(int nt, const double* tx, const double* ty, const double* tz, std::ptrdiff_t n, const double* x,
+                      const double* y, const double* z, const double* fx, const double* fy, const double* fz,
+                      double* out);
 
 /// Double-layer sums with singularity subtraction for `nt` targets with velocities vt (nt×3,
 /// row-major) over `n` sources (multiple of kBatchPad) carrying velocities v and weighted
 /// normals m. out: nt×3 row-major, ADDED to.
-void sum_double_layer(int nt, const double* tx, const double* ty, const double* tz,
-                      const double* vt, std::ptrdiff_t n, const double* x, const double* y,
-                      const double* z, const double* vx, const double* vy, const double* vz,
-                      const double* mx, const double* my, const double* mz, double* out);
+void sum_double_layer(int nt, const double* tx, const double* ty, const double* tz, const double* vt, std::ptrdiff_t n,
+                      const double* x, const double* y, const double* z, const double* vx, const double* vy,
+                      const double* vz, const double* mx, const double* my, const double* mz, double* out);
 
 /// Source arrays of one quadrature level (SoA; b* only used by the double layer).
 struct SourceArrays {
@@ -47,9 +46,8 @@ struct SourceRun {
 
 /// Single-layer sums of 1 or 2 targets over a list of runs (adaptive quadrature), summed in
 /// the order of the runs. out: nt×3, ADDED to.
-void sum_single_layer_runs(int nt, const double* tx, const double* ty, const double* tz,
-                           const SourceArrays* levels, const SourceRun* runs, int num_runs,
-                           double* out);
+void sum_single_layer_runs(int nt, const double* tx, const double* ty, const double* tz, const SourceArrays* levels,
+                           const SourceRun* runs, int num_runs, double* out);
 
 /// Single-layer sums of up to 16 targets, pair k = targets (2k, 2k+1) (the last one alone if nt
 /// is odd) summing over runs[k], sweeping the sources in tiles: tile j of level l is the
@@ -61,14 +59,12 @@ void sum_single_layer_runs_tiled(int nt, const double* tx, const double* ty, con
                                  const std::ptrdiff_t tile[3], double* out);
 
 /// The double layer (with subtraction, vt: nt×3) in the same way.
-void sum_double_layer_runs_tiled(int nt, const double* tx, const double* ty, const double* tz,
-                                 const double* vt, const SourceArrays* levels,
-                                 const std::vector<SourceRun>* runs, const std::ptrdiff_t tile[3],
-                                 double* out);
+void sum_double_layer_runs_tiled(int nt, const double* tx, const double* ty, const double* tz, const double* vt,
+                                 const SourceArrays* levels, const std::vector<SourceRun>* runs,
+                                 const std::ptrdiff_t tile[3], double* out);
 
 /// Double-layer sums (with subtraction, vt: nt×3) of 1 or 2 targets over a list of runs.
-void sum_double_layer_runs(int nt, const double* tx, const double* ty, const double* tz,
-                           const double* vt, const SourceArrays* levels, const SourceRun* runs,
-                           int num_runs, double* out);
+void sum_double_layer_runs(int nt, const double* tx, const double* ty, const double* tz, const double* vt,
+                           const SourceArrays* levels, const SourceRun* runs, int num_runs, double* out);
 
 }  // namespace capsim::fluid

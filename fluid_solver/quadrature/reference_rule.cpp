@@ -14,8 +14,8 @@ ReferenceRule reference_dunavant(int degree) {
   return out;
 }
 
-void append_mapped(const ReferenceRule& base, const double p0[2], const double p1[2],
-                   const double p2[2], ReferenceRule& out) {
+void append_mapped(const ReferenceRule& base, const double p0[2], const double p1[2], const double p2[2],
+                   ReferenceRule& out) {
   const double ax = p1[0] - p0[0], ay = p1[1] - p0[1];
   const double bx = p2[0] - p0[0], by = p2[1] - p0[1];
   const double det = std::abs(ax * by - ay * bx);  // = 2 · sub-triangle area / (2 · 1/2)

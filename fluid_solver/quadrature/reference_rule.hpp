@@ -19,7 +19,7 @@ ReferenceRule reference_dunavant(int degree);
 
 /// Append the Dunavant rule `base` (a ReferenceRule of the whole triangle) mapped onto the
 /// reference sub-triangle with corners p0, p1, p2 (reference coordinates).
-void append_mapped(const ReferenceRule& base, const double p0[2], const double p1[2],
-                   const double p2[2], ReferenceRule& out);
+void append_mapped(const ReferenceRule& base, const double p0[2], const double p1[2], const double p2[2],
+                   ReferenceRule& out);
 
 }  // namespace capsim::fluid

@@ -22,23 +22,19 @@ const geo::LineRule& gauss(int n) {
 
 }  // namespace
 
-ReferenceRule duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular,
-                         const Eigen::Vector3d& c0, const Eigen::Vector3d& c1,
-                         const Eigen::Vector3d& c2) {
+ReferenceRule duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular, const Eigen::Vector3d& c0,
+                         const Eigen::Vector3d& c1, const Eigen::Vector3d& c2) {
   ReferenceRule out;
   append_duffy_rule(s_xi, s_eta, n_radial, n_angular, c0, c1, c2, out);
   return out;
 }
 
-void append_duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular,
-                       const Eigen::Vector3d& c0, const Eigen::Vector3d& c1,
-                       const Eigen::Vector3d& c2, ReferenceRule& out) {
+void append_duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular, const Eigen::Vector3d& c0,
+                       const Eigen::Vector3d& c1, const Eigen::Vector3d& c2, ReferenceRule& out) {
   const geo::LineRule& gu = gauss(n_radial);
   const geo::LineRule& gt = gauss(n_angular);
   const double corner[3][2] = {{0, 0}, {1, 0}, {0, 1}};
-  auto phys = [&](double xi, double eta) -> Eigen::Vector3d {
-    return c0 + xi * (c1 - c0) + eta * (c2 - c0);
-  };
+  auto phys = [&](double xi, double eta) -> Eigen::Vector3d { return c0 + xi * (c1 - c0) + eta * (c2 - c0); };
   const Eigen::Vector3d S = phys(s_xi, s_eta);
   for (int k = 0; k < 3; ++k) {
     const double* p = corner[k];
@@ -93,8 +89,7 @@ ReferenceRule duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular)
       const double u = gu.x[i];
       for (int j = 0; j < gw.size(); ++j) {
         const double w = gw.x[j];
-        out.add(s_xi + u * (ax + w * ex), s_eta + u * (ay + w * ey),
-                gu.w[i] * gw.w[j] * two_area * u);
+        out.add(s_xi + u * (ax + w * ex), s_eta + u * (ay + w * ey), gu.w[i] * gw.w[j] * two_area * u);
       }
     }
   }

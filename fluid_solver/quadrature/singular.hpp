@@ -23,13 +23,11 @@ ReferenceRule duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular)
 
 /// The same with the asinh angular substitution for the element whose reference corners
 /// (0,0), (1,0), (0,1) lie at c0, c1, c2 (the flat triangle through them sets the substitution).
-ReferenceRule duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular,
-                         const Eigen::Vector3d& c0, const Eigen::Vector3d& c1,
-                         const Eigen::Vector3d& c2);
+ReferenceRule duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular, const Eigen::Vector3d& c0,
+                         const Eigen::Vector3d& c1, const Eigen::Vector3d& c2);
 
 /// The same rule appended to `out` (reuses its storage: no allocation once warm).
-void append_duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular,
-                       const Eigen::Vector3d& c0, const Eigen::Vector3d& c1,
-                       const Eigen::Vector3d& c2, ReferenceRule& out);
+void append_duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular, const Eigen::Vector3d& c0,
+                       const Eigen::Vector3d& c1, const Eigen::Vector3d& c2, ReferenceRule& out);
 
 }  // namespace capsim::fluid

@@ -35,8 +35,6 @@ void chebyshev_basis(int n, const double* t, double u, double* l) {
   for (int j = 0; j <= n; ++j) l[j] *= inv;
 }
 
-double bernstein_rho(double delta) {
-  return delta + std::sqrt(std::max(0.0, delta * delta - 1.0));
-}
+double bernstein_rho(double delta) { return delta + std::sqrt(std::max(0.0, delta * delta - 1.0)); }
 
 }  // namespace capsim::fluid

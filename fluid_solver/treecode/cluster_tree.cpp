@@ -7,8 +7,7 @@
 namespace capsim::fluid {
 
 ClusterTree::ClusterTree(int num_patches, int patch_size, int num_elements) {
-  if (num_patches < 1 || patch_size < 1)
-    throw std::invalid_argument("ClusterTree: need at least one patch");
+  if (num_patches < 1 || patch_size < 1) throw std::invalid_argument("ClusterTree: need at least one patch");
   nodes_.reserve(2 * static_cast<std::size_t>(num_patches));
   split(0, num_patches, 0, patch_size, num_elements);
 }

@@ -21,8 +21,8 @@ struct Inputs {
 // The inputs of node k: each child's proxies when it has them, else its sources; a leaf's
 // own sources.
 template <class Fn>
-void for_each_input(const ClusterTree& tree, const std::vector<ClusterBox>& boxes, int k, int G,
-                    const PointArrays& src, const std::vector<double>* proxy[6], Fn&& fn) {
+void for_each_input(const ClusterTree& tree, const std::vector<ClusterBox>& boxes, int k, int G, const PointArrays& src,
+                    const std::vector<double>* proxy[6], Fn&& fn) {
   auto sources = [&](const ClusterNode& n) {
     const std::ptrdiff_t b = std::ptrdiff_t(n.first_slot) * G, e = std::ptrdiff_t(n.last_slot) * G;
     fn(Inputs{e - b, &src.x[b], &src.y[b], &src.z[b], &src.ax[b], &src.ay[b], &src.az[b]});
@@ -36,8 +36,8 @@ void for_each_input(const ClusterTree& tree, const std::vector<ClusterBox>& boxe
       continue;
     }
     const std::ptrdiff_t o = cb.offset;
-    fn(Inputs{cb.count, &(*proxy[0])[o], &(*proxy[1])[o], &(*proxy[2])[o], &(*proxy[3])[o],
-              &(*proxy[4])[o], &(*proxy[5])[o]});
+    fn(Inputs{cb.count, &(*proxy[0])[o], &(*proxy[1])[o], &(*proxy[2])[o], &(*proxy[3])[o], &(*proxy[4])[o],
+              &(*proxy[5])[o]});
   }
 }
 
@@ -99,8 +99,7 @@ void anterpolate(const ClusterBox& b, const std::vector<std::vector<double>>& t,
 
 }  // namespace
 
-ProxySources::ProxySources(const ClusterTree& tree, int points_per_element,
-                           const ProxyOptions& options)
+ProxySources::ProxySources(const ClusterTree& tree, int points_per_element, const ProxyOptions& options)
     : tree_(&tree), G_(points_per_element), options_(options) {
   if (options.degree < 1 || options.degree > kMaxChebyshevDegree)
     throw std::invalid_argument("ProxySources: degree must be in [1, 16]");

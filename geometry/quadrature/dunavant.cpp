@@ -14,9 +14,7 @@ void add_orbit(TriangleRule& r, double a, double b, double c, double w) {
   for (int i = 0; i < 6; ++i) {
     bool seen = false;
     for (int k = 0; k < r.size(); ++k)
-      if (std::abs(r.xi[k] - p[i][1]) < 1e-15 && std::abs(r.eta[k] - p[i][2]) < 1e-15 &&
-          r.w[k] == w)
-        seen = true;
+      if (std::abs(r.xi[k] - p[i][1]) < 1e-15 && std::abs(r.eta[k] - p[i][2]) < 1e-15 && r.w[k] == w) seen = true;
     if (seen) continue;
     r.xi.push_back(p[i][1]);
     r.eta.push_back(p[i][2]);
@@ -60,13 +58,19 @@ TriangleRule make(int degree) {
 const TriangleRule& dunavant(int degree) {
   static const TriangleRule r1 = make(1), r2 = make(2), r4 = make(4), r5 = make(5), r6 = make(6);
   switch (degree) {
-    case 1: return r1;
-    case 2: return r2;
-    case 4: return r4;
-    case 5: return r5;
-    case 6: return r6;
-    default: throw std::invalid_argument("dunavant: no rule of degree " + std::to_string(degree) +
-                                         " (available: 1, 2, 4, 5, 6)");
+    case 1:
+      return r1;
+    case 2:
+      return r2;
+    case 4:
+      return r4;
+    case 5:
+      return r5;
+    case 6:
+      return r6;
+    default:
+      throw std::invalid_argument("dunavant: no rule of degree " + std::to_string(degree) +
+                                  " (available: 1, 2, 4, 5, 6)");
   }
 }
 

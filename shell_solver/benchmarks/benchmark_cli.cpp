@@ -23,7 +23,8 @@ std::string result_json(const BenchmarkResult& r) {
     j["path_names"] = r.path_names;
     nlohmann::ordered_json path = nlohmann::ordered_json::array();
     for (const auto& p : r.path)
-      path.push_back({{"load_fraction", p.load_fraction}, {"values", p.values}, {"exact", p.exact}, {"reference", p.reference}});
+      path.push_back(
+          {{"load_fraction", p.load_fraction}, {"values", p.values}, {"exact", p.exact}, {"reference", p.reference}});
     j["path"] = std::move(path);
   }
   return j.dump();
@@ -36,13 +37,17 @@ void BenchmarkCli::add_to(CLI::App& app) {
   for (const auto& s : benchmark_names()) names += (names.empty() ? "" : ", ") + s;
   command = app.add_subcommand("benchmark", "solve a standard static shell benchmark (MITC3) and print the result");
   command->add_option("name", name, "benchmark: " + names)->required();
-  command->add_option("--n", n, "elements per side of the structured mesh")->check(CLI::PositiveNumber)->capture_default_str();
+  command->add_option("--n", n, "elements per side of the structured mesh")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   command->add_option("--thickness", thickness, "shell thickness (default: the benchmark's; the load is scaled)")
       ->check(CLI::PositiveNumber);
   command->add_option("--element", element, "shell element: mitc3 (Lee & Bathe 2004) or mitc3+ (Lee, Lee & Bathe 2014)")
       ->check(CLI::IsMember({"mitc3", "mitc3+"}))
       ->capture_default_str();
-  command->add_option("--steps", steps, "load steps of a nonlinear benchmark (rollup, slit-annular-plate, hemisphere-nonlinear)")
+  command
+      ->add_option("--steps", steps,
+                   "load steps of a nonlinear benchmark (rollup, slit-annular-plate, hemisphere-nonlinear)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   command->add_flag("--json", json, "print one JSON object");
@@ -64,10 +69,11 @@ int BenchmarkCli::run() const {
   if (json) {
     std::printf("%s\n", result_json(r).c_str());
   } else {
-    std::printf("%s  n = %d  thickness = %.6g  value = %.6g  reference = %.6g  normalized = %.5f  dofs = %d  "
-                "seconds = %.3f  %s  %s\n",
-                r.name.c_str(), r.n, r.thickness, r.value, r.reference, r.normalized, r.dofs, r.seconds,
-                r.element.c_str(), r.status.c_str());
+    std::printf(
+        "%s  n = %d  thickness = %.6g  value = %.6g  reference = %.6g  normalized = %.5f  dofs = %d  "
+        "seconds = %.3f  %s  %s\n",
+        r.name.c_str(), r.n, r.thickness, r.value, r.reference, r.normalized, r.dofs, r.seconds, r.element.c_str(),
+        r.status.c_str());
   }
   return r.status == "ok" ? 0 : 1;
 }

@@ -91,15 +91,22 @@ BenchmarkProblem make_scordelis_lo(const BenchmarkOptions& o) {
   // x axial (x = 0 mid-length symmetry, x = L/2 diaphragm), φ from the crown (φ = 0) to the free edge.
   const Grid g{o.n, o.n};
   p.model = make_grid(
-      g, [&](double a, double b) { const double f = b * phi0; return V3(a * L / 2, R * std::sin(f), R * std::cos(f)); },
-      [&](double, double b) { const double f = b * phi0; return V3(0, std::sin(f), std::cos(f)); },
+      g,
+      [&](double a, double b) {
+        const double f = b * phi0;
+        return V3(a * L / 2, R * std::sin(f), R * std::cos(f));
+      },
+      [&](double, double b) {
+        const double f = b * phi0;
+        return V3(0, std::sin(f), std::cos(f));
+      },
       [](double, double) { return V3::UnitX(); }, mat);
   const double scale = std::pow(p.thickness / t_ref, 3);
   p.load = assemble_surface_load(p.model, V3(0, 0, -90.0 * scale));
   p.constraints = DofConstraints(p.model.num_dofs());
   for (int j = 0; j <= g.n2; ++j) {
     fix_symmetry(p.model, p.constraints, g.node(0, j), 0);  // x = 0
-    const int k = g.node(g.n1, j);                           // diaphragm: u_y = u_z = 0, θ·e_x = 0
+    const int k = g.node(g.n1, j);                          // diaphragm: u_y = u_z = 0, θ·e_x = 0
     p.constraints.fix(5 * k + 1);
     p.constraints.fix(5 * k + 2);
     fix_rotation_about(p.model, p.constraints, k, V3::UnitX());
@@ -121,8 +128,15 @@ BenchmarkProblem make_pinched_cylinder(const BenchmarkOptions& o) {
   // Octant: x ∈ [0, L/2] (x = 0 loaded section), φ ∈ [0, 90°] from the loaded top (0,0,R) to (x,R,0).
   const Grid g{o.n, o.n};
   p.model = make_grid(
-      g, [&](double a, double b) { const double f = b * std::numbers::pi / 2; return V3(a * L / 2, R * std::sin(f), R * std::cos(f)); },
-      [&](double, double b) { const double f = b * std::numbers::pi / 2; return V3(0, std::sin(f), std::cos(f)); },
+      g,
+      [&](double a, double b) {
+        const double f = b * std::numbers::pi / 2;
+        return V3(a * L / 2, R * std::sin(f), R * std::cos(f));
+      },
+      [&](double, double b) {
+        const double f = b * std::numbers::pi / 2;
+        return V3(0, std::sin(f), std::cos(f));
+      },
       [](double, double) { return V3::UnitX(); }, mat);
   p.load = Eigen::VectorXd::Zero(p.model.num_dofs());
   const int top = g.node(0, 0);
@@ -160,7 +174,11 @@ BenchmarkProblem make_pinched_hemisphere(const BenchmarkOptions& o) {
   };
   p.model = make_grid(
       g, [&](double a, double b) { return V3(R * dir(a, b)); }, dir,
-      [&](double a, double) { const double psi = a * std::numbers::pi / 2; return V3(-std::sin(psi), std::cos(psi), 0); }, mat);
+      [&](double a, double) {
+        const double psi = a * std::numbers::pi / 2;
+        return V3(-std::sin(psi), std::cos(psi), 0);
+      },
+      mat);
   const double F = std::pow(p.thickness / t_ref, 3);
   const int A = g.node(0, 0), B = g.node(g.n1, 0);
   p.load = Eigen::VectorXd::Zero(p.model.num_dofs());
@@ -228,7 +246,8 @@ BenchmarkResult solve_benchmark(const std::string& name, int n, const BenchmarkP
 }
 
 std::vector<std::string> benchmark_names() {
-  return {"scordelis-lo", "pinched-cylinder", "pinched-hemisphere", "clamped-plate", "rollup", "slit-annular-plate", "hemisphere-nonlinear"};
+  return {"scordelis-lo", "pinched-cylinder",   "pinched-hemisphere",  "clamped-plate",
+          "rollup",       "slit-annular-plate", "hemisphere-nonlinear"};
 }
 
 BenchmarkResult run_benchmark(const std::string& name, const BenchmarkOptions& o) {

@@ -20,15 +20,15 @@ struct BenchmarkOptions {
   int n = 16;              ///< elements per side of the structured (quarter/octant) grid, ≥ 1
   double thickness = 0.0;  ///< ≤ 0: the benchmark's published thickness
   Mitc3Variant element = Mitc3Variant::kMitc3Plus;  ///< MITC3+ (default) or MITC3
-  int steps = 20;          ///< load steps of a nonlinear benchmark, ≥ 1
-  void validate() const;   ///< throws std::invalid_argument
+  int steps = 20;                                   ///< load steps of a nonlinear benchmark, ≥ 1
+  void validate() const;                            ///< throws std::invalid_argument
 };
 
 /// One load step of a geometrically nonlinear benchmark.
 struct PathPoint {
   double load_fraction = 0.0;
-  std::vector<double> values;  ///< computed quantities (named by BenchmarkResult::path_names)
-  std::vector<double> exact;   ///< exact values where known (same order), else empty
+  std::vector<double> values;     ///< computed quantities (named by BenchmarkResult::path_names)
+  std::vector<double> exact;      ///< exact values where known (same order), else empty
   std::vector<double> reference;  ///< published reference values where tabulated at this load fraction, else empty
 };
 
@@ -36,13 +36,13 @@ struct BenchmarkResult {
   std::string name;
   int n = 0;
   double thickness = 0.0;
-  double value = 0.0;      ///< the benchmark quantity, published units
-  double reference = 0.0;  ///< published reference value
-  double normalized = 0.0; ///< value / reference
-  int dofs = 0;            ///< free DOFs solved for
-  double seconds = 0.0;    ///< build + assembly + solve wall time
-  std::string status;      ///< "ok" or the sparse solver's message
-  std::string element;     ///< "mitc3" or "mitc3+"
+  double value = 0.0;                   ///< the benchmark quantity, published units
+  double reference = 0.0;               ///< published reference value
+  double normalized = 0.0;              ///< value / reference
+  int dofs = 0;                         ///< free DOFs solved for
+  double seconds = 0.0;                 ///< build + assembly + solve wall time
+  std::string status;                   ///< "ok" or the sparse solver's message
+  std::string element;                  ///< "mitc3" or "mitc3+"
   std::vector<std::string> path_names;  ///< names of PathPoint::values (nonlinear benchmarks)
   std::vector<PathPoint> path;          ///< load path (nonlinear benchmarks), else empty
   int newton_iterations = 0;            ///< total over the path (nonlinear benchmarks)

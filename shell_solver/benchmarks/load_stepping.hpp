@@ -26,11 +26,11 @@ struct LoadSteppingOptions {
 
 struct LoadSteppingResult {
   bool ok = false;
-  std::string message;          ///< "ok" or why the path stopped
-  double lambda = 0.0;          ///< last converged load factor
-  int newton_iterations = 0;    ///< total, failed attempts included
-  int increments = 0;           ///< converged increments
-  int failed_increments = 0;    ///< Newton failures (each followed by a halving)
+  std::string message;                   ///< "ok" or why the path stopped
+  double lambda = 0.0;                   ///< last converged load factor
+  int newton_iterations = 0;             ///< total, failed attempts included
+  int increments = 0;                    ///< converged increments
+  int failed_increments = 0;             ///< Newton failures (each followed by a halving)
   int max_iterations_per_increment = 0;  ///< over the converged increments
 };
 

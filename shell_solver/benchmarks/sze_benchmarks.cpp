@@ -77,7 +77,10 @@ NonlinearBenchmarkProblem make_slit_annular_plate(const BenchmarkOptions& o) {
   mat.variant = Mitc3Variant::kMitc3;  // the nonlinear element is plain MITC3
   // ξ radial (R_i → R_o), η the angle θ/2π; the nodes at θ = 0 and θ = 2π are distinct (the slit).
   const Grid g{o.n, 8 * o.n};
-  auto radial = [](double b) { const double th = 2.0 * std::numbers::pi * b; return V3(std::cos(th), std::sin(th), 0.0); };
+  auto radial = [](double b) {
+    const double th = 2.0 * std::numbers::pi * b;
+    return V3(std::cos(th), std::sin(th), 0.0);
+  };
   p.model = make_grid(
       g, [&](double a, double b) { return V3((Ri + a * (Ro - Ri)) * radial(b)); },
       [](double, double) { return V3::UnitZ(); }, [&](double, double b) { return radial(b); }, mat);
@@ -97,14 +100,12 @@ NonlinearBenchmarkProblem make_slit_annular_plate(const BenchmarkOptions& o) {
   out.path_dofs = {5 * A + 2, 5 * B + 2};
   out.path_signs = {1.0, 1.0};
   // Sze, Liu & Lo 2004, slit annular plate table (S4R 10×80 mesh): q/q_max, W_A, W_B.
-  out.reference_path = {{0.025, 1.305, 1.789}, {0.05, 2.455, 3.370},  {0.075, 3.435, 4.720},
-                        {0.1, 4.277, 5.876},   {0.125, 5.007, 6.872}, {0.15, 5.649, 7.736},
-                        {0.2, 6.725, 9.160},   {0.25, 7.602, 10.288}, {0.3, 8.340, 11.213},
-                        {0.35, 8.974, 11.992}, {0.4, 9.529, 12.661},  {0.45, 10.023, 13.247},
-                        {0.5, 10.468, 13.768}, {0.55, 10.876, 14.240}, {0.6, 11.257, 14.674},
-                        {0.65, 11.620, 15.081}, {0.7, 11.970, 15.469}, {0.75, 12.310, 15.842},
-                        {0.8, 12.642, 16.202}, {0.85, 12.966, 16.550}, {0.9, 13.282, 16.886},
-                        {0.95, 13.590, 17.212}, {1.0, 13.891, 17.528}};
+  out.reference_path = {{0.025, 1.305, 1.789}, {0.05, 2.455, 3.370},   {0.075, 3.435, 4.720}, {0.1, 4.277, 5.876},
+                        {0.125, 5.007, 6.872}, {0.15, 5.649, 7.736},   {0.2, 6.725, 9.160},   {0.25, 7.602, 10.288},
+                        {0.3, 8.340, 11.213},  {0.35, 8.974, 11.992},  {0.4, 9.529, 12.661},  {0.45, 10.023, 13.247},
+                        {0.5, 10.468, 13.768}, {0.55, 10.876, 14.240}, {0.6, 11.257, 14.674}, {0.65, 11.620, 15.081},
+                        {0.7, 11.970, 15.469}, {0.75, 12.310, 15.842}, {0.8, 12.642, 16.202}, {0.85, 12.966, 16.550},
+                        {0.9, 13.282, 16.886}, {0.95, 13.590, 17.212}, {1.0, 13.891, 17.528}};
   drop_references_off_reference_thickness(out, t_ref);
   return out;
 }
@@ -128,11 +129,11 @@ NonlinearBenchmarkProblem make_hemisphere_nonlinear(const BenchmarkOptions& o) {
   out.path_signs = {1.0, -1.0};
   // Sze, Liu & Lo 2004, hemisphere table (S4R 16×16 quarter mesh): P/P_max, outward and
   // inward radial displacements of the load points.
-  out.reference_path = {{0.05, 0.855, 0.955}, {0.1, 1.499, 1.840},  {0.15, 1.969, 2.604}, {0.2, 2.321, 3.261},
-                        {0.25, 2.596, 3.833}, {0.3, 2.819, 4.339},  {0.35, 3.002, 4.790}, {0.4, 3.158, 5.196},
-                        {0.45, 3.291, 5.565}, {0.5, 3.406, 5.902},  {0.55, 3.508, 6.212}, {0.6, 3.598, 6.497},
-                        {0.65, 3.678, 6.761}, {0.7, 3.750, 7.006},  {0.75, 3.816, 7.234}, {0.8, 3.875, 7.448},
-                        {0.85, 3.929, 7.647}, {0.9, 3.979, 7.835},  {0.95, 4.025, 8.011}, {1.0, 4.067, 8.178}};
+  out.reference_path = {{0.05, 0.855, 0.955}, {0.1, 1.499, 1.840}, {0.15, 1.969, 2.604}, {0.2, 2.321, 3.261},
+                        {0.25, 2.596, 3.833}, {0.3, 2.819, 4.339}, {0.35, 3.002, 4.790}, {0.4, 3.158, 5.196},
+                        {0.45, 3.291, 5.565}, {0.5, 3.406, 5.902}, {0.55, 3.508, 6.212}, {0.6, 3.598, 6.497},
+                        {0.65, 3.678, 6.761}, {0.7, 3.750, 7.006}, {0.75, 3.816, 7.234}, {0.8, 3.875, 7.448},
+                        {0.85, 3.929, 7.647}, {0.9, 3.979, 7.835}, {0.95, 4.025, 8.011}, {1.0, 4.067, 8.178}};
   drop_references_off_reference_thickness(out, t_ref);
   return out;
 }

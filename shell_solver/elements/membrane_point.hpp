@@ -28,8 +28,8 @@ struct MembranePoint {
 /// Reference point from the parametric shape derivatives dN (N×2, ∂N_a/∂ξ, ∂N_a/∂η) and the
 /// reference node positions X (3×N); `area_weight` multiplies |G1 × G2| (= rule weight / 2).
 template <int N>
-MembranePoint<N> make_membrane_point(const Eigen::Matrix<double, N, 2>& dN,
-                                     const Eigen::Matrix<double, 3, N>& X, double area_weight) {
+MembranePoint<N> make_membrane_point(const Eigen::Matrix<double, N, 2>& dN, const Eigen::Matrix<double, 3, N>& X,
+                                     double area_weight) {
   const Eigen::Matrix<double, 3, 2> G = X * dN;
   const Eigen::Vector3d n = G.col(0).cross(G.col(1));
   const double l1 = G.col(0).norm(), ln = n.norm();
@@ -50,11 +50,11 @@ MembranePoint<N> make_membrane_point(const Eigen::Matrix<double, N, 2>& dN,
 /// Response of one integration point.
 template <int N>
 struct PointResponse {
-  double energy = 0.0;  ///< weight × w_s
+  double energy = 0.0;                                                         ///< weight × w_s
   Eigen::Matrix<double, 3, N> gradient = Eigen::Matrix<double, 3, N>::Zero();  ///< col a: ∂/∂x_a
-  double tension_max = 0.0, tension_min = 0.0;  ///< principal Cauchy tensions T1 ≥ T2
-  double stretch_max = 1.0, stretch_min = 1.0;  ///< principal stretches λ1 ≥ λ2
-  double area = 0.0;                            ///< current area carried (weight × J)
+  double tension_max = 0.0, tension_min = 0.0;                                 ///< principal Cauchy tensions T1 ≥ T2
+  double stretch_max = 1.0, stretch_min = 1.0;                                 ///< principal stretches λ1 ≥ λ2
+  double area = 0.0;                                                           ///< current area carried (weight × J)
 };
 
 namespace detail {
@@ -104,9 +104,8 @@ PointResponse<N> membrane_point_response(const MembranePoint<N>& p, const Membra
 
 /// Tangent ∂²(weight·w)/∂x∂x of one point, (3N)×(3N), index 3a + i.
 template <int N>
-Eigen::Matrix<double, 3 * N, 3 * N> membrane_point_tangent(const MembranePoint<N>& p,
-                                                          const MembraneLaw& law,
-                                                          const Eigen::Matrix<double, 3, N>& x) {
+Eigen::Matrix<double, 3 * N, 3 * N> membrane_point_tangent(const MembranePoint<N>& p, const MembraneLaw& law,
+                                                           const Eigen::Matrix<double, 3, N>& x) {
   const detail::PointKinematics k = detail::point_kinematics(p, x);
   const StrainEnergy e = law.evaluate(k.I1, k.I2);
   const Eigen::Vector3d f1 = k.F.col(0), f2 = k.F.col(1);
@@ -130,9 +129,8 @@ Eigen::Matrix<double, 3 * N, 3 * N> membrane_point_tangent(const MembranePoint<N
   h2.block<3, 3>(0, 3) = 2.0 * (f1 * f2.transpose() - f1.dot(f2) * I3 - nx);
   h2.block<3, 3>(3, 0) = h2.block<3, 3>(0, 3).transpose();
   const Eigen::Matrix<double, 6, 6> HF =
-      e.w11 * g1 * g1.transpose() + e.w12 * (g1 * g2.transpose() + g2 * g1.transpose()) +
-      e.w22 * g2 * g2.transpose() + 2.0 * e.w1 * Eigen::Matrix<double, 6, 6>::Identity() +
-      e.w2 * h2;
+      e.w11 * g1 * g1.transpose() + e.w12 * (g1 * g2.transpose() + g2 * g1.transpose()) + e.w22 * g2 * g2.transpose() +
+      2.0 * e.w1 * Eigen::Matrix<double, 6, 6>::Identity() + e.w2 * h2;
   // Chain rule: ∂F_ib/∂x_ai = B(a, b), so K[(a,i),(c,j)] = weight Σ_{b,q} B(a,b) B(c,q) HF.
   Eigen::Matrix<double, 3 * N, 3 * N> K;
   for (int a = 0; a < N; ++a) {

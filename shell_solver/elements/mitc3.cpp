@@ -24,7 +24,10 @@ using Du = Eigen::Matrix<double, 3, kNd>;
 // (r, s): T1 = e_rt(½,0), T2 = e_st(0,½), T3 = e_st(½,½), T4 = e_rt(½,½). Tied strains:
 // ẽ_rt = T1 + c s, ẽ_st = T2 − c r with c = T2 − T1 − T3 + T4 (constant tangential shear
 // along each edge; for the mid-surface, Eq. 2.48: e_α3 = ζ_α, no ξ³ dependence).
-struct TyingPoint { double r, s; int i; };
+struct TyingPoint {
+  double r, s;
+  int i;
+};
 constexpr TyingPoint kTying[4] = {{0.5, 0.0, 0}, {0.0, 0.5, 1}, {0.5, 0.5, 1}, {0.5, 0.5, 0}};
 
 // Shape function derivatives: h0 = 1 − r − s, h1 = r, h2 = s.
@@ -274,10 +277,26 @@ struct Strain {
   double v = 0.0;
   Row15 b = Row15::Zero();
   Mitc3Matrix h = Mitc3Matrix::Zero();
-  Strain& operator+=(const Strain& o) { v += o.v; b += o.b; h += o.h; return *this; }
-  Strain& operator-=(const Strain& o) { v -= o.v; b -= o.b; h -= o.h; return *this; }
+  Strain& operator+=(const Strain& o) {
+    v += o.v;
+    b += o.b;
+    h += o.h;
+    return *this;
+  }
+  Strain& operator-=(const Strain& o) {
+    v -= o.v;
+    b -= o.b;
+    h -= o.h;
+    return *this;
+  }
 };
-Strain operator*(double c, const Strain& a) { Strain r; r.v = c * a.v; r.b = c * a.b; r.h = c * a.h; return r; }
+Strain operator*(double c, const Strain& a) {
+  Strain r;
+  r.v = c * a.v;
+  r.b = c * a.b;
+  r.h = c * a.h;
+  return r;
+}
 Strain operator+(Strain a, const Strain& b) { return a += b; }
 Strain operator-(Strain a, const Strain& b) { return a -= b; }
 
@@ -334,8 +353,8 @@ Mitc3NonlinearResponse mitc3_nonlinear(const Mitc3Geometry& ref, const Mitc3Geom
   const geo::LineRule line = geo::gauss_legendre(2);
   Mitc3NonlinearResponse out;
   auto strain_at = [&](double r, double s, double t, int i, int j) {
-    return green_lagrange(evaluate_point(cur, none, h, r, s, t), evaluate_point(ref, none, h, r, s, t), cur, h, r, s,
-                          t, i, j);
+    return green_lagrange(evaluate_point(cur, none, h, r, s, t), evaluate_point(ref, none, h, r, s, t), cur, h, r, s, t,
+                          i, j);
   };
   for (int k = 0; k < line.size(); ++k) {
     const double t = 2.0 * line.x[k] - 1.0;
@@ -422,8 +441,8 @@ std::array<double, 3> director_curvature(double lam, const Point& cp, const Mitc
 }
 
 // H += lam ∂²e_ij (as green_lagrange's e.h), all 15 DOFs.
-void add_gl_hessian(Mitc3Matrix& H, double lam, const Point& cp, const Mitc3Geometry& cur, double h, double r,
-                    double s, double t, int i, int j) {
+void add_gl_hessian(Mitc3Matrix& H, double lam, const Point& cp, const Mitc3Geometry& cur, double h, double r, double s,
+                    double t, int i, int j) {
   if (lam == 0.0) return;
   const auto di = cp.du[i].leftCols<15>(), dj = cp.du[j].leftCols<15>();
   H.noalias() += (0.5 * lam) * (di.transpose() * dj + dj.transpose() * di);
@@ -477,7 +496,8 @@ void add_in_plane_rotation_hessian(Matrix6& H, const Eigen::Vector3d& lam, const
 }  // namespace
 
 Mitc3BendingReference mitc3_bending_reference(const Mitc3Geometry& ref, double h) {
-  if (!(h > 0.0)) throw std::invalid_argument("mitc3_bending_reference: thickness must be > 0, got " + std::to_string(h));
+  if (!(h > 0.0))
+    throw std::invalid_argument("mitc3_bending_reference: thickness must be > 0, got " + std::to_string(h));
   if (!(mitc3_area(ref) > 0.0)) throw std::invalid_argument("mitc3_bending_shear: degenerate element (zero area)");
   const Bubble none;
   Mitc3BendingReference out;

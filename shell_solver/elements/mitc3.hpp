@@ -23,10 +23,10 @@ enum class Mitc3Variant { kMitc3, kMitc3Plus };
 
 /// Linear isotropic shell material. Defaults: none meaningful; call validate().
 struct Mitc3Material {
-  double young = 0.0;                ///< Young's modulus E > 0
-  double poisson = 0.0;              ///< ν ∈ (−1, 0.5]
-  double thickness = 0.0;            ///< shell thickness h > 0
-  double shear_factor = 5.0 / 6.0;   ///< transverse shear correction factor k
+  double young = 0.0;                               ///< Young's modulus E > 0
+  double poisson = 0.0;                             ///< ν ∈ (−1, 0.5]
+  double thickness = 0.0;                           ///< shell thickness h > 0
+  double shear_factor = 5.0 / 6.0;                  ///< transverse shear correction factor k
   Mitc3Variant variant = Mitc3Variant::kMitc3Plus;  ///< element formulation (MITC3+: lock-free thin limit)
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
@@ -47,8 +47,8 @@ DirectorFrame make_director_frame(const Eigen::Vector3d& vn);
 
 /// Reference geometry of one element: node positions and nodal director frames.
 struct Mitc3Geometry {
-  std::array<Eigen::Vector3d, 3> X;   ///< mid-surface node positions
-  std::array<DirectorFrame, 3> frame; ///< nodal directors (normals; need not match the facet)
+  std::array<Eigen::Vector3d, 3> X;    ///< mid-surface node positions
+  std::array<DirectorFrame, 3> frame;  ///< nodal directors (normals; need not match the facet)
 };
 
 using Mitc3Matrix = Eigen::Matrix<double, 15, 15>;
@@ -79,9 +79,9 @@ double mitc3_area(const Mitc3Geometry& g);
 DirectorFrame rotate_frame(const DirectorFrame& f, const Eigen::Vector3d& w);
 
 struct Mitc3NonlinearResponse {
-  double energy = 0.0;                           ///< element strain energy
-  Mitc3Vector gradient = Mitc3Vector::Zero();    ///< internal force ∂W/∂(u, α, β)
-  Mitc3Matrix hessian = Mitc3Matrix::Zero();     ///< exact tangent ∂²W (symmetric)
+  double energy = 0.0;                         ///< element strain energy
+  Mitc3Vector gradient = Mitc3Vector::Zero();  ///< internal force ∂W/∂(u, α, β)
+  Mitc3Matrix hessian = Mitc3Matrix::Zero();   ///< exact tangent ∂²W (symmetric)
 };
 
 /// Energy, internal force and tangent of plain MITC3 at the current node positions and frames
@@ -114,10 +114,10 @@ struct Mitc3BendingReference {
   double thickness = 0.0;
   std::array<double, 4> tying{};  ///< G_i · G_t at the four MITC3 tying points
   struct Gauss {
-    double weight = 0.0;                 ///< quadrature weight × reference mid-surface area element
-    Eigen::Matrix<double, 5, 3> Cb;      ///< local strains per covariant χ (rr, ss, rs)
-    Eigen::Matrix<double, 5, 4> Cs;      ///< local strains per tying strain
-    double face[2][3] = {};              ///< G_i · G_j (rr, ss, rs) at t = +1, −1
+    double weight = 0.0;             ///< quadrature weight × reference mid-surface area element
+    Eigen::Matrix<double, 5, 3> Cb;  ///< local strains per covariant χ (rr, ss, rs)
+    Eigen::Matrix<double, 5, 4> Cs;  ///< local strains per tying strain
+    double face[2][3] = {};          ///< G_i · G_j (rr, ss, rs) at t = +1, −1
   };
   std::array<Gauss, 3> gauss;
 };

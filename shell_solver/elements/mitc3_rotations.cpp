@@ -12,7 +12,10 @@ using Row15 = Eigen::Matrix<double, 1, 15>;
 constexpr double kD[2][3] = {{-1.0, 1.0, 0.0}, {-1.0, 0.0, 1.0}};
 constexpr int kComp[3][2] = {{0, 0}, {1, 1}, {0, 1}};  // bending components rr, ss, rs
 // MITC3 tying points (Lee & Bathe 2004), as in mitc3.cpp: e_αt at (r, s), α = i.
-struct Tying { double r, s; int i; };
+struct Tying {
+  double r, s;
+  int i;
+};
 constexpr Tying kTying[4] = {{0.5, 0.0, 0}, {0.0, 0.5, 1}, {0.5, 0.5, 1}, {0.5, 0.5, 0}};
 
 // A strain of the element: value (less its reference part), variation on the 15 DOFs, and the

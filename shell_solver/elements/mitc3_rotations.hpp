@@ -26,9 +26,9 @@ using Mitc3RotationMatrix = Eigen::Matrix<double, 6, 6>;
 
 /// What the Newton on the rotations and the load need of one element.
 struct Mitc3RotationResponse {
-  double energy = 0.0;                                         ///< W_bs of the element
-  Mitc3Vector gradient = Mitc3Vector::Zero();                  ///< ∂W_bs/∂(u, α, β), DOF 5a + k
-  Mitc3RotationMatrix hessian = Mitc3RotationMatrix::Zero();   ///< ∂²W_bs/∂θ², rotation 2a + i (symmetric)
+  double energy = 0.0;                                        ///< W_bs of the element
+  Mitc3Vector gradient = Mitc3Vector::Zero();                 ///< ∂W_bs/∂(u, α, β), DOF 5a + k
+  Mitc3RotationMatrix hessian = Mitc3RotationMatrix::Zero();  ///< ∂²W_bs/∂θ², rotation 2a + i (symmetric)
 };
 
 /// Energy and gradient of mitc3_bending_shear at `current` (plain MITC3, m.thickness equal to

@@ -8,7 +8,8 @@ namespace capsim::wall {
 
 namespace {
 const Eigen::Matrix<double, 3, 2>& p1_dN() {
-  static const Eigen::Matrix<double, 3, 2> S = (Eigen::Matrix<double, 3, 2>() << -1.0, -1.0, 1.0, 0.0, 0.0, 1.0).finished();
+  static const Eigen::Matrix<double, 3, 2> S =
+      (Eigen::Matrix<double, 3, 2>() << -1.0, -1.0, 1.0, 0.0, 0.0, 1.0).finished();
   return S;
 }
 MembranePoint<3> point(const P1Reference& ref) {
@@ -24,8 +25,7 @@ Eigen::Matrix3d nodes(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const 
 }
 }  // namespace
 
-P1Reference make_p1_reference(const Eigen::Vector3d& X0, const Eigen::Vector3d& X1,
-                              const Eigen::Vector3d& X2) {
+P1Reference make_p1_reference(const Eigen::Vector3d& X0, const Eigen::Vector3d& X1, const Eigen::Vector3d& X2) {
   const MembranePoint<3> p = make_membrane_point<3>(p1_dN(), nodes(X0, X1, X2), 0.5);
   P1Reference ref;
   ref.shape_gradient = p.B;
@@ -35,9 +35,8 @@ P1Reference make_p1_reference(const Eigen::Vector3d& X0, const Eigen::Vector3d& 
   return ref;
 }
 
-P1MembraneResponse evaluate_p1_membrane(const P1Reference& ref, const MembraneLaw& law,
-                                        const Eigen::Vector3d& x0, const Eigen::Vector3d& x1,
-                                        const Eigen::Vector3d& x2) {
+P1MembraneResponse evaluate_p1_membrane(const P1Reference& ref, const MembraneLaw& law, const Eigen::Vector3d& x0,
+                                        const Eigen::Vector3d& x1, const Eigen::Vector3d& x2) {
   const PointResponse<3> p = membrane_point_response<3>(point(ref), law, nodes(x0, x1, x2));
   P1MembraneResponse r;
   r.energy = p.energy;
@@ -51,8 +50,7 @@ P1MembraneResponse evaluate_p1_membrane(const P1Reference& ref, const MembraneLa
 }
 
 Eigen::Matrix<double, 9, 9> p1_membrane_tangent(const P1Reference& ref, const MembraneLaw& law,
-                                                const Eigen::Vector3d& x0,
-                                                const Eigen::Vector3d& x1,
+                                                const Eigen::Vector3d& x0, const Eigen::Vector3d& x1,
                                                 const Eigen::Vector3d& x2) {
   return membrane_point_tangent<3>(point(ref), law, nodes(x0, x1, x2));
 }

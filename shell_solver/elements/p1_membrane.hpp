@@ -23,11 +23,10 @@ struct P1Reference {
 
 /// Reference data from reference node positions X0, X1, X2 (3-vectors). Throws
 /// std::invalid_argument for a degenerate (zero-area) reference triangle.
-P1Reference make_p1_reference(const Eigen::Vector3d& X0, const Eigen::Vector3d& X1,
-                              const Eigen::Vector3d& X2);
+P1Reference make_p1_reference(const Eigen::Vector3d& X0, const Eigen::Vector3d& X1, const Eigen::Vector3d& X2);
 
 struct P1MembraneResponse {
-  double energy = 0.0;  ///< W_e = A0 w_s
+  double energy = 0.0;                                 ///< W_e = A0 w_s
   Eigen::Matrix3d gradient = Eigen::Matrix3d::Zero();  ///< column a = ∂W_e/∂x_a
   double tension_max = 0.0;  ///< larger principal Cauchy tension T1 (force per deformed length)
   double tension_min = 0.0;  ///< smaller principal Cauchy tension T2
@@ -37,14 +36,12 @@ struct P1MembraneResponse {
 };
 
 /// Energy, gradient and tensions at current node positions x0, x1, x2.
-P1MembraneResponse evaluate_p1_membrane(const P1Reference& ref, const MembraneLaw& law,
-                                        const Eigen::Vector3d& x0, const Eigen::Vector3d& x1,
-                                        const Eigen::Vector3d& x2);
+P1MembraneResponse evaluate_p1_membrane(const P1Reference& ref, const MembraneLaw& law, const Eigen::Vector3d& x0,
+                                        const Eigen::Vector3d& x1, const Eigen::Vector3d& x2);
 
 /// 9×9 tangent ∂²W_e/∂x∂x, index 3a + i for component i of node a.
 Eigen::Matrix<double, 9, 9> p1_membrane_tangent(const P1Reference& ref, const MembraneLaw& law,
-                                                const Eigen::Vector3d& x0,
-                                                const Eigen::Vector3d& x1,
+                                                const Eigen::Vector3d& x0, const Eigen::Vector3d& x1,
                                                 const Eigen::Vector3d& x2);
 
 }  // namespace capsim::wall

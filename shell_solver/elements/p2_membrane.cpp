@@ -8,8 +8,7 @@ namespace capsim::wall {
 Eigen::Matrix<double, 6, 1> p2_shape(double r, double s) {
   const double l = 1.0 - r - s;
   Eigen::Matrix<double, 6, 1> N;
-  N << l * (2.0 * l - 1.0), r * (2.0 * r - 1.0), s * (2.0 * s - 1.0), 4.0 * r * l, 4.0 * r * s,
-      4.0 * s * l;
+  N << l * (2.0 * l - 1.0), r * (2.0 * r - 1.0), s * (2.0 * s - 1.0), 4.0 * r * l, 4.0 * r * s, 4.0 * s * l;
   return N;
 }
 
@@ -32,8 +31,7 @@ P2Reference make_p2_reference(const Eigen::Matrix<double, 3, 6>& X, const geo::T
   ref.w = rule.w;
   ref.points.reserve(rule.size());
   for (int q = 0; q < rule.size(); ++q) {
-    ref.points.push_back(make_membrane_point<6>(p2_shape_derivatives(rule.xi[q], rule.eta[q]), X,
-                                                0.5 * rule.w[q]));
+    ref.points.push_back(make_membrane_point<6>(p2_shape_derivatives(rule.xi[q], rule.eta[q]), X, 0.5 * rule.w[q]));
     ref.area0 += ref.points.back().weight;
   }
   return ref;

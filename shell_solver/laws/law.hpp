@@ -14,9 +14,12 @@ enum class Law { kNeoHookean, kSkalak, kHooke };
 /// Human-readable name ("neo-hookean", "skalak", "hooke"), the scene's spelling.
 inline const char* law_name(Law law) {
   switch (law) {
-    case Law::kNeoHookean: return "neo-hookean";
-    case Law::kSkalak: return "skalak";
-    case Law::kHooke: return "hooke";
+    case Law::kNeoHookean:
+      return "neo-hookean";
+    case Law::kSkalak:
+      return "skalak";
+    case Law::kHooke:
+      return "hooke";
   }
   return "unknown";
 }
@@ -29,9 +32,12 @@ struct MembraneLaw {
 
   StrainEnergy evaluate(double I1, double I2) const {
     switch (law) {
-      case Law::kNeoHookean: return laws::neo_hookean(shear_modulus, I1, I2);
-      case Law::kSkalak: return laws::skalak(shear_modulus, skalak_c, I1, I2);
-      case Law::kHooke: return laws::hooke(shear_modulus, poisson, I1, I2);
+      case Law::kNeoHookean:
+        return laws::neo_hookean(shear_modulus, I1, I2);
+      case Law::kSkalak:
+        return laws::skalak(shear_modulus, skalak_c, I1, I2);
+      case Law::kHooke:
+        return laws::hooke(shear_modulus, poisson, I1, I2);
     }
     return {};
   }

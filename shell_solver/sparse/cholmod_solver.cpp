@@ -16,16 +16,26 @@ namespace capsim::wall {
 const char* to_string(SparseStatus::Code code) {
   using C = SparseStatus::Code;
   switch (code) {
-    case C::kOk: return "ok";
-    case C::kNotPositiveDefinite: return "not-positive-definite";
-    case C::kSmallDiagonal: return "small-diagonal";
-    case C::kOutOfMemory: return "out-of-memory";
-    case C::kTooLarge: return "too-large";
-    case C::kInvalid: return "invalid";
-    case C::kNotInstalled: return "not-installed";
-    case C::kGpuProblem: return "gpu-problem";
-    case C::kNotAnalysed: return "not-analysed";
-    case C::kUnknown: return "unknown";
+    case C::kOk:
+      return "ok";
+    case C::kNotPositiveDefinite:
+      return "not-positive-definite";
+    case C::kSmallDiagonal:
+      return "small-diagonal";
+    case C::kOutOfMemory:
+      return "out-of-memory";
+    case C::kTooLarge:
+      return "too-large";
+    case C::kInvalid:
+      return "invalid";
+    case C::kNotInstalled:
+      return "not-installed";
+    case C::kGpuProblem:
+      return "gpu-problem";
+    case C::kNotAnalysed:
+      return "not-analysed";
+    case C::kUnknown:
+      return "unknown";
   }
   return "unknown";
 }
@@ -36,15 +46,41 @@ SparseStatus map_cholmod_status(int status, const char* where) {
   s.cholmod_status = status;
   const char* what = nullptr;
   switch (status) {
-    case CHOLMOD_OK: s.code = C::kOk; return s;
-    case CHOLMOD_NOT_POSDEF: s.code = C::kNotPositiveDefinite; what = "matrix not positive definite"; break;
-    case CHOLMOD_DSMALL: s.code = C::kSmallDiagonal; what = "pivot below the bound"; break;
-    case CHOLMOD_OUT_OF_MEMORY: s.code = C::kOutOfMemory; what = "out of memory"; break;
-    case CHOLMOD_TOO_LARGE: s.code = C::kTooLarge; what = "integer overflow (problem too large)"; break;
-    case CHOLMOD_INVALID: s.code = C::kInvalid; what = "invalid input"; break;
-    case CHOLMOD_NOT_INSTALLED: s.code = C::kNotInstalled; what = "method not installed"; break;
-    case CHOLMOD_GPU_PROBLEM: s.code = C::kGpuProblem; what = "GPU failure"; break;
-    default: s.code = C::kUnknown; what = "unknown CHOLMOD status"; break;
+    case CHOLMOD_OK:
+      s.code = C::kOk;
+      return s;
+    case CHOLMOD_NOT_POSDEF:
+      s.code = C::kNotPositiveDefinite;
+      what = "matrix not positive definite";
+      break;
+    case CHOLMOD_DSMALL:
+      s.code = C::kSmallDiagonal;
+      what = "pivot below the bound";
+      break;
+    case CHOLMOD_OUT_OF_MEMORY:
+      s.code = C::kOutOfMemory;
+      what = "out of memory";
+      break;
+    case CHOLMOD_TOO_LARGE:
+      s.code = C::kTooLarge;
+      what = "integer overflow (problem too large)";
+      break;
+    case CHOLMOD_INVALID:
+      s.code = C::kInvalid;
+      what = "invalid input";
+      break;
+    case CHOLMOD_NOT_INSTALLED:
+      s.code = C::kNotInstalled;
+      what = "method not installed";
+      break;
+    case CHOLMOD_GPU_PROBLEM:
+      s.code = C::kGpuProblem;
+      what = "GPU failure";
+      break;
+    default:
+      s.code = C::kUnknown;
+      what = "unknown CHOLMOD status";
+      break;
   }
   s.message = std::string(where) + ": " + what + " (CHOLMOD status " + std::to_string(status) + ")";
   return s;

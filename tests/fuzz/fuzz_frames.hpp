@@ -18,8 +18,8 @@ inline std::vector<std::string_view> split_frames(const uint8_t* data, size_t si
   std::vector<std::string_view> frames;
   size_t at = 0;
   while (at + 4 <= size && frames.size() < kMaxFrames) {
-    const size_t n = size_t{data[at]} | size_t{data[at + 1]} << 8 | size_t{data[at + 2]} << 16 |
-                     size_t{data[at + 3]} << 24;
+    const size_t n =
+        size_t{data[at]} | size_t{data[at + 1]} << 8 | size_t{data[at + 2]} << 16 | size_t{data[at + 3]} << 24;
     at += 4;
     const size_t len = n < size - at ? n : size - at;
     frames.emplace_back(reinterpret_cast<const char*>(data + at), len);

@@ -39,8 +39,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const SceneConfig again = SceneConfig::from_toml(resolved, "resolved.toml");
   (void)again.scene();
   if (again.to_toml() != resolved) {
-    std::fprintf(stderr, "fuzz_scene: the resolved scene does not reload unchanged:\n%s\n---\n%s\n",
-                 resolved.c_str(), again.to_toml().c_str());
+    std::fprintf(stderr, "fuzz_scene: the resolved scene does not reload unchanged:\n%s\n---\n%s\n", resolved.c_str(),
+                 again.to_toml().c_str());
     std::abort();
   }
   return 0;

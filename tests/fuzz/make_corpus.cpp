@@ -119,7 +119,8 @@ void shell_corpus(const fs::path& dir) {
   write(dir, "skalak_p2", {shell_setup(FINITE_ELEMENT, W::MEMBRANE, W::SKALAK, 2), shell_evaluate(2)});
   write(dir, "hooke", {shell_setup(FINITE_ELEMENT, W::MEMBRANE, W::HOOKE, 1), shell_evaluate(1)});
   // Shell: the second evaluate sends back no state, the fuzzer learns to splice one in.
-  write(dir, "mitc3_shell", {shell_setup(FINITE_ELEMENT, W::SHELL, W::NEO_HOOKEAN, 1), shell_evaluate(1), shell_evaluate(1)});
+  write(dir, "mitc3_shell",
+        {shell_setup(FINITE_ELEMENT, W::SHELL, W::NEO_HOOKEAN, 1), shell_evaluate(1), shell_evaluate(1)});
   write(dir, "no_session", {shell_evaluate(1)});
   write(dir, "wrong_server", {fluid_setup(capsim::v1::FREE_FLOW, 1, 1)});
 }

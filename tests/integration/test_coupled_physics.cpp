@@ -29,9 +29,19 @@ std::string scene() { return std::string(std::getenv("CAPSIM_SOURCE_DIR")) + "/s
 TEST(CoupledPhysics, UnstableStepIsCaughtOrHalved) {
   const std::string stop = proc::temp_dir("unstable-stop"), halve = proc::temp_dir("unstable-halve");
   // Fixed-step RK2 with the consistent mass at 5× its stability limit (dt_max ≈ 0.05 here).
-  const std::vector<std::string> common = {"--quiet", "--set", "mesh.subdivisions=2", "--set", "time.dt=0.25", "--set",
-                                           "output.every=0.25", "--set", "time.t_end=2", "--set", "time.integrator=rk2",
-                                           "--set", "wall.mass_matrix=consistent"};
+  const std::vector<std::string> common = {"--quiet",
+                                           "--set",
+                                           "mesh.subdivisions=2",
+                                           "--set",
+                                           "time.dt=0.25",
+                                           "--set",
+                                           "output.every=0.25",
+                                           "--set",
+                                           "time.t_end=2",
+                                           "--set",
+                                           "time.integrator=rk2",
+                                           "--set",
+                                           "wall.mass_matrix=consistent"};
   std::vector<std::string> a = {"run", scene(), "--out", stop, "--set", "time.on_failure=stop"};
   a.insert(a.end(), common.begin(), common.end());
   EXPECT_EQ(run_capsim(a), 2);
@@ -58,8 +68,9 @@ TEST(CoupledPhysics, Rkc2IsStableAtTheStepWhereRk2BlowsUp) {
   // The same dt = 0.25 with RKC2: the stage count follows the measured spectral radius, the run
   // stays stable and lands near the fine-dt RK2 solution (the time error of dt = 0.25 remains).
   const std::string rkc = proc::temp_dir("rkc"), fine = proc::temp_dir("rk2-fine");
-  const std::vector<std::string> common = {"--quiet", "--set", "mesh.subdivisions=2", "--set", "output.every=0.25",
-                                           "--set", "time.t_end=2", "--set", "wall.mass_matrix=consistent"};
+  const std::vector<std::string> common = {
+      "--quiet",      "--set", "mesh.subdivisions=2",        "--set", "output.every=0.25", "--set",
+      "time.t_end=2", "--set", "wall.mass_matrix=consistent"};
   std::vector<std::string> a = {"run", scene(), "--out", rkc, "--set", "time.integrator=rkc2", "--set", "time.dt=0.25"};
   a.insert(a.end(), common.begin(), common.end());
   ASSERT_EQ(run_capsim(a), 0);
@@ -100,8 +111,8 @@ TEST(CoupledPhysics, ElasticEnergyChangesByThePowerOfTheLoad) {
   // applied to one but not the other) would miss by O(1).
   const std::string d = proc::temp_dir("power");
   ASSERT_EQ(run_capsim({"run", scene(), "--out", d, "--quiet", "--set", "mesh.subdivisions=1", "--set", "time.t_end=1",
-                        "--set", "time.integrator=rk2", "--set", "time.dt=0.005", "--set", "output.every=0.005", "--set",
-                        "wall.mass_matrix=consistent", "--set", "time.volume_correction=false"}),
+                        "--set", "time.integrator=rk2", "--set", "time.dt=0.005", "--set", "output.every=0.005",
+                        "--set", "wall.mass_matrix=consistent", "--set", "time.volume_correction=false"}),
             0);
   const orch::Table t = orch::read_csv(d + "/timeseries.csv");
   const size_t P = t.col("power"), E = t.col("energy"), T = t.col("t");
@@ -109,7 +120,7 @@ TEST(CoupledPhysics, ElasticEnergyChangesByThePowerOfTheLoad) {
   for (size_t i = 1; i < t.rows.size(); ++i)
     work += 0.5 * (t.rows[i][P] + t.rows[i - 1][P]) * (t.rows[i][T] - t.rows[i - 1][T]);
   const double dE = t.rows.back()[E] - t.rows.front()[E];
-  EXPECT_GT(dE, 1.0);  // the capsule has stored energy by γ̇t = 1 (1.41 measured)
+  EXPECT_GT(dE, 1.0);                  // the capsule has stored energy by γ̇t = 1 (1.41 measured)
   EXPECT_NEAR(work, dE, 2.5e-5 * dE);  // 2.7× the measured 9.4e-6
 }
 
@@ -119,10 +130,11 @@ TEST(CoupledPhysics, StiffSpheroidFollowsJefferysOrbit) {
   // analysis (the marker's return to e_x). 42 nodes (s = 1): 15.94, 1.5 % above (s = 2: 15.737,
   // 0.18 %; docs/outputs.md "Motion"); the band is 2.5 %. The axis stays in the shear plane.
   const std::string d = proc::temp_dir("jeffery");
-  ASSERT_EQ(run_capsim({"run", scene(), "--out", d, "--quiet", "--set", "capsule.shape=spheroid", "--set",
-                        "capsule.aspect_ratio=2", "--set", "capsule.orientation_deg=90", "--set", "flow.capillary=0.002",
-                        "--set", "wall.law=skalak", "--set", "mesh.subdivisions=1", "--set", "time.t_end=20"}),
-            0);
+  ASSERT_EQ(
+      run_capsim({"run", scene(), "--out", d, "--quiet", "--set", "capsule.shape=spheroid", "--set",
+                  "capsule.aspect_ratio=2", "--set", "capsule.orientation_deg=90", "--set", "flow.capillary=0.002",
+                  "--set", "wall.law=skalak", "--set", "mesh.subdivisions=1", "--set", "time.t_end=20"}),
+      0);
   const orch::Table t = orch::read_csv(d + "/timeseries.csv");
   const analysis::MotionAnalysis m = analysis::analyze_motion(analysis::motion_series(t.columns, t.rows));
   const double jeffery = 2 * std::numbers::pi * (2 + 0.5);
@@ -135,7 +147,8 @@ TEST(CoupledPhysics, StiffSpheroidFollowsJefferysOrbit) {
 
 namespace {
 std::vector<std::string> small_run(const std::string& dir, const std::vector<std::string>& sets) {
-  std::vector<std::string> a = {"run", scene(), "--out", dir, "--quiet", "--set", "mesh.subdivisions=1", "--set", "solvers.threads=1"};
+  std::vector<std::string> a = {
+      "run", scene(), "--out", dir, "--quiet", "--set", "mesh.subdivisions=1", "--set", "solvers.threads=1"};
   for (const auto& s : sets) a.insert(a.end(), {"--set", s});
   return a;
 }
@@ -146,7 +159,8 @@ TEST(CoupledPhysics, ResumeWithANewCapillaryNumberEqualsTheScheduledSwitch) {
   // flow.capillary_after, or a run to t = 1 resumed with --set flow.capillary=0.2. Same rows to
   // 1e-12 (the adaptive RKC2 step, its spectral radius and the wall server's new setup alike),
   // and both unlike the run that keeps Ca_s = 0.6.
-  const std::string sched = proc::temp_dir("ca-schedule"), res = proc::temp_dir("ca-resume"), kept = proc::temp_dir("ca-kept");
+  const std::string sched = proc::temp_dir("ca-schedule"), res = proc::temp_dir("ca-resume"),
+                    kept = proc::temp_dir("ca-kept");
   ASSERT_EQ(run_capsim(small_run(sched, {"time.t_end=2", "flow.capillary_after=[1, 0.2]"})), 0);
   ASSERT_EQ(run_capsim(small_run(res, {"time.t_end=1"})), 0);
   ASSERT_EQ(run_capsim({"resume", res, "--t-end", "2", "--set", "flow.capillary=0.2", "--quiet"}), 0);
@@ -156,9 +170,11 @@ TEST(CoupledPhysics, ResumeWithANewCapillaryNumberEqualsTheScheduledSwitch) {
   for (size_t i = 0; i <= 10; ++i) EXPECT_EQ(a.rows[i], c.rows[i]) << "row " << i;  // t <= 1: the same run
   EXPECT_GT(std::abs(a.rows.back()[a.col("Dxy")] - c.rows.back()[c.col("Dxy")]), 0.01);
   const std::string step = std::to_string(static_cast<long>(a.rows[10][a.col("step")]));
-  EXPECT_EQ(proc::slurp(sched + "/changes.csv"), "t,step,key,from,to,by\n1," + step + ",flow.capillary,0.6,0.2,schedule\n");
-  EXPECT_EQ(proc::slurp(res + "/changes.csv"),
-            "t,step,key,from,to,by\n1," + step + ",flow.capillary,0.6,0.2,resume\n1," + step + ",time.t_end,1,2,resume\n");
+  EXPECT_EQ(proc::slurp(sched + "/changes.csv"),
+            "t,step,key,from,to,by\n1," + step + ",flow.capillary,0.6,0.2,schedule\n");
+  EXPECT_EQ(
+      proc::slurp(res + "/changes.csv"),
+      "t,step,key,from,to,by\n1," + step + ",flow.capillary,0.6,0.2,resume\n1," + step + ",time.t_end,1,2,resume\n");
 }
 
 TEST(CoupledPhysics, AfterTheFlowStopsTheCapsuleRelaxesToTheSphere) {
@@ -172,7 +188,8 @@ TEST(CoupledPhysics, AfterTheFlowStopsTheCapsuleRelaxesToTheSphere) {
   ASSERT_EQ(t.rows[at_stop][0], 2.0);
   const double d0 = t.rows[at_stop][t.col("Dxy")];
   EXPECT_GT(d0, 0.1);
-  for (size_t i = at_stop + 1; i < t.rows.size(); ++i) EXPECT_LT(t.rows[i][t.col("Dxy")], t.rows[i - 1][t.col("Dxy")]) << "t = " << t.rows[i][0];
+  for (size_t i = at_stop + 1; i < t.rows.size(); ++i)
+    EXPECT_LT(t.rows[i][t.col("Dxy")], t.rows[i - 1][t.col("Dxy")]) << "t = " << t.rows[i][0];
   EXPECT_LT(t.rows.back()[t.col("Dxy")], 0.3 * d0);
   EXPECT_LT(std::abs(t.rows.back()[t.col("volume_error")]), 1e-12);
 }
@@ -195,7 +212,8 @@ TEST(CoupledPhysics, TheEvansFungDiscRunsEndToEnd) {
   // capsule.shape = "rbc" (162 nodes) in shear at Ca_s = 0.1: the run completes, starts with its
   // short axis on e_z (ζ = 0, the tip M at the dimple z = R0 c0/2 = 0.14354) and keeps its volume.
   const std::string d = proc::temp_dir("rbc");
-  ASSERT_EQ(run_capsim(small_run(d, {"time.t_end=1", "capsule.shape=rbc", "mesh.subdivisions=2", "flow.capillary=0.1"})), 0);
+  ASSERT_EQ(
+      run_capsim(small_run(d, {"time.t_end=1", "capsule.shape=rbc", "mesh.subdivisions=2", "flow.capillary=0.1"})), 0);
   const orch::Table t = orch::read_csv(d + "/timeseries.csv");
   EXPECT_NEAR(t.rows[0][t.col("zeta_deg")], 0.0, 1e-9);
   EXPECT_NEAR(t.rows[0][t.col("tip_z")], 0.5 * 0.81 / 3.91 * geo::evans_fung_radius(), 1e-12);

@@ -50,15 +50,18 @@ TEST(FaultTolerance, SpawnedServersLeaveNoSocketFiles) {
   const char* old_env = std::getenv("XDG_RUNTIME_DIR");
   const std::string saved = old_env ? old_env : "";
   ::setenv("XDG_RUNTIME_DIR", runtime.c_str(), 1);
-  const proc::Child run = proc::spawn({proc::bin("capsim"), "run", write_scene(d, ""), "--out", d + "/out", "--quiet",
-                                       "--set", "time.t_end=0.6"});
-  if (old_env) ::setenv("XDG_RUNTIME_DIR", saved.c_str(), 1);
-  else ::unsetenv("XDG_RUNTIME_DIR");
+  const proc::Child run = proc::spawn(
+      {proc::bin("capsim"), "run", write_scene(d, ""), "--out", d + "/out", "--quiet", "--set", "time.t_end=0.6"});
+  if (old_env)
+    ::setenv("XDG_RUNTIME_DIR", saved.c_str(), 1);
+  else
+    ::unsetenv("XDG_RUNTIME_DIR");
   const pid_t fluid = wait_for_child(run.pid, "capsim-fluid");
   ASSERT_GT(fluid, 0);
   wait_for_rows(d + "/out/timeseries.csv", 2);
   int during = 0;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(runtime)) during += e.path().extension() == ".sock";
+  for (const auto& e : std::filesystem::recursive_directory_iterator(runtime))
+    during += e.path().extension() == ".sock";
   EXPECT_EQ(during, 2);  // the test looks where the sockets are
   ASSERT_EQ(::kill(fluid, SIGKILL), 0);
   ASSERT_EQ(proc::wait_for(run.pid, std::chrono::seconds(120)), 0);

@@ -37,7 +37,8 @@ TEST(FileShapeRun, TheExampleSceneRunsEndToEnd) {
   // on the tilted z, (0, −sin 45°, cos 45°).
   const std::string d = proc::temp_dir("peanut");
   ASSERT_EQ(run_capsim(with_sets({"run", source("scenes/peanut.toml"), "--out", d, "--quiet"},
-                                 {"time.t_end=0.5", "solvers.threads=1", "output.vtk_every=0"})), 0);
+                                 {"time.t_end=0.5", "solvers.threads=1", "output.vtk_every=0"})),
+            0);
   const orch::Table t = orch::read_csv(d + "/timeseries.csv");
   EXPECT_NEAR(t.rows[0][t.col("volume")], 4 * std::numbers::pi / 3, 1e-12);
   EXPECT_NEAR(t.rows[0][t.col("axis_y")], -std::sqrt(0.5), 1e-12);
@@ -48,7 +49,8 @@ TEST(FileShapeRun, TheExampleSceneRunsEndToEnd) {
   // the mesh-tied tolerance at 162 nodes (1e-2) the measured error is 7.4e-10.
   EXPECT_LT(std::abs(t.rows.back()[t.col("volume_error")]), 2e-9);
   EXPECT_NE(proc::slurp(d + "/summary.json").find("\"status\": \"completed\""), std::string::npos);
-  EXPECT_NE(proc::slurp(d + "/scene.toml").find("mesh_file = \"" + source("scenes/meshes/peanut.off") + "\""), std::string::npos);
+  EXPECT_NE(proc::slurp(d + "/scene.toml").find("mesh_file = \"" + source("scenes/meshes/peanut.off") + "\""),
+            std::string::npos);
 }
 
 TEST(FileShapeRun, AFileOfTheBuiltInSpheroidReproducesItsRowsBitForBit) {
@@ -62,8 +64,10 @@ TEST(FileShapeRun, AFileOfTheBuiltInSpheroidReproducesItsRowsBitForBit) {
   const std::vector<std::string> common = {"time.t_end=1", "solvers.threads=1", "flow.capillary=0.3"};
   std::vector<std::string> builtin = common, file = common;
   builtin.insert(builtin.end(), {"capsule.shape=spheroid", "capsule.aspect_ratio=2", "mesh.subdivisions=1"});
-  file.insert(file.end(), {"capsule.shape=file", "capsule.mesh_file=" + d + "/spheroid.off", "capsule.mesh_scaling=none"});
-  ASSERT_EQ(run_capsim(with_sets({"run", source("scenes/default.toml"), "--out", d + "/builtin", "--quiet"}, builtin)), 0);
+  file.insert(file.end(),
+              {"capsule.shape=file", "capsule.mesh_file=" + d + "/spheroid.off", "capsule.mesh_scaling=none"});
+  ASSERT_EQ(run_capsim(with_sets({"run", source("scenes/default.toml"), "--out", d + "/builtin", "--quiet"}, builtin)),
+            0);
   ASSERT_EQ(run_capsim(with_sets({"run", source("scenes/default.toml"), "--out", d + "/file", "--quiet"}, file)), 0);
   const orch::Table a = orch::read_csv(d + "/builtin/timeseries.csv"), b = orch::read_csv(d + "/file/timeseries.csv");
   ASSERT_EQ(a.rows.size(), 11u);
@@ -77,8 +81,13 @@ TEST(FileShapeRun, CheckReportsABrokenMeshFileAsABadScene) {
   geo::Mesh m = geo::make_sphere(geo::BaseSolid::kIcosahedron, 1);
   io::write_off(d + "/open.off", m.X, m.T.topRows(m.num_elements() - 1));
   const std::string log = d + "/stderr.txt";
-  EXPECT_EQ(run_capsim(with_sets({"check", source("scenes/default.toml")}, {"capsule.shape=file", "capsule.mesh_file=" + d + "/open.off"}), log), 1);
+  EXPECT_EQ(run_capsim(with_sets({"check", source("scenes/default.toml")},
+                                 {"capsule.shape=file", "capsule.mesh_file=" + d + "/open.off"}),
+                       log),
+            1);
   const std::string e = proc::slurp(log);
-  EXPECT_NE(e.find("capsim: scene key 'capsule.mesh_file' = \"" + d + "/open.off\": " + d + "/open.off: triangle "), std::string::npos) << e;
+  EXPECT_NE(e.find("capsim: scene key 'capsule.mesh_file' = \"" + d + "/open.off\": " + d + "/open.off: triangle "),
+            std::string::npos)
+      << e;
   EXPECT_NE(e.find("has no neighbour: the surface is open"), std::string::npos) << e;
 }

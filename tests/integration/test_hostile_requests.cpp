@@ -23,7 +23,7 @@ class Server {
  public:
   explicit Server(const std::vector<std::string>& args) {
     std::vector<std::string> argv = {proc::bin(args[0]), "--bind", "tcp://127.0.0.1:*", "--log-level", "error",
-                                     "--threads", "1"};
+                                     "--threads",        "1"};
     argv.insert(argv.end(), args.begin() + 1, args.end());
     child_ = proc::spawn(argv, true);
     const std::string line = proc::read_line(child_.out_fd);

@@ -27,9 +27,8 @@ namespace {
 class ServerFixture : public ::testing::TestWithParam<std::string> {
  protected:
   void SetUp() override {
-    child_ = proc::spawn({proc::bin(GetParam()), "--bind", "tcp://127.0.0.1:*", "--max-message-mb", "1",
-                             "--log-level", "error"},
-                            true);
+    child_ = proc::spawn(
+        {proc::bin(GetParam()), "--bind", "tcp://127.0.0.1:*", "--max-message-mb", "1", "--log-level", "error"}, true);
     ASSERT_GT(child_.pid, 0);
     const std::string line = proc::read_line(child_.out_fd);
     ASSERT_EQ(line.rfind("listening on ", 0), 0u) << line;
@@ -120,8 +119,10 @@ TEST_P(ServerFixture, EveryBadRequestGetsATypedErrorAndTheServerServesOn) {
   EXPECT_EQ(error_code(exchange(evaluate("other", 42))), Error::NO_SESSION);
   EXPECT_EQ(error_code(exchange(evaluate("sess", 41))), Error::BAD_ARGUMENT);  // wrong length
   Envelope nan = evaluate("sess", 42);
-  if (nan.has_fluid_evaluate()) nan.mutable_fluid_evaluate()->set_positions(7, NAN);
-  else nan.mutable_shell_evaluate()->set_positions(7, NAN);
+  if (nan.has_fluid_evaluate())
+    nan.mutable_fluid_evaluate()->set_positions(7, NAN);
+  else
+    nan.mutable_shell_evaluate()->set_positions(7, NAN);
   EXPECT_EQ(error_code(exchange(nan)), Error::BAD_ARGUMENT);
   Envelope bad_index = setup();
   auto* tri = bad_index.has_fluid_setup() ? bad_index.mutable_fluid_setup()->mutable_mesh()->mutable_triangles()
@@ -150,7 +151,8 @@ TEST_P(ServerFixture, RefusesNonLoopbackBindUnlessAllowed) {
   EXPECT_EQ(proc::wait_for(a.pid, std::chrono::seconds(10)), 2);
   const proc::Child i = proc::spawn({proc::bin(GetParam()), "--bind", "tcp://127.0.0.1:0", "--insecure"});
   EXPECT_EQ(proc::wait_for(i.pid, std::chrono::seconds(10)), 2);
-  proc::Child ok = proc::spawn({proc::bin(GetParam()), "--bind", "tcp://0.0.0.0:0", "--allow-remote", "--insecure"}, true);
+  proc::Child ok =
+      proc::spawn({proc::bin(GetParam()), "--bind", "tcp://0.0.0.0:0", "--allow-remote", "--insecure"}, true);
   EXPECT_EQ(proc::read_line(ok.out_fd).rfind("listening on tcp://0.0.0.0:", 0), 0u);
   ::kill(ok.pid, SIGTERM);
   EXPECT_EQ(proc::wait_for(ok.pid, std::chrono::seconds(10)), 0);
@@ -199,7 +201,7 @@ TEST_P(ServerFixture, ReportsItsEndpointOnTheReadyDescriptorOnceBound) {
   }
   ::close(fds[1]);
   const std::string line = proc::read_line(fds[0]);
-  struct stat st{};
+  struct stat st {};
   const bool bound = ::stat(path.c_str(), &st) == 0 && S_ISSOCK(st.st_mode);
   char extra;
   EXPECT_EQ(::read(fds[0], &extra, 1), 0) << "the server keeps the ready descriptor open";
@@ -224,7 +226,8 @@ TEST_P(ServerFixture, CurveServerServesOnlyListedKeys) {
   EXPECT_EQ(proc::wait_for(loose.pid, std::chrono::seconds(10)), 2) << "used a secret key readable by its group";
   std::filesystem::permissions(dir + "/server.secret", std::filesystem::perms(0600));
   proc::Child c = proc::spawn({proc::bin(GetParam()), "--bind", "tcp://127.0.0.1:*", "--curve-secret",
-                               dir + "/server.secret", "--curve-allow", dir + "/allow", "--log-level", "error"}, true);
+                               dir + "/server.secret", "--curve-allow", dir + "/allow", "--log-level", "error"},
+                              true);
   const std::string line = proc::read_line(c.out_fd);
   ASSERT_EQ(line.rfind("listening on ", 0), 0u) << line;
   const std::string ep = line.substr(13);

@@ -20,11 +20,12 @@ using namespace capsim;
 TEST(SpheroidRegimes, OffPlaneC2skAtLowCapillaryNumberHeadsForRolling) {
   const std::string d = proc::temp_dir("c2sk-rolling");
   const std::string scene = std::string(std::getenv("CAPSIM_SOURCE_DIR")) + "/scenes/c2sk.toml";
-  ASSERT_EQ(proc::run_capsim({"run", scene, "--out", d, "--quiet", "--set", "mesh.subdivisions=2", "--set", "mesh.element=p1",
-                              "--set", "solvers.threads=1", "--set", "flow.capillary=0.2", "--set", "capsule.orientation_deg=45",
-                              "--set", "time.t_end=40", "--set", "output.checkpoint_every=0"},
-                             std::chrono::seconds(300)),
-            0);
+  ASSERT_EQ(
+      proc::run_capsim({"run", scene, "--out", d, "--quiet", "--set", "mesh.subdivisions=2", "--set", "mesh.element=p1",
+                        "--set", "solvers.threads=1", "--set", "flow.capillary=0.2", "--set",
+                        "capsule.orientation_deg=45", "--set", "time.t_end=40", "--set", "output.checkpoint_every=0"},
+                       std::chrono::seconds(300)),
+      0);
   const orch::Table t = orch::read_csv(d + "/timeseries.csv");
   const analysis::MotionAnalysis m = analysis::analyze_motion(analysis::motion_series(t.columns, t.rows));
   // The membrane tank-treads about the axis: the marker turns, more slowly than a rigid body of

@@ -19,8 +19,8 @@ constexpr double kPi = std::numbers::pi, kDeg = kPi / 180.0;
 /// A synthetic history: the axis direction, the apex angle ξ and the marker's in-plane angle
 /// (degrees, about the centroid) as functions of t.
 struct Motion {
-  std::function<double(double)> zeta = [](double) { return 90.0; };      ///< ζ(t), degrees
-  std::function<double(double)> in_plane = [](double) { return 0.0; };   ///< axis' in-plane direction, degrees
+  std::function<double(double)> zeta = [](double) { return 90.0; };     ///< ζ(t), degrees
+  std::function<double(double)> in_plane = [](double) { return 0.0; };  ///< axis' in-plane direction, degrees
   std::function<double(double)> xi = [](double) { return 90.0; };
   std::function<double(double)> marker = [](double t) { return -30.0 * t; };
   std::function<double(double)> Dxy = [](double) { return 0.3; };
@@ -74,7 +74,8 @@ TEST(MotionAnalysis, MarkerPeriodOfAJefferyRotation) {
   EXPECT_EQ(a.period_source, "marker");
   EXPECT_EQ(a.marker_turns, 3);
   EXPECT_NEAR(a.period, T, 1e-7 * T);  // linear interpolation of the unwrapped angle: 5e-9 measured
-  const std::vector<double> turns = full_turn_times(sample(tumbling(r), 3.2 * T).t, sample(tumbling(r), 3.2 * T).marker_angle_deg);
+  const std::vector<double> turns =
+      full_turn_times(sample(tumbling(r), 3.2 * T).t, sample(tumbling(r), 3.2 * T).marker_angle_deg);
   ASSERT_EQ(turns.size(), 3u);
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(turns[k], (k + 1) * T, 3e-7 * T);  // 1.2e-7 T measured
 }
@@ -174,7 +175,7 @@ TEST(MotionAnalysis, RegimesOfSyntheticHistories) {
   EXPECT_EQ(regime_of(wobbling, 60), "wobbling");
 
   Motion osc = base;  // axis oscillates about the shear plane and about 30° in it; membrane turns
-  osc.zeta = [T](double t) { return 75 + 15 * std::sin(4 * kPi * t / T); };  // 90° at t = T/8 + kT/2
+  osc.zeta = [T](double t) { return 75 + 15 * std::sin(4 * kPi * t / T); };                    // 90° at t = T/8 + kT/2
   osc.side = [T](double t) { return std::sin(2 * kPi * (t - T / 8) / T) >= 0 ? 1.0 : -1.0; };  // crosses there
   osc.in_plane = [T](double t) { return 30 + 10 * std::sin(2 * kPi * t / T); };
   osc.xi = [T](double t) { return 50 + 20 * std::sin(2 * kPi * t / T); };
@@ -198,7 +199,9 @@ TEST(MotionAnalysis, RegimesOfSyntheticHistories) {
   ch7.zeta = [T](double t) { return 88 + 2 * std::sin(4 * kPi * t / T); };
   ch7.in_plane = [T](double t) { return 20 + 8 * std::sin(4 * kPi * t / T); };
   ch7.xi = [T](double t) { return 44 + 12 * std::sin(2 * kPi * t / T); };
-  ch7.side = [T](double t) { return std::sin(2 * kPi * (t - T / 8) / T) >= 0 ? 1.0 : -1.0; };  // "oscillates about the shear plane"
+  ch7.side = [T](double t) {
+    return std::sin(2 * kPi * (t - T / 8) / T) >= 0 ? 1.0 : -1.0;
+  };  // "oscillates about the shear plane"
   EXPECT_EQ(regime_of(ch7, 60), "oscillating-swinging");
 
   Motion sphere = base;  // tank-treading sphere: steady shape, axis e'_z = e_z

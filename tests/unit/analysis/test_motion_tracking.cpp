@@ -34,7 +34,9 @@ const geo::Triangles& sphere_triangles(int s) {
   return cache[s];
 }
 geo::Points transformed(const geo::Points& X, const Eigen::Matrix3d& F) { return X * F.transpose(); }
-Eigen::Matrix3d second_moment(const geo::Points& X, const geo::Triangles& T) { return geo::curved_volume_moments(X, T).second_moment; }
+Eigen::Matrix3d second_moment(const geo::Points& X, const geo::Triangles& T) {
+  return geo::curved_volume_moments(X, T).second_moment;
+}
 /// Index of the eigenvalue (ascending order) whose eigenvector is nearest v.
 int eigen_index(const Eigen::Matrix3d& M, const Eigen::Vector3d& v) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(M);
@@ -137,7 +139,8 @@ TEST(MotionTracking, RayHitsASpheroidAtOrderTwoFlatAndFasterCurved) {
   double flat[3] = {0, 0, 0}, curved[3] = {0, 0, 0};
   for (int s = 2; s <= 4; ++s) {
     const geo::Points X = spheroid(s, aspect, 0);
-    const MotionSurface fs = make_motion_surface(X, sphere_triangles(s), false), cs = make_motion_surface(X, sphere_triangles(s), true);
+    const MotionSurface fs = make_motion_surface(X, sphere_triangles(s), false),
+                        cs = make_motion_surface(X, sphere_triangles(s), true);
     for (int k = 0; k < 100; ++k) {
       const double z = 1 - (2 * k + 1) / 100.0, phi = k * std::numbers::pi * (3 - std::sqrt(5.0));
       const Eigen::Vector3d u(std::sqrt(1 - z * z) * std::cos(phi), std::sqrt(1 - z * z) * std::sin(phi), z);

@@ -1,14 +1,14 @@
 // Wrinkle analysis (seed §5.4.4) on synthetic shapes with known wrinkles.
-#include <numbers>
 #include <gtest/gtest.h>
+#include <numbers>
 
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 
+#include "analysis/wrinkles.hpp"
 #include "geometry/icosphere.hpp"
 #include "orchestrator/outputs.hpp"
-#include "analysis/wrinkles.hpp"
 
 namespace {
 using namespace capsim;
@@ -34,7 +34,8 @@ TEST(Wrinkles, ExtremaHysteresisRejectsSmallWiggles) {
   for (int k = 0; k <= 2000; ++k) {
     const double x = k * 0.002;
     s.push_back(x);
-    r.push_back(std::sin(2 * std::numbers::pi * x) + 0.05 * std::sin(2 * std::numbers::pi * 37 * x));  // λ = 1 plus a wiggle
+    r.push_back(std::sin(2 * std::numbers::pi * x) +
+                0.05 * std::sin(2 * std::numbers::pi * 37 * x));  // λ = 1 plus a wiggle
   }
   std::vector<double> es, er;
   capsim::analysis::find_extrema(s, r, 0.2, &es, &er);
@@ -90,13 +91,14 @@ TEST(Wrinkles, CentralWavelengthIsTheLargestWrinklesAmongShorterOnes) {
       6,
       [&](double phi, double) {
         const double w = std::exp(-std::pow(phi / 0.45, 2));
-        return 0.012 * w * std::cos(2 * std::numbers::pi * phi / l1) + 0.003 * (1 - w) * std::cos(2 * std::numbers::pi * phi / l2);
+        return 0.012 * w * std::cos(2 * std::numbers::pi * phi / l1) +
+               0.003 * (1 - w) * std::cos(2 * std::numbers::pi * phi / l2);
       },
       1.3);
   const auto r = capsim::analysis::analyze_wrinkles(m.X, m.T);
   ASSERT_TRUE(r.wrinkled);
-  std::printf("two scales: lambda_w %.4f (mean), central %.4f (l1 = %.2f), A = %.4f\n", r.lambda_w, r.lambda_w_central, l1,
-              r.amplitude);
+  std::printf("two scales: lambda_w %.4f (mean), central %.4f (l1 = %.2f), A = %.4f\n", r.lambda_w, r.lambda_w_central,
+              l1, r.amplitude);
   EXPECT_NEAR(r.lambda_w_central / l1, 1.0, 0.05);
   EXPECT_LT(r.lambda_w, 0.8 * l1);  // the mean is pulled towards the short wrinkles
   EXPECT_NEAR(r.amplitude / 0.012, 1.0, 0.1);
@@ -114,7 +116,8 @@ TEST(Wrinkles, CentralWavelengthIgnoresASmoothSide) {
   const auto r = capsim::analysis::analyze_wrinkles(m.X, m.T);
   ASSERT_TRUE(r.wrinkled);
   ASSERT_LT(r.side_neg.extrema_s.size(), 4u);
-  std::printf("one wrinkled side: central %.4f (sides %.4f %.4f), %zu / %zu extrema\n", r.lambda_w_central, r.side_pos.central_spacing, r.side_neg.central_spacing, r.side_pos.extrema_s.size(),
+  std::printf("one wrinkled side: central %.4f (sides %.4f %.4f), %zu / %zu extrema\n", r.lambda_w_central,
+              r.side_pos.central_spacing, r.side_neg.central_spacing, r.side_pos.extrema_s.size(),
               r.side_neg.extrema_s.size());
   EXPECT_NEAR(r.lambda_w_central / 0.3, 1.0, 0.03);
 }
@@ -208,14 +211,16 @@ TEST(Wrinkles, SnapshotsOfARunAreFoundByTimeAndReadBack) {
   capsim::orch::write_vtk_snapshot(dir.string(), 0, 1.0, a.X, a.T, {});
   capsim::orch::write_vtk_snapshot(dir.string(), 1, 2.0, b.X, b.T, {});
   capsim::orch::write_pvd(dir.string(), {{0, 1.0}, {1, 2.0}});
-  const auto s1 = capsim::analysis::snapshot_at(dir.string(), 1.2), s2 = capsim::analysis::snapshot_at(dir.string(), -1);
+  const auto s1 = capsim::analysis::snapshot_at(dir.string(), 1.2),
+             s2 = capsim::analysis::snapshot_at(dir.string(), -1);
   EXPECT_EQ(s1.t, 1.0);
-  EXPECT_EQ(s2.t, 2.0);                                         // t < 0: the last one
+  EXPECT_EQ(s2.t, 2.0);                                                // t < 0: the last one
   EXPECT_EQ(capsim::analysis::snapshot_at(dir.string(), 1.8).t, 2.0);  // the nearest, not the last before
   ASSERT_EQ(s1.X.rows(), a.X.rows());
   EXPECT_EQ(s1.T, a.T);
   EXPECT_LT((s1.X - a.X).cwiseAbs().maxCoeff(), 1e-9);
-  const auto direct = capsim::analysis::analyze_wrinkles(b.X, b.T), read = capsim::analysis::analyze_wrinkles(s2.X, s2.T);
+  const auto direct = capsim::analysis::analyze_wrinkles(b.X, b.T),
+             read = capsim::analysis::analyze_wrinkles(s2.X, s2.T);
   EXPECT_NEAR(read.lambda_w, direct.lambda_w, 1e-6);
   EXPECT_NEAR(read.amplitude, direct.amplitude, 1e-6);
   const fs::path empty = dir / "no-snapshots";

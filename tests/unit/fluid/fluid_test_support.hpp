@@ -33,15 +33,12 @@ inline double mean_edge(const geo::Mesh& m) {
 inline geo::Points normals(const geo::Points& X) { return X.rowwise().normalized(); }
 
 /// Apply a 3×3 matrix to every row: out_i = A·p_i.
-inline geo::Points apply(const Eigen::Matrix3d& A, const geo::Points& P) {
-  return P * A.transpose();
-}
+inline geo::Points apply(const Eigen::Matrix3d& A, const geo::Points& P) { return P * A.transpose(); }
 
 /// Ω × p for every row.
 inline geo::Points cross(const Eigen::Vector3d& w, const geo::Points& P) {
   geo::Points out(P.rows(), 3);
-  for (Eigen::Index i = 0; i < P.rows(); ++i)
-    out.row(i) = w.cross(Eigen::Vector3d(P.row(i))).transpose();
+  for (Eigen::Index i = 0; i < P.rows(); ++i) out.row(i) = w.cross(Eigen::Vector3d(P.row(i))).transpose();
   return out;
 }
 
@@ -52,9 +49,7 @@ inline double max_rel_error(const geo::Points& v, const geo::Points& ref) {
   return scale > 0 ? err / scale : err;
 }
 
-inline double order(double e1, double e2, double h1, double h2) {
-  return std::log(e1 / e2) / std::log(h1 / h2);
-}
+inline double order(double e1, double e2, double h1, double h2) { return std::log(e1 / e2) / std::log(h1 / h2); }
 
 /// A symmetric traceless matrix (a generic strain), fixed.
 inline Eigen::Matrix3d strain_matrix() {
@@ -65,8 +60,8 @@ inline Eigen::Matrix3d strain_matrix() {
   return A;
 }
 
-inline BimResult solve(const geo::Mesh& mesh, const geo::BackgroundFlow& flow,
-                       const geo::Points& q, BimOptions o = {}) {
+inline BimResult solve(const geo::Mesh& mesh, const geo::BackgroundFlow& flow, const geo::Points& q,
+                       BimOptions o = {}) {
   BoundaryIntegralSolver s(mesh, flow, o);
   return s.evaluate(0.0, mesh.X, q);
 }

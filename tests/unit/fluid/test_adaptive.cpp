@@ -32,8 +32,8 @@ TEST(AdaptiveQuadrature, SameAccuracyAsTheFullRuleOnExactSolutions) {
       const double e_full = max_rel_error(full.velocity, exact);
       const double e_adaptive = max_rel_error(adaptive.velocity, exact);
       const double diff = max_rel_error(adaptive.velocity, full.velocity);
-      std::printf("λ=%g s=%d: error full %.4e adaptive %.4e, adaptive − full %.2e\n", lambda, s,
-                  e_full, e_adaptive, diff);
+      std::printf("λ=%g s=%d: error full %.4e adaptive %.4e, adaptive − full %.2e\n", lambda, s, e_full, e_adaptive,
+                  diff);
       EXPECT_LT(diff, 0.05 * e_full);
       EXPECT_NEAR(e_adaptive, e_full, 0.05 * e_full);
     }
@@ -71,8 +71,7 @@ TEST(AdaptiveQuadrature, CachedRunsGiveBitwiseTheSameLayers) {
   AdaptiveQuadrature aq(d, layout, 1e-4);
   NearFieldOptions no;
   no.double_layer = true;
-  const NearField nf = build_near_field(d, m.X, NodeIncidence(m.T, m.num_nodes()),
-                                        reference_dunavant(6), no);
+  const NearField nf = build_near_field(d, m.X, NodeIncidence(m.T, m.num_nodes()), reference_dunavant(6), no);
   const geo::Points v = apply(strain_matrix(), m.X) + cross(Eigen::Vector3d(0.1, -0.3, 0.2), m.X);
   const geo::Points q = apply(strain_matrix(), normals(m.X));
   const geo::Points D0 = apply_double_layer(aq, nf, m.X, v);

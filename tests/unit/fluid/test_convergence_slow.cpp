@@ -34,11 +34,13 @@ TEST(ConvergenceSlow, RotationAndStrainToS5) {
   const Eigen::Vector3d W(0.2, 0.7, -0.4);
   const Eigen::Matrix3d A = strain_matrix();
   for (QuadratureMode mode : {QuadratureMode::kFull, QuadratureMode::kAdaptive}) {
-    check("rotation", 1.0, mode, [&](const geo::Mesh& m) { return cross(-3.0 * W, normals(m.X)); },
-          [&](const geo::Mesh& m) { return cross(W, m.X); });
+    check(
+        "rotation", 1.0, mode, [&](const geo::Mesh& m) { return cross(-3.0 * W, normals(m.X)); },
+        [&](const geo::Mesh& m) { return cross(W, m.X); });
     for (double lambda : {1.0, 5.0})
-      check("strain", lambda, mode, [&](const geo::Mesh& m) { return apply(A, normals(m.X)); },
-            [&](const geo::Mesh& m) { return apply(-A / (3 + 2 * lambda), m.X); });
+      check(
+          "strain", lambda, mode, [&](const geo::Mesh& m) { return apply(A, normals(m.X)); },
+          [&](const geo::Mesh& m) { return apply(-A / (3 + 2 * lambda), m.X); });
   }
 }
 

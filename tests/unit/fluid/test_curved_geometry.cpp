@@ -7,10 +7,10 @@
 #include <cstdio>
 #include <numbers>
 
-#include "geometry/curved_geometry.hpp"
 #include "fluid_solver/element_map.hpp"
 #include "fluid_solver/quadrature/reference_rule.hpp"
 #include "fluid_test_support.hpp"
+#include "geometry/curved_geometry.hpp"
 
 namespace capsim::fluid::testing {
 namespace {
@@ -37,9 +37,7 @@ TEST(CurvedGeometry, VertexNormalsAndMidEdgePointsLieOnTheSphere) {
     geo::Triangles Tg;
     const geo::Points Xg = geo::lift_to_p2(m.X, m.T, topo, Tg);
     ASSERT_EQ(Xg.rows(), m.num_nodes() + static_cast<Eigen::Index>(topo.edges.size()));
-    err[k] = (Xg.bottomRows(Xg.rows() - m.num_nodes()).rowwise().norm().array() - 1.0)
-                 .abs()
-                 .maxCoeff();
+    err[k] = (Xg.bottomRows(Xg.rows() - m.num_nodes()).rowwise().norm().array() - 1.0).abs().maxCoeff();
     h[k] = mean_edge(m);
   }
   std::printf("mid-edge radius error: %.2e %.2e %.2e\n", err[0], err[1], err[2]);

@@ -45,8 +45,8 @@ TEST(DoubleLayerIdentity, MatchesTheSolidAngleAtEveryNodeAndTendsToIdentity) {
     dev[k] = 0;
     for (int i = 0; i < m.num_nodes(); ++i) {
       // trace: (3/2π)∫(r·n)/r³ dS = 3 Ω_int/(2π), exact for the polyhedron
-      tr_err = std::max(tr_err, std::abs(D[i].trace() -
-                                         3.0 * interior_solid_angle(m, inc, i) / (2 * std::numbers::pi)));
+      tr_err =
+          std::max(tr_err, std::abs(D[i].trace() - 3.0 * interior_solid_angle(m, inc, i) / (2 * std::numbers::pi)));
       asym = std::max(asym, (D[i] - D[i].transpose()).cwiseAbs().maxCoeff());
       dev[k] = std::max(dev[k], (D[i] - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff());
     }
@@ -79,13 +79,12 @@ void run_study(const Case& c, double lambda) {
     ASSERT_EQ(r.status, BimStatus::kOk) << r.message;
     const geo::Points ref = c.exact(m);
     h[k] = mean_edge(m);
-    e[k] = ref.cwiseAbs().maxCoeff() > 0 ? max_rel_error(r.velocity, ref)
-                                          : r.velocity.rowwise().norm().maxCoeff();
+    e[k] = ref.cwiseAbs().maxCoeff() > 0 ? max_rel_error(r.velocity, ref) : r.velocity.rowwise().norm().maxCoeff();
     if (k == 2) std::printf("  (s=4: %d GMRES iterations, residual %.1e)\n", r.iterations, r.residual);
   }
   const double r1 = order(e[0], e[1], h[0], h[1]), r2 = order(e[1], e[2], h[1], h[2]);
-  std::printf("λ=%-4g %-12s s=2 %.3e  s=3 %.3e  s=4 %.3e  orders %.2f %.2f\n", lambda, c.name,
-              e[0], e[1], e[2], r1, r2);
+  std::printf("λ=%-4g %-12s s=2 %.3e  s=3 %.3e  s=4 %.3e  orders %.2f %.2f\n", lambda, c.name, e[0], e[1], e[2], r1,
+              r2);
   EXPECT_GT(r1, 1.9) << c.name << " λ=" << lambda;
   EXPECT_GT(r2, 1.9) << c.name << " λ=" << lambda;
   EXPECT_LT(e[2], c.target_s4) << c.name << " λ=" << lambda;
@@ -126,14 +125,11 @@ TEST_P(ViscosityRatio, StrainLoadAndCleanDropInHyperbolicFlow) {
   run_study({"strain load", 2e-3, [&](const geo::Mesh& m) { return apply(A, normals(m.X)); },
              [&](const geo::Mesh& m) { return apply(-A / (3 + 2 * lambda), m.X); }, quiescent()},
             lambda);
-  run_study({"clean drop", 1.5e-3,
-             [&](const geo::Mesh& m) { return geo::Points(geo::Points::Zero(m.num_nodes(), 3)); },
-             [&](const geo::Mesh& m) { return apply(5.0 * E / (3 + 2 * lambda), m.X); },
-             hyperbolic()},
+  run_study({"clean drop", 1.5e-3, [&](const geo::Mesh& m) { return geo::Points(geo::Points::Zero(m.num_nodes(), 3)); },
+             [&](const geo::Mesh& m) { return apply(5.0 * E / (3 + 2 * lambda), m.X); }, hyperbolic()},
             lambda);
   run_study({"held sphere", 2e-3, [&](const geo::Mesh& m) { return apply(5.0 * E, normals(m.X)); },
-             [&](const geo::Mesh& m) { return geo::Points(geo::Points::Zero(m.num_nodes(), 3)); },
-             hyperbolic()},
+             [&](const geo::Mesh& m) { return geo::Points(geo::Points::Zero(m.num_nodes(), 3)); }, hyperbolic()},
             lambda);
 }
 

@@ -27,8 +27,7 @@ TEST(Gmres, SolvesASmallNonsymmetricSystemLikeADenseLU) {
     GmresOptions o;
     o.restart = restart;
     o.tolerance = 1e-12;
-    const GmresReport r = gmres([&](const Eigen::VectorXd& v, Eigen::VectorXd& y) { y = A * v; },
-                                b, x, o);
+    const GmresReport r = gmres([&](const Eigen::VectorXd& v, Eigen::VectorXd& y) { y = A * v; }, b, x, o);
     EXPECT_TRUE(r.converged) << r.message;
     EXPECT_LT(r.residual, 1e-12);
     EXPECT_LT((x - ref).norm(), 1e-10 * ref.norm());
@@ -44,8 +43,7 @@ TEST(Relaxation, ConvergesForAContractionAndReportsItsSteps) {
   RelaxationOptions o;
   o.omega = 0.9;
   o.tolerance = 1e-12;
-  const RelaxationReport r =
-      relax([&](const Eigen::VectorXd& x, Eigen::VectorXd& F) { F = 0.5 * M * x + c; }, v, o);
+  const RelaxationReport r = relax([&](const Eigen::VectorXd& x, Eigen::VectorXd& F) { F = 0.5 * M * x + c; }, v, o);
   EXPECT_TRUE(r.converged);
   EXPECT_LT((v - (Eigen::Matrix3d::Identity() - 0.5 * M).inverse() * c).norm(), 1e-10);
 }
@@ -131,9 +129,8 @@ TEST(IterativeMethods, GmresAndRelaxationAgreeToTheirTolerance) {
     ASSERT_EQ(p.gmres.status, BimStatus::kOk) << p.gmres.message;
     ASSERT_EQ(p.relax.status, BimStatus::kOk) << p.relax.message;
     const double diff = (p.gmres.velocity - p.relax.velocity).cwiseAbs().maxCoeff();
-    std::printf("λ=%g: GMRES %d it (res %.1e), relaxation %d it (res %.1e), max diff %.2e\n",
-                lambda, p.gmres.iterations, p.gmres.residual, p.relax.iterations,
-                p.relax.residual, diff);
+    std::printf("λ=%g: GMRES %d it (res %.1e), relaxation %d it (res %.1e), max diff %.2e\n", lambda,
+                p.gmres.iterations, p.gmres.residual, p.relax.iterations, p.relax.residual, diff);
     // Relaxation stops at ‖Δv‖∞ < ω·1e-6, with contraction ≤ 0.7: error ≤ ω·1e-6/(1 − 0.7).
     const double omega = 1.8 / (1 + lambda);
     EXPECT_LT(diff, omega * 1e-6 / 0.3 + 1e-7);

@@ -32,10 +32,10 @@ TEST(StokesletBatch, MatchesScalarKernels) {
   for (int i = 0; i < nt; ++i) tx[i] = U(rng), ty[i] = U(rng), tz[i] = U(rng) * 1e-3;
   for (auto& v : vt) v = U(rng);
   std::vector<double> sl(3 * nt, 0.0), dl(3 * nt, 0.0);
-  sum_single_layer(nt, tx.data(), ty.data(), tz.data(), n, x.data(), y.data(), z.data(), a.data(),
-                   b.data(), c.data(), sl.data());
-  sum_double_layer(nt, tx.data(), ty.data(), tz.data(), vt.data(), n, x.data(), y.data(), z.data(),
-                   a.data(), b.data(), c.data(), d.data(), e.data(), f.data(), dl.data());
+  sum_single_layer(nt, tx.data(), ty.data(), tz.data(), n, x.data(), y.data(), z.data(), a.data(), b.data(), c.data(),
+                   sl.data());
+  sum_double_layer(nt, tx.data(), ty.data(), tz.data(), vt.data(), n, x.data(), y.data(), z.data(), a.data(), b.data(),
+                   c.data(), d.data(), e.data(), f.data(), dl.data());
   for (int i = 0; i < nt; ++i) {
     Eigen::Vector3d rs = Eigen::Vector3d::Zero(), rd = Eigen::Vector3d::Zero(), scale_s, scale_d;
     double ss = 0, sd = 0;
@@ -43,8 +43,7 @@ TEST(StokesletBatch, MatchesScalarKernels) {
     for (int p = 0; p < n; ++p) {
       const Eigen::Vector3d r = Eigen::Vector3d(x[p], y[p], z[p]) - t;
       const Eigen::Vector3d s = stokeslet_apply(r, {a[p], b[p], c[p]});
-      const Eigen::Vector3d k = stresslet_apply(r, Eigen::Vector3d(a[p], b[p], c[p]) - v,
-                                                {d[p], e[p], f[p]});
+      const Eigen::Vector3d k = stresslet_apply(r, Eigen::Vector3d(a[p], b[p], c[p]) - v, {d[p], e[p], f[p]});
       rs += s, rd += k, ss += s.norm(), sd += k.norm();
     }
     for (int k = 0; k < 3; ++k) {
@@ -71,10 +70,8 @@ TEST(CorrectionEntries, MatchScalarKernels) {
   }
   std::vector<double> jb[6], kb[6];
   double *j[6], *k[6];
-  for (int c = 0; c < 6; ++c)
-    jb[c].assign(n, 0.0), kb[c].assign(n, 0.0), j[c] = jb[c].data(), k[c] = kb[c].data();
-  correction_entries(n, rx.data(), ry.data(), rz.data(), ax.data(), ay.data(), az.data(), W.data(),
-                     j, k);
+  for (int c = 0; c < 6; ++c) jb[c].assign(n, 0.0), kb[c].assign(n, 0.0), j[c] = jb[c].data(), k[c] = kb[c].data();
+  correction_entries(n, rx.data(), ry.data(), rz.data(), ax.data(), ay.data(), az.data(), W.data(), j, k);
   const int rows[6] = {0, 1, 2, 0, 1, 0}, cols[6] = {0, 1, 2, 1, 2, 2};
   for (int p = 0; p < n; ++p) {
     const Eigen::Vector3d r(rx[p], ry[p], rz[p]), a(ax[p], ay[p], az[p]);
@@ -89,8 +86,7 @@ TEST(CorrectionEntries, MatchScalarKernels) {
   std::vector<double> buf[6];
   double* jc[6];
   for (int c = 0; c < 6; ++c) buf[c].assign(n, 0.0), jc[c] = buf[c].data();
-  correction_entries(n, rx.data(), ry.data(), rz.data(), ax.data(), ay.data(), az.data(), W.data(),
-                     jc, nullptr);
+  correction_entries(n, rx.data(), ry.data(), rz.data(), ax.data(), ay.data(), az.data(), W.data(), jc, nullptr);
   for (int c = 0; c < 6; ++c)
     for (int p = 0; p < n; ++p) EXPECT_EQ(buf[c][p], jb[c][p]);
 }

@@ -52,8 +52,8 @@ void expect_order(const char* name, const Study& st, double target_s4) {
   const double r2 = order(st.e[1], st.e[2], st.h[1], st.h[2]);
   const bool curved = ::testing::UnitTest::GetInstance()->current_test_info()->value_param() ==
                       ::testing::PrintToString(WallGeometry::kCurved);
-  std::printf("%-7s %-12s s=2 %.3e  s=3 %.3e  s=4 %.3e  orders %.2f %.2f\n",
-              curved ? "curved" : "flat", name, st.e[0], st.e[1], st.e[2], r1, r2);
+  std::printf("%-7s %-12s s=2 %.3e  s=3 %.3e  s=4 %.3e  orders %.2f %.2f\n", curved ? "curved" : "flat", name, st.e[0],
+              st.e[1], st.e[2], r1, r2);
   EXPECT_GT(r1, 1.9) << name;
   EXPECT_GT(r2, 1.9) << name;
   EXPECT_LT(st.e[2], target_s4) << name;
@@ -74,8 +74,7 @@ TEST_P(Geometry, TranslatingSphere) {
 TEST_P(Geometry, RotatingSphere) {
   const Eigen::Vector3d W(0.2, 0.7, -0.4);
   const Study st = study([&](const geo::Mesh& m) {
-    return max_rel_error(run(m, quiescent(), cross(-3.0 * W, normals(m.X))).velocity,
-                         cross(W, m.X));
+    return max_rel_error(run(m, quiescent(), cross(-3.0 * W, normals(m.X))).velocity, cross(W, m.X));
   });
   expect_order("rotation", st, curved() ? 1e-3 : 1.8e-3);
 }
@@ -83,8 +82,7 @@ TEST_P(Geometry, RotatingSphere) {
 TEST_P(Geometry, StrainMode) {
   const Eigen::Matrix3d A = strain_matrix();
   const Study st = study([&](const geo::Mesh& m) {
-    return max_rel_error(run(m, quiescent(), apply(A, normals(m.X))).velocity,
-                         apply(-A / 5.0, m.X));
+    return max_rel_error(run(m, quiescent(), apply(A, normals(m.X))).velocity, apply(-A / 5.0, m.X));
   });
   expect_order("strain", st, curved() ? 2e-3 : 2.5e-3);
 }
@@ -108,17 +106,13 @@ TEST_P(Geometry, UniformPressureGivesNoMotion) {
   expect_order("pressure", st, 1e-4);
 }
 
-INSTANTIATE_TEST_SUITE_P(Fluid, Geometry,
-                         ::testing::Values(WallGeometry::kCurved, WallGeometry::kFlat),
-                         [](const auto& info) {
-                           return info.param == WallGeometry::kCurved ? "curved" : "flat";
-                         });
+INSTANTIATE_TEST_SUITE_P(Fluid, Geometry, ::testing::Values(WallGeometry::kCurved, WallGeometry::kFlat),
+                         [](const auto& info) { return info.param == WallGeometry::kCurved ? "curved" : "flat"; });
 
 TEST(SingleLayer, BackgroundFlowIsAddedUnchangedWithoutLoad) {
   const geo::Mesh& m = sphere(2);
-  for (geo::FlowKind k : {geo::FlowKind::kShear, geo::FlowKind::kHyperbolic,
-                          geo::FlowKind::kQuiescent, geo::FlowKind::kLinear,
-                          geo::FlowKind::kPoiseuille}) {
+  for (geo::FlowKind k : {geo::FlowKind::kShear, geo::FlowKind::kHyperbolic, geo::FlowKind::kQuiescent,
+                          geo::FlowKind::kLinear, geo::FlowKind::kPoiseuille}) {
     geo::BackgroundFlow f;
     f.kind = k;
     f.gradient << 0.1, 0.5, 0.0, -0.2, 0.3, 0.1, 0.0, 0.4, -0.4;  // traceless, kLinear only
@@ -167,8 +161,8 @@ TEST(SingleLayer, P2WallsConvergeAtFourthOrder) {
       h[k] = mean_edge(p1);
     }
     const double r1 = order(e[0], e[1], h[0], h[1]), r2 = order(e[1], e[2], h[1], h[2]);
-    std::printf("P2 λ=%g rotation+strain: s=1 %.3e  s=2 %.3e  s=3 %.3e  orders %.2f %.2f\n",
-                lambda, e[0], e[1], e[2], r1, r2);
+    std::printf("P2 λ=%g rotation+strain: s=1 %.3e  s=2 %.3e  s=3 %.3e  orders %.2f %.2f\n", lambda, e[0], e[1], e[2],
+                r1, r2);
     EXPECT_GT(r2, 3.5);
     EXPECT_LT(e[2], 2e-5);
   }
@@ -204,8 +198,10 @@ TEST(SingleLayer, QuadratureStaysAccurateOnDistortedMeshes) {
   BimOptions adaptive;
   adaptive.quadrature = QuadratureMode::kAdaptive;
   const double e_adaptive = max_rel_error(solve(m, quiescent(), q, adaptive).velocity, vref);
-  std::printf("distorted spheroid: quadrature error default %.2e, adaptive %.2e, "
-              "no near subdivision %.2e\n", e_default, e_adaptive, e_none);
+  std::printf(
+      "distorted spheroid: quadrature error default %.2e, adaptive %.2e, "
+      "no near subdivision %.2e\n",
+      e_default, e_adaptive, e_none);
   EXPECT_LT(e_default, 1e-5);
   EXPECT_LT(e_adaptive, 1e-5);
   EXPECT_LT(e_none, 1e-4);

@@ -11,8 +11,8 @@
 
 #include "fluid_solver/single_layer.hpp"
 #include "fluid_solver/treecode/chebyshev.hpp"
-#include "geometry/curved_geometry.hpp"
 #include "fluid_test_support.hpp"
+#include "geometry/curved_geometry.hpp"
 
 namespace capsim::fluid::testing {
 namespace {
@@ -60,8 +60,8 @@ geo::Points tree_single_layer(const geo::Mesh& m, const geo::Points& q, const Pr
   std::vector<Eigen::Vector3d> nodes(m.num_nodes());
   for (int i = 0; i < m.num_nodes(); ++i) nodes[i] = m.X.row(i).transpose();
   TreeQuadrature tq(d, layout, BimOptions{}.adaptive_tolerance, options, morton_order(nodes));
-  const NearField nf = build_near_field(d, m.X, NodeIncidence(m.T, m.num_nodes()), reference_dunavant(6),
-                                        NearFieldOptions{});
+  const NearField nf =
+      build_near_field(d, m.X, NodeIncidence(m.T, m.num_nodes()), reference_dunavant(6), NearFieldOptions{});
   return apply_single_layer(tq, nf, m.X, q);
 }
 

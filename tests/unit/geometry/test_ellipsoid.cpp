@@ -17,7 +17,6 @@
 namespace capsim::geo {
 namespace {
 
-
 // Moments of the solid ellipsoid with semi-axes L along the columns of Q (orthonormal).
 VolumeMoments ellipsoid_moments(const Eigen::Vector3d& L, const Eigen::Matrix3d& Q) {
   VolumeMoments m;
@@ -38,8 +37,7 @@ InertiaEllipsoid mapped_sphere(const Eigen::Matrix3d& F) {
 
 TEST(InertiaEllipsoid, RecoversRotatedEllipsoid) {
   const Eigen::Vector3d L(2.0, 1.2, 0.5);
-  const Eigen::Matrix3d Q =
-      Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d Q = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   // Feed the axes in a scrambled order: the result must still be sorted.
   Eigen::Matrix3d Qs;
   Qs << Q.col(2), Q.col(0), Q.col(1);
@@ -131,8 +129,7 @@ TEST(TaylorParameters, ThetaFoldsIntoHalfOpenInterval) {
     Q.col(0) << std::cos(phi), std::sin(phi), 0;
     Q.col(1) << -std::sin(phi), std::cos(phi), 0;
     Q.col(2) << 0, 0, 1;
-    const TaylorParameters t =
-        taylor_parameters(inertia_ellipsoid(ellipsoid_moments(Eigen::Vector3d(2, 1, 0.5), Q)));
+    const TaylorParameters t = taylor_parameters(inertia_ellipsoid(ellipsoid_moments(Eigen::Vector3d(2, 1, 0.5), Q)));
     EXPECT_NEAR(t.theta_deg, -80.0, 1e-9);
     EXPECT_NEAR(t.Dxy, 1.0 / 3.0, 1e-12);
     EXPECT_NEAR(t.D23, 1.0 / 3.0, 1e-12);
@@ -143,11 +140,8 @@ TEST(TaylorParameters, ThetaFoldsIntoHalfOpenInterval) {
 TEST(TaylorParameters, InPlanePairSkipsVorticityAxisWhateverItsLength) {
   // The vorticity-direction (e_z) axis is the longest: Dxy still uses the two xy axes.
   Eigen::Matrix3d Q;
-  Q << 0, 1, 0,
-       0, 0, 1,
-       1, 0, 0;  // L1 along e_z, L2 along e_x, L3 along e_y
-  const TaylorParameters t =
-      taylor_parameters(inertia_ellipsoid(ellipsoid_moments(Eigen::Vector3d(3, 2, 1), Q)));
+  Q << 0, 1, 0, 0, 0, 1, 1, 0, 0;  // L1 along e_z, L2 along e_x, L3 along e_y
+  const TaylorParameters t = taylor_parameters(inertia_ellipsoid(ellipsoid_moments(Eigen::Vector3d(3, 2, 1), Q)));
   EXPECT_NEAR(t.Dxy, 1.0 / 3.0, 1e-12);
   EXPECT_NEAR(t.theta_deg, 0.0, 1e-9);
   EXPECT_NEAR(t.D12, 0.2, 1e-12);
@@ -174,8 +168,7 @@ TEST(InertiaEllipsoid, RigidMotionInvariance) {
   map_to_spheroid(X, 0.5, 40.0);  // tilted oblate spheroid,
   X.col(0) *= 1.2;                // stretched along e_x so that L1 > L2 > L3 (unique axes)
   const InertiaEllipsoid e0 = inertia_ellipsoid(volume_moments(X, m.T));
-  const Eigen::Matrix3d R =
-      Eigen::AngleAxisd(2.1, Eigen::Vector3d(-0.3, 1.0, 0.8).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(2.1, Eigen::Vector3d(-0.3, 1.0, 0.8).normalized()).toRotationMatrix();
   Points Y = X * R.transpose();
   Y.rowwise() += Eigen::RowVector3d(5.0, -1.0, 0.25);
   const InertiaEllipsoid e = inertia_ellipsoid(volume_moments(Y, m.T));

@@ -42,12 +42,18 @@ TEST(MakeSphere, CountsForIcosahedronAndOctahedron) {
 TEST(MakeSphere, MatchesSeedTable31) {
   // Seed Table 3.1 (N_E, N_N, Δx/ℓ) and the P2 mesh of sections 6.2/7.2 (1280 elements,
   // 2562 nodes). Δx is read as the mean edge length; the table gives two digits.
-  struct Row { BaseSolid base; int s; int order; long ne, nn; double dx; };
+  struct Row {
+    BaseSolid base;
+    int s;
+    int order;
+    long ne, nn;
+    double dx;
+  };
   const Row rows[] = {
-      {BaseSolid::kIcosahedron, 2, 1, 320, 162, 0.3},   {BaseSolid::kOctahedron, 3, 1, 512, 258, 0.23},
-      {BaseSolid::kIcosahedron, 3, 1, 1280, 642, 0.15}, {BaseSolid::kOctahedron, 4, 1, 2048, 1026, 0.12},
-      {BaseSolid::kIcosahedron, 4, 1, 5120, 2562, 0.075},
-      {BaseSolid::kOctahedron, 5, 1, 8192, 4098, 0.06}, {BaseSolid::kIcosahedron, 3, 2, 1280, 2562, 0.15}};
+      {BaseSolid::kIcosahedron, 2, 1, 320, 162, 0.3},     {BaseSolid::kOctahedron, 3, 1, 512, 258, 0.23},
+      {BaseSolid::kIcosahedron, 3, 1, 1280, 642, 0.15},   {BaseSolid::kOctahedron, 4, 1, 2048, 1026, 0.12},
+      {BaseSolid::kIcosahedron, 4, 1, 5120, 2562, 0.075}, {BaseSolid::kOctahedron, 5, 1, 8192, 4098, 0.06},
+      {BaseSolid::kIcosahedron, 3, 2, 1280, 2562, 0.15}};
   for (const Row& r : rows) {
     const Mesh m = make_sphere(r.base, r.s, r.order);
     EXPECT_EQ(m.num_elements(), r.ne);
@@ -156,8 +162,7 @@ TEST(MapToSpheroid, PreservesVolumeAndGivesSemiAxes) {
     EXPECT_NEAR(V / (4.0 * std::numbers::pi / 3.0), 1.0, h * h);  // O(h²), seed Table 3.1 sizes
     const InertiaEllipsoid e = inertia_ellipsoid(volume_moments(X, m.T));
     const double b = std::cbrt(1.0 / r), a = r * b;
-    const Eigen::Vector3d expect =
-        r > 1 ? Eigen::Vector3d(a, b, b) : Eigen::Vector3d(b, b, a);
+    const Eigen::Vector3d expect = r > 1 ? Eigen::Vector3d(a, b, b) : Eigen::Vector3d(b, b, a);
     EXPECT_LT((e.L / L0 - expect).norm(), 1e-12) << "a/b = " << r;
     EXPECT_LT((e.L - expect).norm(), h * h) << "a/b = " << r;
     // Revolution axis: R e_z with ζ0 = 25°.

@@ -64,8 +64,8 @@ TEST(CheckClosedSurface, RejectsHole) {
   const Mesh full = make_sphere(BaseSolid::kIcosahedron, 1);
   EXPECT_TRUE(mentions(c, "3 boundary edges")) << joined(c);
   const int a = full.T(0, 0), b = full.T(0, 1), cc = full.T(0, 2);
-  const bool names_an_edge = mentions(c, pair_text(b, a)) || mentions(c, pair_text(cc, b)) ||
-                             mentions(c, pair_text(a, cc));
+  const bool names_an_edge =
+      mentions(c, pair_text(b, a)) || mentions(c, pair_text(cc, b)) || mentions(c, pair_text(a, cc));
   EXPECT_TRUE(names_an_edge) << joined(c);
 }
 

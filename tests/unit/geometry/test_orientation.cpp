@@ -35,7 +35,8 @@ TEST(Orientation, EveryElementOfAClosedWallHasThreeMutualNeighbours) {
 TEST(Orientation, AdmissibleWallsPass) {
   const Points& X0 = sphere().X;
   EXPECT_TRUE(check(X0).ok);
-  const Eigen::Matrix3d half_turn = Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d half_turn =
+      Eigen::AngleAxisd(std::numbers::pi, Eigen::Vector3d(1, 1, 0).normalized()).toRotationMatrix();
   EXPECT_TRUE(check(X0 * half_turn.transpose()).ok) << check(X0 * half_turn.transpose()).message;
   const Eigen::Matrix3d stretch = Eigen::Vector3d(3.0, 0.6, 1.0 / 1.8).asDiagonal();
   EXPECT_TRUE(check(X0 * stretch).ok);

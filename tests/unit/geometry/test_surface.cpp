@@ -18,19 +18,18 @@
 namespace capsim::geo {
 namespace {
 
-
 // Box [0, lx]×[0, ly]×[0, lz] as 12 outward triangles.
 Mesh box(double lx, double ly, double lz) {
   Mesh m;
   m.X.resize(8, 3);
   for (int i = 0; i < 8; ++i) m.X.row(i) << lx * (i & 1), ly * ((i >> 1) & 1), lz * ((i >> 2) & 1);
   m.T.resize(12, 3);
-  m.T << 0, 2, 1, 1, 2, 3,   // z = 0
-         4, 5, 6, 5, 7, 6,   // z = lz
-         0, 1, 4, 1, 5, 4,   // y = 0
-         2, 6, 3, 3, 6, 7,   // y = ly
-         0, 4, 2, 2, 4, 6,   // x = 0
-         1, 3, 5, 3, 7, 5;   // x = lx
+  m.T << 0, 2, 1, 1, 2, 3,  // z = 0
+      4, 5, 6, 5, 7, 6,     // z = lz
+      0, 1, 4, 1, 5, 4,     // y = 0
+      2, 6, 3, 3, 6, 7,     // y = ly
+      0, 4, 2, 2, 4, 6,     // x = 0
+      1, 3, 5, 3, 7, 5;     // x = lx
   return m;
 }
 
@@ -114,8 +113,8 @@ TEST(Surface, CurvedMomentsConvergeFasterThanFlatOnAnEllipsoid) {
     const Eigen::Vector3d sorted(abc(0), abc(2), abc(1));
     eLFlat[k] = (inertia_ellipsoid(f).L - sorted).norm();
     eLCurved[k] = (inertia_ellipsoid(c).L - sorted).norm();
-    std::printf("s=%d h=%.4f moment error flat %.3e curved %.3e; semi-axes flat %.3e curved %.3e\n", 1 + k,
-                h[k], eFlat[k], eCurved[k], eLFlat[k], eLCurved[k]);
+    std::printf("s=%d h=%.4f moment error flat %.3e curved %.3e; semi-axes flat %.3e curved %.3e\n", 1 + k, h[k],
+                eFlat[k], eCurved[k], eLFlat[k], eLCurved[k]);
   }
   for (int k = 1; k < 3; ++k) {
     const double r = std::log(h[k] / h[k + 1]);
@@ -141,8 +140,7 @@ TEST(Surface, RigidMotionInvariance) {
   map_to_spheroid(m.X, 2.5, 20.0);
   const VolumeMoments ref = volume_moments(m.X, m.T);
   const double A = surface_area(m.X, m.T);
-  const Eigen::Matrix3d R =
-      Eigen::AngleAxisd(1.234, Eigen::Vector3d(1.0, -2.0, 0.5).normalized()).toRotationMatrix();
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(1.234, Eigen::Vector3d(1.0, -2.0, 0.5).normalized()).toRotationMatrix();
   const Eigen::Vector3d t(0.3, -7.0, 2.0);
   Points X = m.X * R.transpose();
   X.rowwise() += t.transpose();

@@ -62,7 +62,8 @@ TEST(OrientClosedSurface, NamesTheFirstDefectOfEachKind) {
   EXPECT_TRUE(contains(defect_of(m.X, open), "has no neighbour: the surface is open")) << defect_of(m.X, open);
   Triangles flipped = m.T;
   std::swap(flipped(5, 1), flipped(5, 2));
-  EXPECT_TRUE(contains(defect_of(m.X, flipped), "triangle 5 is oriented against its neighbours (1 of 320")) << defect_of(m.X, flipped);
+  EXPECT_TRUE(contains(defect_of(m.X, flipped), "triangle 5 is oriented against its neighbours (1 of 320"))
+      << defect_of(m.X, flipped);
   Points Xn = m.X;
   Xn(3, 1) = std::numeric_limits<double>::quiet_NaN();
   EXPECT_TRUE(contains(defect_of(Xn, m.T), "vertex 3 (used by triangle")) << defect_of(Xn, m.T);
@@ -82,7 +83,8 @@ TEST(OrientClosedSurface, RefusesCrossingsSeparatePiecesAndPinchedVertices) {
   const Mesh m = sphere();
   Points pushed = m.X;
   pushed.row(0) *= -1.5;
-  EXPECT_TRUE(contains(defect_of(pushed, m.T), "cross each other: the surface intersects itself")) << defect_of(pushed, m.T);
+  EXPECT_TRUE(contains(defect_of(pushed, m.T), "cross each other: the surface intersects itself"))
+      << defect_of(pushed, m.T);
   // Two tetrahedra, the second shifted half its size into the first: two crossing pieces.
   Points X(8, 3);
   X << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0.2, 0.2, 0.2, 1.2, 0.2, 0.2, 0.2, 1.2, 0.2, 0.2, 0.2, 1.2;
@@ -90,14 +92,16 @@ TEST(OrientClosedSurface, RefusesCrossingsSeparatePiecesAndPinchedVertices) {
   two << tetrahedron_faces(0), tetrahedron_faces(4);
   EXPECT_TRUE(contains(defect_of(X, two), "cross each other")) << defect_of(X, two);
   X.bottomRows(4).array() += 5.0;  // apart: two pieces
-  EXPECT_TRUE(contains(defect_of(X, two), "has 2 separate pieces (triangle 4 is the first of the second one)")) << defect_of(X, two);
+  EXPECT_TRUE(contains(defect_of(X, two), "has 2 separate pieces (triangle 4 is the first of the second one)"))
+      << defect_of(X, two);
   // Sharing vertex 0 tip to tip (the second mirrored through it): one point, two fans.
   Points tips(7, 3);
   tips << 0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, -1, 0, 0, 0, -1, 0, 0, 0, -1;
   Triangles pinched(8, 3);
   pinched << tetrahedron_faces(0), tetrahedron_faces(3);
   pinched.block(4, 0, 4, 3) = (pinched.block(4, 0, 4, 3).array() == 3).select(0, pinched.block(4, 0, 4, 3));
-  EXPECT_TRUE(contains(defect_of(tips, pinched), "vertex 0 joins 6 triangles that do not form one fan")) << defect_of(tips, pinched);
+  EXPECT_TRUE(contains(defect_of(tips, pinched), "vertex 0 joins 6 triangles that do not form one fan"))
+      << defect_of(tips, pinched);
 }
 
 TEST(FindCrossingTriangles, TheGridFindsWhatAllPairsFind) {

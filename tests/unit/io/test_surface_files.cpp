@@ -36,11 +36,15 @@ std::string number(double x) {
 void write_obj(const std::string& path, const geo::Mesh& m) {
   std::ofstream o(path);
   o << "# capsim test sphere\no sphere\n";
-  for (int i = 0; i < m.num_nodes(); ++i) o << "v " << number(m.X(i, 0)) << " " << number(m.X(i, 1)) << " " << number(m.X(i, 2)) << "\n";
+  for (int i = 0; i < m.num_nodes(); ++i)
+    o << "v " << number(m.X(i, 0)) << " " << number(m.X(i, 1)) << " " << number(m.X(i, 2)) << "\n";
   o << "vn 0 0 1\n";
   for (int e = 0; e < m.num_elements(); ++e)  // 1-based, with a normal index, the last face relative
-    if (e + 1 < m.num_elements()) o << "f " << m.T(e, 0) + 1 << "//1 " << m.T(e, 1) + 1 << "//1 " << m.T(e, 2) + 1 << "//1\n";
-    else o << "f " << m.T(e, 0) - m.num_nodes() << " " << m.T(e, 1) - m.num_nodes() << " " << m.T(e, 2) - m.num_nodes() << "\n";
+    if (e + 1 < m.num_elements())
+      o << "f " << m.T(e, 0) + 1 << "//1 " << m.T(e, 1) + 1 << "//1 " << m.T(e, 2) + 1 << "//1\n";
+    else
+      o << "f " << m.T(e, 0) - m.num_nodes() << " " << m.T(e, 1) - m.num_nodes() << " " << m.T(e, 2) - m.num_nodes()
+        << "\n";
 }
 
 void write_stl_ascii(const std::string& path, const geo::Mesh& m) {
@@ -48,7 +52,9 @@ void write_stl_ascii(const std::string& path, const geo::Mesh& m) {
   o << "solid sphere\n";
   for (int e = 0; e < m.num_elements(); ++e) {
     o << " facet normal 0 0 0\n  outer loop\n";
-    for (int k = 0; k < 3; ++k) o << "   vertex " << number(m.X(m.T(e, k), 0)) << " " << number(m.X(m.T(e, k), 1)) << " " << number(m.X(m.T(e, k), 2)) << "\n";
+    for (int k = 0; k < 3; ++k)
+      o << "   vertex " << number(m.X(m.T(e, k), 0)) << " " << number(m.X(m.T(e, k), 1)) << " "
+        << number(m.X(m.T(e, k), 2)) << "\n";
     o << "  endloop\n endfacet\n";
   }
   o << "endsolid sphere\n";
@@ -125,8 +131,10 @@ std::string off_with_line(const std::string& dir, int line, const std::string& t
   std::ifstream in(p);
   std::string out, l;
   for (int i = 1; std::getline(in, l); ++i)
-    if (i != line) out += l + "\n";
-    else if (!text.empty()) out += text + "\n";
+    if (i != line)
+      out += l + "\n";
+    else if (!text.empty())
+      out += text + "\n";
   std::ofstream(p) << out;
   return p;
 }
@@ -139,11 +147,16 @@ TEST(SurfaceFiles, EachBadFileIsRefusedWithItsPlace) {
   std::string e = import(d + "/missing.off");
   EXPECT_NE(e.find("missing.off: no such mesh file"), std::string::npos) << e;
   e = import(off_with_line(d, 5, "1.0 abc 2.0", "malformed.off"));
-  EXPECT_NE(e.find("malformed.off:5: expected coordinate 1 of vertex 2 (a number), found 'abc'"), std::string::npos) << e;
+  EXPECT_NE(e.find("malformed.off:5: expected coordinate 1 of vertex 2 (a number), found 'abc'"), std::string::npos)
+      << e;
   e = import(off_with_line(d, 6, "nan 0 0", "nan.off"));
   EXPECT_NE(e.find("nan.off: vertex 3 (line 6): vertex 3 (used by triangle"), std::string::npos) << e;
-  e = import(off_with_line(d, 165 + 7, "3 " + std::to_string(m.T(7, 0)) + " " + std::to_string(m.T(7, 2)) + " " + std::to_string(m.T(7, 1)), "flipped.off"));
-  EXPECT_NE(e.find("flipped.off: triangle 7 (line 172): triangle 7 is oriented against its neighbours (1 of 320"), std::string::npos) << e;
+  e = import(off_with_line(
+      d, 165 + 7, "3 " + std::to_string(m.T(7, 0)) + " " + std::to_string(m.T(7, 2)) + " " + std::to_string(m.T(7, 1)),
+      "flipped.off"));
+  EXPECT_NE(e.find("flipped.off: triangle 7 (line 172): triangle 7 is oriented against its neighbours (1 of 320"),
+            std::string::npos)
+      << e;
   e = import(off_with_line(d, 165 + 9, "4 0 1 2 3", "quad.off"));
   EXPECT_NE(e.find("quad.off:174: face 9 has 4 vertices; capsim reads triangles only"), std::string::npos) << e;
   // One face fewer than the header counts: the file ends early.
@@ -163,12 +176,17 @@ TEST(SurfaceFiles, EachBadFileIsRefusedWithItsPlace) {
 // too, with the line of each triangle; a truncated appended section is refused by name.
 TEST(SurfaceFiles, VtpAsciiAndTruncatedAppendedData) {
   const std::string d = temp_dir();
-  std::ofstream(d + "/ascii.vtp") << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\">\n<PolyData>\n"
-      "<FieldData><DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" format=\"ascii\">0.75</DataArray></FieldData>\n"
-      "<Piece NumberOfPoints=\"4\" NumberOfPolys=\"2\">\n<Points><DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n"
-      "0 0 0\n1 0 0\n0 1 0\n0 0 1\n</DataArray></Points>\n<Polys><DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n"
-      "0 1 2\n0 2 3\n</DataArray><DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n3\n6\n</DataArray></Polys>\n"
-      "</Piece>\n</PolyData>\n</VTKFile>\n";
+  std::ofstream(d + "/ascii.vtp")
+      << "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"0.1\">\n<PolyData>\n"
+         "<FieldData><DataArray type=\"Float64\" Name=\"TimeValue\" NumberOfTuples=\"1\" "
+         "format=\"ascii\">0.75</DataArray></FieldData>\n"
+         "<Piece NumberOfPoints=\"4\" NumberOfPolys=\"2\">\n<Points><DataArray type=\"Float64\" "
+         "NumberOfComponents=\"3\" format=\"ascii\">\n"
+         "0 0 0\n1 0 0\n0 1 0\n0 0 1\n</DataArray></Points>\n<Polys><DataArray type=\"Int64\" Name=\"connectivity\" "
+         "format=\"ascii\">\n"
+         "0 1 2\n0 2 3\n</DataArray><DataArray type=\"Int64\" Name=\"offsets\" "
+         "format=\"ascii\">\n3\n6\n</DataArray></Polys>\n"
+         "</Piece>\n</PolyData>\n</VTKFile>\n";
   const SurfaceFile a = read_vtp(d + "/ascii.vtp");
   EXPECT_EQ(a.time, 0.75);
   EXPECT_EQ(a.X(3, 2), 1.0);
@@ -181,7 +199,8 @@ TEST(SurfaceFiles, VtpAsciiAndTruncatedAppendedData) {
   const size_t data = full.find('_', full.find("<AppendedData"));  // the points' block starts after '_'
   std::ofstream(d + "/cut.vtp", std::ios::binary) << full.substr(0, data + 100);
   const std::string e = error_of([&] { read_vtp(d + "/cut.vtp"); });
-  EXPECT_NE(e.find("the Points DataArray holds " + std::to_string(24 * m.num_nodes()) + " bytes"), std::string::npos) << e;
+  EXPECT_NE(e.find("the Points DataArray holds " + std::to_string(24 * m.num_nodes()) + " bytes"), std::string::npos)
+      << e;
 }
 
 TEST(SurfaceFiles, FormatSpecificRefusals) {
@@ -192,16 +211,19 @@ TEST(SurfaceFiles, FormatSpecificRefusals) {
   std::ofstream(d + "/index.obj") << "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 4\n";
   e = error_of([&] { read_obj(d + "/index.obj"); });
   EXPECT_NE(e.find("index.obj:4: vertex index 4 is outside the 3 vertices"), std::string::npos) << e;
-  std::ofstream(d + "/bad.stl") << "solid x\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n  endloop\n";
+  std::ofstream(d + "/bad.stl")
+      << "solid x\n facet normal 0 0 1\n  outer loop\n   vertex 0 0 0\n   vertex 1 0 0\n  endloop\n";
   e = error_of([&] { read_stl(d + "/bad.stl"); });
   EXPECT_NE(e.find("bad.stl:6: expected vertex, found 'endloop'"), std::string::npos) << e;
   std::ofstream(d + "/junk.stl") << "not an stl file";
   e = error_of([&] { read_stl(d + "/junk.stl"); });
   EXPECT_NE(e.find("neither ASCII STL"), std::string::npos) << e;
-  std::ofstream(d + "/bin.vtp") << "<VTKFile type=\"PolyData\"><PolyData><Piece NumberOfPoints=\"3\" NumberOfPolys=\"1\">\n<Points>\n"
-                                   "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"binary\">AAAA</DataArray></Points>";
+  std::ofstream(d + "/bin.vtp")
+      << "<VTKFile type=\"PolyData\"><PolyData><Piece NumberOfPoints=\"3\" NumberOfPolys=\"1\">\n<Points>\n"
+         "<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"binary\">AAAA</DataArray></Points>";
   e = error_of([&] { read_vtp(d + "/bin.vtp"); });
-  EXPECT_NE(e.find("bin.vtp:3: the Points DataArray is neither format=\"ascii\" nor \"appended\""), std::string::npos) << e;
+  EXPECT_NE(e.find("bin.vtp:3: the Points DataArray is neither format=\"ascii\" nor \"appended\""), std::string::npos)
+      << e;
   std::ofstream(d + "/mesh.ply") << "ply\n";
   e = error_of([&] { read_surface_file(d + "/mesh.ply"); });
   EXPECT_NE(e.find("unknown mesh format '.ply' (allowed: .off, .obj, .stl, .vtp)"), std::string::npos) << e;

@@ -30,7 +30,8 @@ RunState sample(long step) {
   return s;
 }
 std::string tmpdir(const char* name) {
-  const fs::path d = fs::temp_directory_path() / (std::string("capsim-ckpt-") + name + "-" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / (std::string("capsim-ckpt-") + name + "-" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d.string();
@@ -63,7 +64,8 @@ TEST(Checkpoint, FormatFourWithoutTheMotionAxisIsAClearError) {
     decode_checkpoint(v4, 77);
     FAIL() << "format 4 accepted";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("format version 4, written before the tracked motion axis"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("format version 4, written before the tracked motion axis"), std::string::npos)
+        << e.what();
   }
 }
 

@@ -31,7 +31,8 @@ std::string error_of(const std::function<void()>& f) { return test::error_of<Sce
 geo::Mesh sphere() { return geo::make_sphere(geo::BaseSolid::kIcosahedron, 2); }
 
 /// The sphere's nodes under X → F X + shift, written to dir/name.off.
-std::string write_mapped(const std::string& dir, const std::string& name, const Eigen::Matrix3d& F, const Eigen::RowVector3d& shift) {
+std::string write_mapped(const std::string& dir, const std::string& name, const Eigen::Matrix3d& F,
+                         const Eigen::RowVector3d& shift) {
   const geo::Mesh m = sphere();
   const geo::Points X = (m.X * F.transpose()).rowwise() + shift;
   const std::string p = dir + "/" + name + ".off";
@@ -48,7 +49,9 @@ SceneConfig file_scene(const std::string& path) {
   return c;
 }
 
-Eigen::Matrix3d rotation_x(double deg) { return Eigen::AngleAxisd(deg * std::numbers::pi / 180, Eigen::Vector3d::UnitX()).toRotationMatrix(); }
+Eigen::Matrix3d rotation_x(double deg) {
+  return Eigen::AngleAxisd(deg * std::numbers::pi / 180, Eigen::Vector3d::UnitX()).toRotationMatrix();
+}
 }  // namespace
 
 TEST(FileShape, IsCentredScaledToUnitRadiusAndKeepsTheNodeOrder) {
@@ -56,7 +59,8 @@ TEST(FileShape, IsCentredScaledToUnitRadiusAndKeepsTheNodeOrder) {
   // nodes times the one factor that makes the polyhedron's volume 4π/3.
   const std::string d = fresh_dir("scale");
   const double b = std::cbrt(0.5);
-  const std::string p = write_mapped(d, "spheroid", 3.7 * Eigen::Vector3d(b, b, 2 * b).asDiagonal().toDenseMatrix(), {10, -20, 30});
+  const std::string p =
+      write_mapped(d, "spheroid", 3.7 * Eigen::Vector3d(b, b, 2 * b).asDiagonal().toDenseMatrix(), {10, -20, 30});
   const geo::Mesh m = build_initial_mesh(file_scene(p).scene());
   const geo::VolumeMoments v = geo::volume_moments(m.X, m.T);
   EXPECT_NEAR(v.volume, 4 * std::numbers::pi / 3, 1e-12 * v.volume);
@@ -103,9 +107,11 @@ TEST(FileShape, ABananaIsNotStarShapedSoOnlyTheInitialReferenceIsAllowed) {
   EXPECT_NO_THROW(build_initial_mesh(c.scene()));
   c.set("capsule.reference=sphere");
   const std::string e = error_of([&] { build_reference_mesh(c.scene()); });
-  EXPECT_NE(e.find("scene key 'capsule.mesh_file' = \"" + d + "/banana.off\": capsule.reference = \"sphere\" projects the mesh "
+  EXPECT_NE(e.find("scene key 'capsule.mesh_file' = \"" + d +
+                   "/banana.off\": capsule.reference = \"sphere\" projects the mesh "
                    "radially onto the sphere, which needs a shape star-shaped about its volume centroid; triangle "),
-            std::string::npos) << e;
+            std::string::npos)
+      << e;
 }
 
 TEST(FileShape, TheTrackedAxisStartsOnThePrincipalAxisNearestTheFilesZAxis) {
@@ -115,8 +121,10 @@ TEST(FileShape, TheTrackedAxisStartsOnThePrincipalAxisNearestTheFilesZAxis) {
   // axes are exactly R_x(ζ0) R's columns, and the one nearest the tilted z is R_x(ζ0) R e_z, the
   // middle one (neither the longest nor the shortest).
   const std::string d = fresh_dir("axis");
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(15 * std::numbers::pi / 180, Eigen::Vector3d::UnitY()).toRotationMatrix() * rotation_x(25);
-  const std::string p = write_mapped(d, "ellipsoid", R * Eigen::Vector3d(1.25, 0.8, 1.0).asDiagonal(), {0.3, 0.1, -0.2});
+  const Eigen::Matrix3d R =
+      Eigen::AngleAxisd(15 * std::numbers::pi / 180, Eigen::Vector3d::UnitY()).toRotationMatrix() * rotation_x(25);
+  const std::string p =
+      write_mapped(d, "ellipsoid", R * Eigen::Vector3d(1.25, 0.8, 1.0).asDiagonal(), {0.3, 0.1, -0.2});
   SceneConfig c = file_scene(p);
   c.set("capsule.orientation_deg=30");
   auto f = default_side_factory();
@@ -139,13 +147,15 @@ TEST(FileShape, EachMisuseOfTheKeysIsASceneError) {
   EXPECT_NE(error_of([&] { other.validate(); }).find("only used with capsule.shape = \"file\""), std::string::npos);
   c.set("capsule.mesh_file=/nowhere/x.off");
   c.set("mesh.subdivisions=2");
-  EXPECT_NE(error_of([&] { c.validate(); }).find("'mesh.subdivisions' = 2: does not apply to capsule.shape = \"file\""), std::string::npos);
+  EXPECT_NE(error_of([&] { c.validate(); }).find("'mesh.subdivisions' = 2: does not apply to capsule.shape = \"file\""),
+            std::string::npos);
   c.set("mesh.subdivisions=3");
   c.set("mesh.element=p2");
   EXPECT_NE(error_of([&] { c.validate(); }).find("reads flat P1 triangles"), std::string::npos);
   c.set("mesh.element=p1");
   EXPECT_NO_THROW(c.validate());
-  EXPECT_EQ(error_of([&] { build_initial_mesh(c.scene()); }), "scene key 'capsule.mesh_file' = \"/nowhere/x.off\": /nowhere/x.off: no such mesh file");
+  EXPECT_EQ(error_of([&] { build_initial_mesh(c.scene()); }),
+            "scene key 'capsule.mesh_file' = \"/nowhere/x.off\": /nowhere/x.off: no such mesh file");
 }
 
 TEST(FileShape, ARelativePathIsTheSceneFilesNeighbourAndStaysAbsolute) {

@@ -13,8 +13,8 @@
 #include "analysis/motion_analysis.hpp"
 #include "geometry/icosphere.hpp"
 #include "geometry/surface.hpp"
-#include "orchestrator/outputs.hpp"
 #include "orchestrator/observables.hpp"
+#include "orchestrator/outputs.hpp"
 #include "orchestrator/run.hpp"
 #include "orchestrator/run_folder.hpp"
 #include "orchestrator/stub_sides.hpp"
@@ -107,15 +107,16 @@ TEST(Run, WritesTheContractOutputs) {
   SceneConfig c = stub_scene("shear", "rk2", 0.05, 1.0);
   c.set("output.vtk_every=0.5");
   const Table t = run_scene(c, d);
-  for (const char* col : {"t", "Dxy", "theta_deg", "D12", "D13", "D23", "L1", "L2", "L3", "volume", "volume_error", "area",
-                          "energy", "tension_min", "tension_max"})
+  for (const char* col : {"t", "Dxy", "theta_deg", "D12", "D13", "D23", "L1", "L2", "L3", "volume", "volume_error",
+                          "area", "energy", "tension_min", "tension_max"})
     EXPECT_NO_THROW(t.col(col)) << col;
-  for (const char* f : {"summary.json", "scene.toml", "capsim.log", "capsule.pvd", "vtk/step_00000000.vtp",
-                        "vtk/step_00000002.vtp"})
+  for (const char* f :
+       {"summary.json", "scene.toml", "capsim.log", "capsule.pvd", "vtk/step_00000000.vtp", "vtk/step_00000002.vtp"})
     EXPECT_TRUE(fs::exists(d + "/" + f)) << f;
   std::ifstream in(d + "/summary.json");
   const std::string s((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  for (const char* k : {"\"status\": \"completed\"", "\"t\": 1", "\"steps\"", "\"wall_time_s\"", "\"steady\"", "\"Dxy\""})
+  for (const char* k :
+       {"\"status\": \"completed\"", "\"t\": 1", "\"steps\"", "\"wall_time_s\"", "\"steady\"", "\"Dxy\""})
     EXPECT_NE(s.find(k), std::string::npos) << k << "\n" << s;
   // The resolved scene is itself a valid scene.
   EXPECT_NO_THROW(SceneConfig::from_file(d + "/scene.toml").validate());
@@ -132,7 +133,8 @@ TEST(Run, ResumeContinuesToIdenticalRows) {
   const Table b = read_csv(part + "/timeseries.csv");
   ASSERT_EQ(a.rows.size(), b.rows.size());
   for (size_t i = 0; i < a.rows.size(); ++i)
-    for (size_t c = 0; c < a.columns.size(); ++c) EXPECT_NEAR(a.rows[i][c], b.rows[i][c], 1e-12) << a.columns[c] << " row " << i;
+    for (size_t c = 0; c < a.columns.size(); ++c)
+      EXPECT_NEAR(a.rows[i][c], b.rows[i][c], 1e-12) << a.columns[c] << " row " << i;
 }
 
 TEST(Run, ResumeWithoutCheckpointIsAClearError) {
@@ -157,7 +159,8 @@ TEST_P(AdaptiveRun, MeetsItsToleranceAndResumesExactly) {
     c.set("time.tolerance=" + std::to_string(tol));
     return run_scene(c, dir);
   };
-  const Table loose = run(1e-3, fresh_dir("ad-loose-" + method), 2.0), tight = run(1e-5, fresh_dir("ad-tight-" + method), 2.0);
+  const Table loose = run(1e-3, fresh_dir("ad-loose-" + method), 2.0),
+              tight = run(1e-5, fresh_dir("ad-tight-" + method), 2.0);
   auto err = [](const Table& t) {
     double e = 0;
     for (const auto& r : t.rows) e = std::max(e, std::abs(r[t.col("Dxy")] - std::tanh(r[t.col("t")])));
@@ -172,7 +175,10 @@ TEST_P(AdaptiveRun, MeetsItsToleranceAndResumesExactly) {
   const std::string part = fresh_dir("ad-part-" + method);
   run(1e-3, part, 1.0);
   auto f = default_side_factory();
-  ASSERT_EQ(execute(SceneConfig::from_file(part + "/scene.toml"), {.out_dir = part, .resume = true, .t_end_override = 2.0, .quiet = true}, *f).exit_code, 0);
+  ASSERT_EQ(execute(SceneConfig::from_file(part + "/scene.toml"),
+                    {.out_dir = part, .resume = true, .t_end_override = 2.0, .quiet = true}, *f)
+                .exit_code,
+            0);
   const Table b = read_csv(part + "/timeseries.csv");
   ASSERT_EQ(b.rows.size(), loose.rows.size());
   for (size_t i = 0; i < b.rows.size(); ++i) EXPECT_EQ(b.rows[i], loose.rows[i]) << "row " << i;
@@ -195,7 +201,8 @@ TEST(Run, DefaultToleranceIsTheMeshsDxCubedEndToEnd) {
   c.set("time.tolerance=1e-6");
   const Table tighter = run_scene(c, fresh_dir("tol-tighter"));
   ASSERT_EQ(by_default.rows.size(), explicit_value.rows.size());
-  for (size_t i = 0; i < by_default.rows.size(); ++i) EXPECT_EQ(by_default.rows[i], explicit_value.rows[i]) << "row " << i;
+  for (size_t i = 0; i < by_default.rows.size(); ++i)
+    EXPECT_EQ(by_default.rows[i], explicit_value.rows[i]) << "row " << i;
   EXPECT_GT(tighter.rows.back()[tighter.col("step")], by_default.rows.back()[by_default.col("step")]);
 }
 
@@ -293,7 +300,9 @@ TEST(Run, ResumingACompletedRunAddsNoRow) {
   const std::string d = fresh_dir("resume-done");
   const Table a = run_scene(stub_scene("hyperbolic", "rk2", 0.05, 1.0), d);
   auto f = default_side_factory();
-  ASSERT_EQ(execute(SceneConfig::from_file(d + "/scene.toml"), {.out_dir = d, .resume = true, .quiet = true}, *f).exit_code, 0);
+  ASSERT_EQ(
+      execute(SceneConfig::from_file(d + "/scene.toml"), {.out_dir = d, .resume = true, .quiet = true}, *f).exit_code,
+      0);
   const Table b = read_csv(d + "/timeseries.csv");
   ASSERT_EQ(b.rows.size(), a.rows.size());
   EXPECT_EQ(b.rows.back(), a.rows.back());
@@ -310,7 +319,8 @@ void keep_csv_rows(const std::string& dir, long rows) {
 }
 RunOutcome resume(const std::string& dir, double t_end = std::numeric_limits<double>::quiet_NaN()) {
   auto f = default_side_factory();
-  return execute(SceneConfig::from_file(dir + "/scene.toml"), {.out_dir = dir, .resume = true, .t_end_override = t_end, .quiet = true}, *f);
+  return execute(SceneConfig::from_file(dir + "/scene.toml"),
+                 {.out_dir = dir, .resume = true, .t_end_override = t_end, .quiet = true}, *f);
 }
 }  // namespace
 
@@ -320,7 +330,7 @@ TEST(Run, ResumeFallsBackToTheNewestCheckpointTheCsvHolds) {
   const std::string full = fresh_dir("fallback-full"), part = fresh_dir("fallback-part");
   const Table a = run_scene(stub_scene("hyperbolic", "rk2", 0.01, 3.0), full);
   run_scene(stub_scene("hyperbolic", "rk2", 0.01, 2.0), part);  // checkpoints kept: t = 1, 1.5, 2
-  keep_csv_rows(part, 13);                                        // rows t = 0 … 1.2: only t = 1 is covered
+  keep_csv_rows(part, 13);                                      // rows t = 0 … 1.2: only t = 1 is covered
   const RunOutcome o = resume(part, 3.0);
   ASSERT_EQ(o.exit_code, 0) << o.message;
   const Table b = read_csv(part + "/timeseries.csv");
@@ -385,7 +395,8 @@ SceneConfig rotating_spheroid(const std::string& about, double t_end) {
   c.set("capsule.aspect_ratio=2");
   c.set("capsule.orientation_deg=30");
   c.set("output.shape_measure=curved");
-  c.set(about == "z" ? "flow.gradient=[0, 0.5, 0, -0.5, 0, 0, 0, 0, 0]" : "flow.gradient=[0, 0, 0, 0, 0, 0.5, 0, -0.5, 0]");
+  c.set(about == "z" ? "flow.gradient=[0, 0.5, 0, -0.5, 0, 0, 0, 0, 0]"
+                     : "flow.gradient=[0, 0, 0, 0, 0, 0.5, 0, -0.5, 0]");
   return c;
 }
 /// RK2's rotation per step of a rotation at rate 0.5 with dt = 0.05 (I + hA + h²A²/2 turns the
@@ -417,7 +428,7 @@ TEST(Run, RigidPrecessionAboutTheVorticityAxisGivesZetaXiAndPeriod) {
   const analysis::MotionAnalysis m = analysis::analyze_motion(analysis::motion_series(t.columns, t.rows));
   EXPECT_EQ(m.period_source, "marker");
   EXPECT_NEAR(m.period, 2 * std::numbers::pi / rk2_rate(), 1e-7);  // 4π·(1 − 1.0e-4): RK2's phase
-  EXPECT_EQ(m.regime, "wobbling") << m.reason;  // off the plane, turning as a whole about e_z
+  EXPECT_EQ(m.regime, "wobbling") << m.reason;                     // off the plane, turning as a whole about e_z
   EXPECT_NE(s.find("\"regime\": \"wobbling\""), std::string::npos) << s;
   EXPECT_NE(s.find("\"period\": " + std::to_string(m.period).substr(0, 6)), std::string::npos) << s;
 }
@@ -433,7 +444,8 @@ TEST(Run, TrackedAxisFollowsARotationThroughZeroAndNinetyDegrees) {
     const Eigen::Vector3d expected(0, -std::sin(th), std::cos(th));
     const Eigen::Vector3d axis(r[t.col("axis_x")], r[t.col("axis_y")], r[t.col("axis_z")]);
     EXPECT_GT(axis.dot(expected), 1 - 1e-9) << "t = " << r[0];
-    EXPECT_NEAR(r[t.col("zeta_deg")], std::acos(std::abs(std::cos(th))) * 180 / std::numbers::pi, 1e-7) << "t = " << r[0];
+    EXPECT_NEAR(r[t.col("zeta_deg")], std::acos(std::abs(std::cos(th))) * 180 / std::numbers::pi, 1e-7)
+        << "t = " << r[0];
   }
 }
 
@@ -444,7 +456,10 @@ TEST(Run, ResumeKeepsTheTrackedAxis) {
   const Table a = run_scene(rotating_spheroid("x", 8), full);
   run_scene(rotating_spheroid("x", 4), part);
   auto f = default_side_factory();
-  ASSERT_EQ(execute(SceneConfig::from_file(part + "/scene.toml"), {.out_dir = part, .resume = true, .t_end_override = 8.0, .quiet = true}, *f).exit_code, 0);
+  ASSERT_EQ(execute(SceneConfig::from_file(part + "/scene.toml"),
+                    {.out_dir = part, .resume = true, .t_end_override = 8.0, .quiet = true}, *f)
+                .exit_code,
+            0);
   const Table b = read_csv(part + "/timeseries.csv");
   ASSERT_EQ(a.rows.size(), b.rows.size());
   for (size_t i = 0; i < a.rows.size(); ++i) EXPECT_EQ(a.rows[i], b.rows[i]) << "row " << i;
@@ -454,7 +469,8 @@ TEST(Run, ResumeKeepsTheTrackedAxis) {
 namespace {
 RunOutcome resume_with(const std::string& dir, double t_end, const std::vector<std::string>& sets) {
   auto f = default_side_factory();
-  return execute(SceneConfig::from_file(dir + "/scene.toml"), {.out_dir = dir, .resume = true, .t_end_override = t_end, .resume_sets = &sets, .quiet = true}, *f);
+  return execute(SceneConfig::from_file(dir + "/scene.toml"),
+                 {.out_dir = dir, .resume = true, .t_end_override = t_end, .resume_sets = &sets, .quiet = true}, *f);
 }
 }  // namespace
 
@@ -474,8 +490,10 @@ TEST(Run, FlowStopAtFreezesAFreeFlowCapsuleAtExactlyThatTime) {
     for (const char* col : {"Dxy", "theta_deg", "L1", "L3", "marker_x", "marker_y", "tip_x", "pole_y"})
       EXPECT_NEAR(r[a.col(col)], at_stop[b.col(col)], 1e-13) << col << " at t = " << r[0];
   }
-  for (size_t i = 0; i < b.rows.size() - 1; ++i) EXPECT_EQ(a.rows[i], b.rows[i]) << "row " << i;  // the same before the stop
-  EXPECT_GT(std::abs(b.rows.back()[b.col("Dxy")] - b.rows[b.rows.size() - 2][b.col("Dxy")]), 1e-4);  // it was still moving
+  for (size_t i = 0; i < b.rows.size() - 1; ++i)
+    EXPECT_EQ(a.rows[i], b.rows[i]) << "row " << i;  // the same before the stop
+  EXPECT_GT(std::abs(b.rows.back()[b.col("Dxy")] - b.rows[b.rows.size() - 2][b.col("Dxy")]),
+            1e-4);  // it was still moving
   // 31 steps: three per output interval (0.04, 0.04, 0.02) up to t = 1, then one of 0.01.
   EXPECT_EQ(slurp(stopped + "/changes.csv"), "t,step,key,from,to,by\n1.01,31,flow.kind,shear,quiescent,schedule\n");
 }
@@ -495,9 +513,10 @@ TEST(Run, ResumeSetChangesFlowAndTimeKeysOnlyAndRecordsThem) {
   // flow.* keys are not the run's identity: the checkpoint at t = 1 is found, and the run goes
   // on with the new flow (hyperbolic from t = 1: theta jumps to the new flow's axes).
   ASSERT_EQ(resume_with(d, 1.5, {"flow.kind=hyperbolic", "flow.capillary=0.3"}).exit_code, 0);
-  EXPECT_EQ(slurp(d + "/changes.csv"),
-            "t,step,key,from,to,by\n"
-            "1,20,flow.kind,shear,hyperbolic,resume\n1,20,flow.capillary,0.6,0.3,resume\n1,20,time.t_end,1,1.5,resume\n");
+  EXPECT_EQ(
+      slurp(d + "/changes.csv"),
+      "t,step,key,from,to,by\n"
+      "1,20,flow.kind,shear,hyperbolic,resume\n1,20,flow.capillary,0.6,0.3,resume\n1,20,time.t_end,1,1.5,resume\n");
   EXPECT_NE(slurp(d + "/scene.toml").find("kind = \"hyperbolic\""), std::string::npos);
   const Table t = read_csv(d + "/timeseries.csv");
   EXPECT_EQ(t.rows.back()[0], 1.5);
@@ -516,8 +535,12 @@ struct RecordingFactory : SideFactory {
     void setup(const WallSetupData& d) override { *seen_ = d.mesh.X; }
     geo::Points* seen_;
   };
-  std::unique_ptr<FluidSide> make_fluid(const Scene&, const std::string&, const std::string&) override { return std::make_unique<Fluid>(&fluid_mesh); }
-  std::unique_ptr<WallSide> make_wall(const Scene&, const std::string&, const std::string&) override { return std::make_unique<Wall>(&wall_mesh); }
+  std::unique_ptr<FluidSide> make_fluid(const Scene&, const std::string&, const std::string&) override {
+    return std::make_unique<Fluid>(&fluid_mesh);
+  }
+  std::unique_ptr<WallSide> make_wall(const Scene&, const std::string&, const std::string&) override {
+    return std::make_unique<Wall>(&wall_mesh);
+  }
   geo::Points fluid_mesh, wall_mesh;
 };
 }  // namespace
@@ -527,8 +550,8 @@ TEST(Run, TheWallGetsTheReferenceShapeAndTheRunStartsFromThePrestressedShape) {
   // wall server is set up with the unit sphere, the fluid server and the rows with 1.1 × the
   // spheroid, node for node.
   SceneConfig c = stub_scene("quiescent", "rk2", 0.05, 0.1);
-  for (const char* k : {"capsule.shape=spheroid", "capsule.aspect_ratio=2", "capsule.orientation_deg=30", "capsule.reference=sphere",
-                        "capsule.prestress=0.1"})
+  for (const char* k : {"capsule.shape=spheroid", "capsule.aspect_ratio=2", "capsule.orientation_deg=30",
+                        "capsule.reference=sphere", "capsule.prestress=0.1"})
     c.set(k);
   RecordingFactory f;
   const std::string d = fresh_dir("prestress");

@@ -129,13 +129,14 @@ TEST(Scene, ResolvedSceneReadsBackIdentically) {
 TEST(Scene, StringsMustBeUtf8WithoutControlCharacters) {
   // fuzz_scene's finding: a --set string with a stray byte validated, but the resolved
   // scene.toml of the run folder could not be read back. Now refused where it enters.
-  for (const std::string bad : {"ipc://a\xce ", "ipc://\xc0\xaf", "ipc://\xed\xa0\x80", "ipc://a\x01", "ipc://\xf4\x90\x80\x80"}) {
+  for (const std::string bad :
+       {"ipc://a\xce ", "ipc://\xc0\xaf", "ipc://\xed\xa0\x80", "ipc://a\x01", "ipc://\xf4\x90\x80\x80"}) {
     SceneConfig c;
     const std::string e = error_of([&] { c.set("solvers.shell=" + bad); });
     EXPECT_NE(e.find("UTF-8"), std::string::npos) << e;
   }
   SceneConfig c;
-  c.set("solvers.shell_public_key=keys/\"quoted\" \\back\\slash#not-a-comment]");  // second finding
+  c.set("solvers.shell_public_key=keys/\"quoted\" \\back\\slash#not-a-comment]");    // second finding
   c.set("solvers.fluid_public_key=r\xc3\xa9sultats-\xe2\x82\xac-\xf0\x9f\x98\x80");  // é, €, an emoji
   const SceneConfig back = SceneConfig::from_toml(c.to_toml(), "resolved");
   EXPECT_EQ(back.to_toml(), c.to_toml());
@@ -183,7 +184,8 @@ TEST(Scene, NegativeZeroInAListReloadsUnchanged) {
   // fuzz_scene finding (tests/fuzz/corpus/fuzz_scene/regression_negative_zero_in_list): "-0" in
   // a list read back as the integer 0, so the resolved scene changed on its second write.
   SceneConfig c = SceneConfig::from_toml(
-      "[flow]\nkind = \"linear\"\ngradient = [0.0, 1.0, -0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0]\nstop_at = -0.0\n", "t.toml");
+      "[flow]\nkind = \"linear\"\ngradient = [0.0, 1.0, -0.0, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0]\nstop_at = -0.0\n",
+      "t.toml");
   (void)c.scene();
   const SceneConfig back = SceneConfig::from_toml(c.to_toml(), "resolved");
   EXPECT_EQ(back.to_toml(), c.to_toml());

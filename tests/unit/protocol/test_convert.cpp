@@ -6,8 +6,8 @@
 
 #include "geometry/icosphere.hpp"
 #include "protocol/convert.hpp"
-#include "tests/support/request_error_code.hpp"
 #include "protocol/envelope.hpp"
+#include "tests/support/request_error_code.hpp"
 
 using namespace capsim;
 using capsim::v1::Error;

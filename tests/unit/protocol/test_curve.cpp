@@ -209,7 +209,8 @@ TEST(Curve, AnonymousThenUnknownKeyClientsDoNotWedgeTheServer) {
     const ClientReply anon = Client(anonymous_ctx, s.endpoint, quick(milliseconds(1500))).request(ping());
     EXPECT_NE(anon.status, ClientStatus::kOk);
     EXPECT_FALSE(anon.envelope.has_pong());
-    const ClientReply u = Client(stranger_ctx, s.endpoint, curve_client(server, stranger, milliseconds(3000))).request(ping());
+    const ClientReply u =
+        Client(stranger_ctx, s.endpoint, curve_client(server, stranger, milliseconds(3000))).request(ping());
     EXPECT_NE(u.status, ClientStatus::kOk) << "the stranger was served";
     EXPECT_FALSE(u.envelope.has_pong());
     const ClientReply r = Client(ctx, s.endpoint, curve_client(server, client)).request(ping());

@@ -79,7 +79,8 @@ TEST(Frames, ViewsAndStringsGetTheSameAnswer) {
   ASSERT_TRUE(b.has_fluid_result());
   EXPECT_EQ(b.fluid_result().velocities_size(), 3 * 642);
   // Framing errors on views as on strings.
-  const Envelope two = answer_frame_views({std::string_view(request), std::string_view(request)}, echo_positions, o, {}, &s2);
+  const Envelope two =
+      answer_frame_views({std::string_view(request), std::string_view(request)}, echo_positions, o, {}, &s2);
   ASSERT_TRUE(two.has_error());
   EXPECT_EQ(two.error().code(), capsim::v1::Error::BAD_MESSAGE);
 }

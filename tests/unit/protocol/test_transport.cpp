@@ -87,7 +87,8 @@ TEST(Transport, HandlerExceptionsBecomeTypedErrors) {
   ASSERT_TRUE(r1.has_error());
   EXPECT_EQ(r1.error().code(), Error::NUMERICAL_FAILURE);
   EXPECT_EQ(r1.request_id(), 7u);
-  const Envelope r2 = ask({e.SerializeAsString()}, [](const Envelope&) -> Envelope { throw std::runtime_error("boom"); });
+  const Envelope r2 =
+      ask({e.SerializeAsString()}, [](const Envelope&) -> Envelope { throw std::runtime_error("boom"); });
   ASSERT_TRUE(r2.has_error());
   EXPECT_EQ(r2.error().code(), Error::INTERNAL);
 }

@@ -7,8 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
-#include <numbers>
 #include <functional>
+#include <numbers>
 
 #include "fluid_solver/service.hpp"
 #include "protocol/convert.hpp"
@@ -69,11 +69,10 @@ TEST(HostileRequests, SessionIdsOver256BytesAreRefusedBeforeAnythingIsCached) {
   ASSERT_TRUE(fluid.handle(fluid_setup("a", capsim::v1::FlowSpec::SHEAR)).has_ack());
   ASSERT_TRUE(wall.handle(wall_setup("a", capsim::v1::SPRINGS)).has_ack());
   const std::string long_id(257, 'x');
-  for (const auto& [code, msg] :
-       {error_of([&] { fluid.handle(fluid_setup(long_id, capsim::v1::FlowSpec::SHEAR)); }),
-        error_of([&] { fluid.handle(fluid_eval(long_id, mesh().X)); }),
-        error_of([&] { wall.handle(wall_setup(long_id, capsim::v1::SPRINGS)); }),
-        error_of([&] { wall.handle(wall_eval(long_id, mesh().X)); })}) {
+  for (const auto& [code, msg] : {error_of([&] { fluid.handle(fluid_setup(long_id, capsim::v1::FlowSpec::SHEAR)); }),
+                                  error_of([&] { fluid.handle(fluid_eval(long_id, mesh().X)); }),
+                                  error_of([&] { wall.handle(wall_setup(long_id, capsim::v1::SPRINGS)); }),
+                                  error_of([&] { wall.handle(wall_eval(long_id, mesh().X)); })}) {
     EXPECT_EQ(code, Error::BAD_ARGUMENT) << msg;
     EXPECT_NE(msg.find("session_id of 257 bytes"), std::string::npos) << msg;
   }
@@ -118,11 +117,11 @@ TEST(HostileRequests, SolverParametersOutOfBoundsAreBadArguments) {
     uint32_t max_iterations;
     const char* field;  // named in the message; nullptr: accepted
   };
-  for (const Case& c : {Case{1e-300, 0, "fluid_setup.options.tolerance"},
-                        Case{0, 2147483647u, "fluid_setup.options.max_iterations"},
-                        Case{1e-300, 2147483647u, "tolerance"},  // the request that wedged a server
-                        Case{9.9e-15, 0, "tolerance"}, Case{-1e-8, 0, "tolerance"},
-                        Case{0, 10001, "max_iterations"}, Case{1e-14, 10000, nullptr}, Case{0, 0, nullptr}}) {
+  for (const Case& c :
+       {Case{1e-300, 0, "fluid_setup.options.tolerance"}, Case{0, 2147483647u, "fluid_setup.options.max_iterations"},
+        Case{1e-300, 2147483647u, "tolerance"},  // the request that wedged a server
+        Case{9.9e-15, 0, "tolerance"}, Case{-1e-8, 0, "tolerance"}, Case{0, 10001, "max_iterations"},
+        Case{1e-14, 10000, nullptr}, Case{0, 0, nullptr}}) {
     for (auto method : {capsim::v1::FluidOptions::GMRES, capsim::v1::FluidOptions::RELAXATION}) {
       Envelope e = bim_setup("g", method);
       e.mutable_fluid_setup()->mutable_options()->set_tolerance(c.tolerance);
@@ -139,7 +138,7 @@ TEST(HostileRequests, SolverParametersOutOfBoundsAreBadArguments) {
 }
 
 TEST(HostileRequests, IterationPastTheDeadlineIsDeadlineExceededAndTheNextRequestIsAnswered) {
-  fluid::FluidService patient;                     // the default deadline (60 s)
+  fluid::FluidService patient;                        // the default deadline (60 s)
   fluid::FluidService hurried({.deadline_s = 1e-9});  // passed before the first iteration
   for (auto method : {capsim::v1::FluidOptions::GMRES, capsim::v1::FluidOptions::RELAXATION}) {
     for (fluid::FluidService* svc : {&patient, &hurried}) ASSERT_TRUE(svc->handle(bim_setup("l5", method)).has_ack());
@@ -166,16 +165,37 @@ TEST(HostileRequests, IterationPastTheDeadlineIsDeadlineExceededAndTheNextReques
 TEST(HostileRequests, UnknownEnumValuesAreBadArgumentsNamingTheField) {
   using Mutate = std::function<void(Envelope&)>;
   const std::vector<std::pair<const char*, Mutate>> fluid_cases = {
-      {"fluid_setup.flow.kind", [](Envelope& e) { e.mutable_fluid_setup()->mutable_flow()->set_kind(static_cast<capsim::v1::FlowSpec::Kind>(42)); }},
-      {"fluid_setup.model", [](Envelope& e) { e.mutable_fluid_setup()->set_model(static_cast<capsim::v1::FluidModel>(42)); }},
-      {"fluid_setup.options.method", [](Envelope& e) { e.mutable_fluid_setup()->mutable_options()->set_method(static_cast<capsim::v1::FluidOptions::Method>(42)); }},
-      {"fluid_setup.options.quadrature", [](Envelope& e) { e.mutable_fluid_setup()->mutable_options()->set_quadrature(static_cast<capsim::v1::FluidOptions::Quadrature>(42)); }},
-      {"fluid_setup.options.geometry", [](Envelope& e) { e.mutable_fluid_setup()->mutable_options()->set_geometry(static_cast<capsim::v1::FluidOptions::Geometry>(42)); }}};
+      {"fluid_setup.flow.kind",
+       [](Envelope& e) {
+         e.mutable_fluid_setup()->mutable_flow()->set_kind(static_cast<capsim::v1::FlowSpec::Kind>(42));
+       }},
+      {"fluid_setup.model",
+       [](Envelope& e) { e.mutable_fluid_setup()->set_model(static_cast<capsim::v1::FluidModel>(42)); }},
+      {"fluid_setup.options.method",
+       [](Envelope& e) {
+         e.mutable_fluid_setup()->mutable_options()->set_method(static_cast<capsim::v1::FluidOptions::Method>(42));
+       }},
+      {"fluid_setup.options.quadrature",
+       [](Envelope& e) {
+         e.mutable_fluid_setup()->mutable_options()->set_quadrature(
+             static_cast<capsim::v1::FluidOptions::Quadrature>(42));
+       }},
+      {"fluid_setup.options.geometry", [](Envelope& e) {
+         e.mutable_fluid_setup()->mutable_options()->set_geometry(static_cast<capsim::v1::FluidOptions::Geometry>(42));
+       }}};
   const std::vector<std::pair<const char*, Mutate>> wall_cases = {
-      {"shell_setup.wall.law", [](Envelope& e) { e.mutable_shell_setup()->mutable_wall()->set_law(static_cast<capsim::v1::WallSpec::Law>(42)); }},
-      {"shell_setup.wall.model", [](Envelope& e) { e.mutable_shell_setup()->mutable_wall()->set_model(static_cast<capsim::v1::WallSpec::Model>(42)); }},
-      {"shell_setup.physics", [](Envelope& e) { e.mutable_shell_setup()->set_physics(static_cast<capsim::v1::WallPhysics>(42)); }},
-      {"shell_setup.mass", [](Envelope& e) { e.mutable_shell_setup()->set_mass(static_cast<capsim::v1::MassMatrix>(42)); }}};
+      {"shell_setup.wall.law",
+       [](Envelope& e) {
+         e.mutable_shell_setup()->mutable_wall()->set_law(static_cast<capsim::v1::WallSpec::Law>(42));
+       }},
+      {"shell_setup.wall.model",
+       [](Envelope& e) {
+         e.mutable_shell_setup()->mutable_wall()->set_model(static_cast<capsim::v1::WallSpec::Model>(42));
+       }},
+      {"shell_setup.physics",
+       [](Envelope& e) { e.mutable_shell_setup()->set_physics(static_cast<capsim::v1::WallPhysics>(42)); }},
+      {"shell_setup.mass",
+       [](Envelope& e) { e.mutable_shell_setup()->set_mass(static_cast<capsim::v1::MassMatrix>(42)); }}};
   fluid::FluidService fluid;
   wall::WallService wall;
   for (const auto& [field, mutate] : fluid_cases) {
@@ -206,8 +226,8 @@ TEST(HostileRequests, FoldedOrMirroredWallsAreNumericalFailuresNamingTheElement)
     // Not a structured binding: clang 14 cannot capture one in the lambdas below.
     const geo::Points& X = wall_case.first;
     const char* says = wall_case.second;
-    for (const auto& [code, msg] : {error_of([&] { fluid.handle(fluid_eval("f", X)); }),
-                                    error_of([&] { wall.handle(wall_eval("w", X)); })}) {
+    for (const auto& [code, msg] :
+         {error_of([&] { fluid.handle(fluid_eval("f", X)); }), error_of([&] { wall.handle(wall_eval("w", X)); })}) {
       EXPECT_EQ(code, Error::NUMERICAL_FAILURE) << msg;
       EXPECT_NE(msg.find(says), std::string::npos) << msg;
     }

@@ -8,9 +8,9 @@
 
 #include "fluid_solver/service.hpp"
 #include "protocol/convert.hpp"
+#include "shell_solver/service.hpp"
 #include "tests/support/request_error_code.hpp"
 #include "tests/support/service_requests.hpp"
-#include "shell_solver/service.hpp"
 
 using namespace capsim;
 using capsim::v1::Error;

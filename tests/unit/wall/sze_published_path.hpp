@@ -21,8 +21,8 @@ inline int expect_below_published_path(const BenchmarkResult& r, double toleranc
     if (pt.reference.size() != pt.values.size()) continue;
     for (size_t q = 0; q < pt.values.size(); ++q) {
       const double dev = pt.values[q] / pt.reference[q] - 1.0;
-      std::printf("  N = %d lambda %.2f %s: %.4f, Sze %.3f, %+.2f %%\n", r.n, pt.load_fraction,
-                  r.path_names[q].c_str(), pt.values[q], pt.reference[q], 100 * dev);
+      std::printf("  N = %d lambda %.2f %s: %.4f, Sze %.3f, %+.2f %%\n", r.n, pt.load_fraction, r.path_names[q].c_str(),
+                  pt.values[q], pt.reference[q], 100 * dev);
       EXPECT_LT(dev, 0.0) << r.path_names[q] << " at " << pt.load_fraction;
       EXPECT_GT(dev, -tolerance) << r.path_names[q] << " at " << pt.load_fraction;
     }

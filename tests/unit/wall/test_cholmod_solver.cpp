@@ -3,9 +3,9 @@
 // matrix as not positive definite, and maps every CHOLMOD status (unknown ones included).
 #include <gtest/gtest.h>
 
+#include <cholmod.h>
 #include <Eigen/Cholesky>
 #include <Eigen/SparseCore>
-#include <cholmod.h>
 #include <random>
 
 #include "shell_solver/mass_matrix.hpp"
@@ -105,12 +105,16 @@ TEST(CholmodSolver, DetectsAnIndefiniteMatrix) {
   EXPECT_EQ(s.solve(B, X).code, Code::kNotAnalysed);
   // Symmetric indefinite with all-positive diagonal: [[1, 2], [2, 1]] (eigenvalues 3, −1).
   Eigen::SparseMatrix<double> K(2, 2);
-  K.insert(0, 0) = 1.0; K.insert(0, 1) = 2.0; K.insert(1, 0) = 2.0; K.insert(1, 1) = 1.0;
+  K.insert(0, 0) = 1.0;
+  K.insert(0, 1) = 2.0;
+  K.insert(1, 0) = 2.0;
+  K.insert(1, 1) = 1.0;
   K.makeCompressed();
   ASSERT_TRUE(s.analyse(K).ok());
   EXPECT_EQ(s.factorize(K).code, Code::kNotPositiveDefinite);
   // Singular positive semi-definite: [[1, 1], [1, 1]].
-  K.coeffRef(0, 1) = 1.0; K.coeffRef(1, 0) = 1.0;
+  K.coeffRef(0, 1) = 1.0;
+  K.coeffRef(1, 0) = 1.0;
   ASSERT_TRUE(s.analyse(K).ok());
   EXPECT_EQ(s.factorize(K).code, Code::kNotPositiveDefinite);
   // And a good matrix on the same solver afterwards works again.
@@ -138,7 +142,10 @@ TEST(CholmodSolver, RejectsWrongCallOrderAndChangedPatterns) {
 }
 
 TEST(CholmodSolver, MapsEveryStatus) {
-  struct Row { int status; Code code; };
+  struct Row {
+    int status;
+    Code code;
+  };
   const Row rows[] = {
       {CHOLMOD_OK, Code::kOk},
       {CHOLMOD_NOT_POSDEF, Code::kNotPositiveDefinite},

@@ -29,9 +29,12 @@ namespace {
 double exact_tension(const MembraneOptions& o, double l) {
   const double G = o.shear_modulus;
   switch (o.law) {
-    case Law::kHooke: return G * (l * l - 1.0) * (1.0 + o.poisson) / (1.0 - o.poisson);
-    case Law::kNeoHookean: return G * (1.0 - std::pow(l, -6.0));
-    case Law::kSkalak: return G * (l * l - 1.0 + o.skalak_c * l * l * (std::pow(l, 4.0) - 1.0));
+    case Law::kHooke:
+      return G * (l * l - 1.0) * (1.0 + o.poisson) / (1.0 - o.poisson);
+    case Law::kNeoHookean:
+      return G * (1.0 - std::pow(l, -6.0));
+    case Law::kSkalak:
+      return G * (l * l - 1.0 + o.skalak_c * l * l * (std::pow(l, 4.0) - 1.0));
   }
   return 0.0;
 }
@@ -53,7 +56,8 @@ const std::vector<double> kStretches = {1.05, 1.25, 1.5, 1.75, 2.0};
 InflationError inflate(const geo::Mesh& mesh, const MembraneOptions& o) {
   const MembraneSolver solver(mesh, o);
   std::vector<int> valence(mesh.num_nodes(), 0);
-  for (int e = 0; e < mesh.num_elements(); ++e) for (int k = 0; k < 3; ++k) ++valence[mesh.T(e, k)];
+  for (int e = 0; e < mesh.num_elements(); ++e)
+    for (int k = 0; k < 3; ++k) ++valence[mesh.T(e, k)];
   InflationError err;
   for (double l : kStretches) {
     const geo::Points x = l * mesh.X;
@@ -77,8 +81,8 @@ InflationError inflate(const geo::Mesh& mesh, const MembraneOptions& o) {
     err.normal_mean = std::max(err.normal_mean, std::abs(sum / mesh.num_nodes()));
     err.normal_rms = std::max(err.normal_rms, std::sqrt(sum2 / mesh.num_nodes()));
     for (int e = 0; e < mesh.num_elements(); ++e) {
-      err.tension = std::max({err.tension, std::abs(r.element_tension_max(e) - T) / T,
-                              std::abs(r.element_tension_min(e) - T) / T});
+      err.tension = std::max(
+          {err.tension, std::abs(r.element_tension_max(e) - T) / T, std::abs(r.element_tension_min(e) - T) / T});
     }
     area = consistent_mass_matrix(x, mesh.T).sum();  // 1ᵀM1 = ∫ 1 dS (flat or curved)
     err.laplace = std::max(err.laplace, std::abs(work - 2.0 * T * area) / (2.0 * T * area));
@@ -96,7 +100,11 @@ std::vector<MembraneOptions> laws() {
   return {gh, nh, sk};
 }
 
-struct Mass { const char* name; bool lumped; MassLumping lumping; };
+struct Mass {
+  const char* name;
+  bool lumped;
+  MassLumping lumping;
+};
 const Mass kMasses[] = {{"consistent", false, MassLumping::kRowSum},
                         {"row-sum", true, MassLumping::kRowSum},
                         {"voronoi", true, MassLumping::kVoronoi}};
@@ -118,8 +126,8 @@ class Inflation : public ::testing::Test {
   static void SetUpTestSuite() {
     for (int s = 2; s <= 4; ++s) meshes_.push_back(testing::icosphere(s));
     for (int s = 1; s <= 4; ++s) meshes_p2_.push_back(testing::icosphere_p2(s));
-    std::printf("%-11s %-10s %-5s %-7s %-9s %-9s %-9s %-9s %-9s %-9s %-9s\n", "law", "mass",
-                "N_E", "h", "pn_max", "pn_max6", "pn_rms", "pn_mean", "q_max", "T_el", "laplace");
+    std::printf("%-11s %-10s %-5s %-7s %-9s %-9s %-9s %-9s %-9s %-9s %-9s\n", "law", "mass", "N_E", "h", "pn_max",
+                "pn_max6", "pn_rms", "pn_mean", "q_max", "T_el", "laplace");
     for (const auto& o0 : laws()) {
       for (const Mass& mass : kMasses) {
         MembraneOptions o = o0;
@@ -127,26 +135,22 @@ class Inflation : public ::testing::Test {
         o.lumping = mass.lumping;
         for (const auto& mesh : meshes_) {
           const InflationError e = inflate(mesh, o);
-          std::printf("%-11s %-10s %-5d %-7.4f %-9.2e %-9.2e %-9.2e %-9.2e %-9.2e %-9.2e %-9.2e\n",
-                      law_name(o.law), mass.name, mesh.num_elements(), mesh_size(mesh),
-                      e.normal_max, e.normal_max6, e.normal_rms, e.normal_mean, e.vector_max,
-                      e.tension, e.laplace);
+          std::printf("%-11s %-10s %-5d %-7.4f %-9.2e %-9.2e %-9.2e %-9.2e %-9.2e %-9.2e %-9.2e\n", law_name(o.law),
+                      mass.name, mesh.num_elements(), mesh_size(mesh), e.normal_max, e.normal_max6, e.normal_rms,
+                      e.normal_mean, e.vector_max, e.tension, e.laplace);
           errors_[static_cast<int>(o.law)][&mass - kMasses].push_back(e);
         }
       }
       for (const auto& mesh : meshes_p2_) {  // P2 curved elements, consistent mass
         const InflationError e = inflate(mesh, o0);
         std::printf("%-11s %-10s %-5d %-7.4f %-9.2e %-9.2e %-9.2e %-9.2e %-9.2e %-9.2e %-9.2e  q_max mid-edge %.2e\n",
-                    law_name(o0.law), "P2", mesh.num_elements(), mesh_size(mesh), e.normal_max,
-                    e.normal_max6, e.normal_rms, e.normal_mean, e.vector_max, e.tension, e.laplace,
-                    e.vector_mid);
+                    law_name(o0.law), "P2", mesh.num_elements(), mesh_size(mesh), e.normal_max, e.normal_max6,
+                    e.normal_rms, e.normal_mean, e.vector_max, e.tension, e.laplace, e.vector_mid);
         errors_[static_cast<int>(o0.law)][kP2].push_back(e);
       }
     }
   }
-  static const std::vector<InflationError>& errors(Law law, int mass) {
-    return errors_[static_cast<int>(law)][mass];
-  }
+  static const std::vector<InflationError>& errors(Law law, int mass) { return errors_[static_cast<int>(law)][mass]; }
   static inline std::vector<geo::Mesh> meshes_;
   static inline std::vector<geo::Mesh> meshes_p2_;
   static inline std::vector<InflationError> errors_[3][4];
@@ -187,8 +191,7 @@ TEST_F(Inflation, ConsistentMassConvergesInTheMeanAtSecondOrder) {
   for (int k = 1; k < 3; ++k) {
     const double r_mean = rate(e[k - 1].normal_mean, e[k].normal_mean, h[k - 1], h[k]);
     const double r_rms = rate(e[k - 1].normal_rms, e[k].normal_rms, h[k - 1], h[k]);
-    std::printf("consistent N_E %d: rate(pn_mean) %.3f rate(pn_rms) %.3f\n",
-                meshes_[k].num_elements(), r_mean, r_rms);
+    std::printf("consistent N_E %d: rate(pn_mean) %.3f rate(pn_rms) %.3f\n", meshes_[k].num_elements(), r_mean, r_rms);
     EXPECT_GT(r_mean, 2.0 - 0.1);
     EXPECT_GT(r_rms, 1.0 - 0.1);
   }
@@ -238,7 +241,7 @@ TEST_F(Inflation, P2ConvergesPointwiseAtSecondOrder) {
       EXPECT_GT(r_mean, 2.0 - 0.1);
     }
   }
-  EXPECT_LT(e.back().vector_max, 4e-3);   // measured 3.76e-3 at N_E = 5120 (at vertices)
+  EXPECT_LT(e.back().vector_max, 4e-3);    // measured 3.76e-3 at N_E = 5120 (at vertices)
   EXPECT_LT(e.back().vector_mid, 2.5e-4);  // measured 2.03e-4 at the mid-edge nodes
 }
 
@@ -262,8 +265,8 @@ TEST(InflationOnMakeSphere, BothBaseSolidsConvergeToTheExactPressure) {
       h.push_back(mesh_size(m1));
       mean1.push_back(a.normal_mean);
       e2.push_back(b.vector_max);
-      std::printf("make_sphere %-11s N_E %5d: P1 q_max %.3e pn_mean %.3e | P2 q_max %.3e pn_mean %.3e\n",
-                  bname, m1.num_elements(), a.vector_max, a.normal_mean, b.vector_max, b.normal_mean);
+      std::printf("make_sphere %-11s N_E %5d: P1 q_max %.3e pn_mean %.3e | P2 q_max %.3e pn_mean %.3e\n", bname,
+                  m1.num_elements(), a.vector_max, a.normal_mean, b.vector_max, b.normal_mean);
     }
     EXPECT_GT(rate(mean1[0], mean1[1], h[0], h[1]), 1.9) << bname;
     EXPECT_GT(rate(e2[0], e2[1], h[0], h[1]), 1.8) << bname;

@@ -18,7 +18,12 @@
 namespace capsim::wall {
 namespace {
 
-struct Mass { const char* name; bool lumped; MassLumping lumping; int order; };
+struct Mass {
+  const char* name;
+  bool lumped;
+  MassLumping lumping;
+  int order;
+};
 const Mass kMasses[] = {{"consistent", false, MassLumping::kRowSum, 1},
                         {"row-sum", true, MassLumping::kRowSum, 1},
                         {"voronoi", true, MassLumping::kVoronoi, 1},
@@ -39,10 +44,11 @@ TEST(MembraneConvergence, SelfConvergenceOfEnergyAndLoads) {
   for (int s = kCoarse; s < kFinest; ++s) meshes_p2.push_back(testing::icosphere_p2(s));
   const int nc = meshes[0].num_nodes();
   std::vector<int> valence(nc, 0);
-  for (int e = 0; e < meshes[0].num_elements(); ++e) for (int k = 0; k < 3; ++k) ++valence[meshes[0].T(e, k)];
+  for (int e = 0; e < meshes[0].num_elements(); ++e)
+    for (int k = 0; k < 3; ++k) ++valence[meshes[0].T(e, k)];
 
-  std::printf("%-11s %-10s %-6s %-10s %-10s %-10s %-10s %-10s  (differences to the next mesh)\n",
-              "law", "mass", "N_E", "energy", "T_max", "q_rms6", "q_max6", "q_max5");
+  std::printf("%-11s %-10s %-6s %-10s %-10s %-10s %-10s %-10s  (differences to the next mesh)\n", "law", "mass", "N_E",
+              "energy", "T_max", "q_rms6", "q_max6", "q_max5");
   for (Law law : {Law::kNeoHookean, Law::kSkalak, Law::kHooke}) {
     for (const Mass& mass : kMasses) {
       MembraneOptions o;
@@ -77,14 +83,13 @@ TEST(MembraneConvergence, SelfConvergenceOfEnergyAndLoads) {
         d_rms6.push_back(std::sqrt(s2 / n6));
         d_max6.push_back(m6);
         d_max5.push_back(m5);
-        std::printf("%-11s %-10s %-6d %-10.3e %-10.3e %-10.3e %-10.3e %-10.3e\n", law_name(law),
-                    mass.name, ms[k].num_elements(), d_w.back(), d_t.back(), d_rms6.back(),
-                    d_max6.back(), d_max5.back());
+        std::printf("%-11s %-10s %-6d %-10.3e %-10.3e %-10.3e %-10.3e %-10.3e\n", law_name(law), mass.name,
+                    ms[k].num_elements(), d_w.back(), d_t.back(), d_rms6.back(), d_max6.back(), d_max5.back());
       }
       auto rate = [](const std::vector<double>& e, size_t k) { return std::log2(e[k - 1] / e[k]); };
       const size_t k = d_w.size() - 1;  // P1: (s = 4 − 5) against (s = 5 − 6); P2: 3 − 4, 4 − 5
-      std::printf("    rates: energy %.2f  T_max %.2f  q_rms6 %.2f  q_max6 %.2f  q_max5 %.2f\n",
-                  rate(d_w, k), rate(d_t, k), rate(d_rms6, k), rate(d_max6, k), rate(d_max5, k));
+      std::printf("    rates: energy %.2f  T_max %.2f  q_rms6 %.2f  q_max6 %.2f  q_max5 %.2f\n", rate(d_w, k),
+                  rate(d_t, k), rate(d_rms6, k), rate(d_max6, k), rate(d_max5, k));
       EXPECT_GT(rate(d_w, k), (mass.order == 1 ? 2.0 : 4.0) - 0.2) << law_name(law) << " " << mass.name;
       EXPECT_GT(rate(d_rms6, k), mass.order == 1 ? kLoadRate : kLoadRateP2) << law_name(law) << " " << mass.name;
     }

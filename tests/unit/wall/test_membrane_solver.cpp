@@ -38,7 +38,8 @@ std::vector<MembraneOptions> variants(int order = 1) {
 geo::Mesh sphere(int order, int s) { return order == 1 ? testing::icosphere(s) : testing::icosphere_p2(s - 1); }
 
 std::string name(const MembraneOptions& o) {
-  return std::string(law_name(o.law)) + (o.lumped_mass ? (o.lumping == MassLumping::kVoronoi ? "/voronoi" : "/row-sum") : "/consistent");
+  return std::string(law_name(o.law)) +
+         (o.lumped_mass ? (o.lumping == MassLumping::kVoronoi ? "/voronoi" : "/row-sum") : "/consistent");
 }
 
 geo::Points rigid(const geo::Points& X, const Eigen::Matrix3d& R, const Eigen::Vector3d& c) {
@@ -138,8 +139,8 @@ TEST_P(MembraneSolverP, PowerBalanceHoldsAlongAMotion) {
       if (!o.lumped_mass) {
         Mq = consistent_mass_matrix(x, mesh.T) * Eigen::MatrixXd(r.load);
       } else {
-        const Eigen::VectorXd m = o.lumping == MassLumping::kVoronoi ? assemble_voronoi_mass(x, mesh.T)
-                                                                     : assemble_lumped_mass(x, mesh.T);
+        const Eigen::VectorXd m =
+            o.lumping == MassLumping::kVoronoi ? assemble_voronoi_mass(x, mesh.T) : assemble_lumped_mass(x, mesh.T);
         Mq = m.asDiagonal() * Eigen::MatrixXd(r.load);
       }
       return (Mq.array() * Eigen::MatrixXd(v).array()).sum();

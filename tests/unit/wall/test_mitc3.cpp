@@ -143,10 +143,10 @@ struct Patch {
 };
 
 Patch make_patch(const Eigen::Matrix3d& Q, const V3& c, double thickness, Mitc3Variant v) {
-  const std::vector<Eigen::Vector2d> p = {{0, 0},   {1, 0},    {1, 1},    {0, 1},    {0.5, 0},
+  const std::vector<Eigen::Vector2d> p = {{0, 0},    {1, 0},    {1, 1},   {0, 1},      {0.5, 0},
                                           {1, 0.45}, {0.55, 1}, {0, 0.6}, {0.3, 0.35}, {0.68, 0.6}};
-  const std::vector<std::array<int, 3>> t = {{0, 4, 8}, {4, 1, 5}, {4, 5, 9}, {4, 9, 8}, {5, 2, 9}, {9, 2, 6},
-                                             {9, 6, 7}, {8, 9, 7}, {0, 8, 7}, {7, 6, 3}};
+  const std::vector<std::array<int, 3>> t = {{0, 4, 8}, {4, 1, 5}, {4, 5, 9}, {4, 9, 8}, {5, 2, 9},
+                                             {9, 2, 6}, {9, 6, 7}, {8, 9, 7}, {0, 8, 7}, {7, 6, 3}};
   Patch patch;
   patch.Q = Q;
   patch.c = c;
@@ -222,16 +222,16 @@ TEST(Mitc3, BendingPatchTestRecoversConstantCurvature) {
 
 TEST(Mitc3, AssembledStiffnessIsSymmetricPositiveSemidefinite) {
   for (auto v : kVariants) {
-  SCOPED_TRACE(name(v));
-  Patch patch = make_patch(some_rotation(), V3(0.2, 0.1, -0.3), 0.02, v);
-  const Eigen::MatrixXd K(assemble_mitc3_stiffness(patch.model));
-  EXPECT_LT((K - K.transpose()).norm(), 1e-12 * K.norm());
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(K);
-  const double lmax = eig.eigenvalues().maxCoeff();
-  EXPECT_GT(eig.eigenvalues().minCoeff(), -1e-11 * lmax);
-  int zeros = 0;
-  for (int i = 0; i < K.rows(); ++i) zeros += std::abs(eig.eigenvalues()(i)) < 1e-11 * lmax ? 1 : 0;
-  EXPECT_EQ(zeros, 6);
+    SCOPED_TRACE(name(v));
+    Patch patch = make_patch(some_rotation(), V3(0.2, 0.1, -0.3), 0.02, v);
+    const Eigen::MatrixXd K(assemble_mitc3_stiffness(patch.model));
+    EXPECT_LT((K - K.transpose()).norm(), 1e-12 * K.norm());
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(K);
+    const double lmax = eig.eigenvalues().maxCoeff();
+    EXPECT_GT(eig.eigenvalues().minCoeff(), -1e-11 * lmax);
+    int zeros = 0;
+    for (int i = 0; i < K.rows(); ++i) zeros += std::abs(eig.eigenvalues()(i)) < 1e-11 * lmax ? 1 : 0;
+    EXPECT_EQ(zeros, 6);
   }
 }
 

@@ -25,8 +25,8 @@ double normalized(const std::string& name, int n, double thickness = 0.0, Mitc3V
   o.element = v;
   const BenchmarkResult r = run_benchmark(name, o);
   EXPECT_EQ(r.status, "ok") << name;
-  std::printf("%-7s %-20s N = %3d  t = %-8g normalized = %.5f  dofs = %6d  %.3f s\n", r.element.c_str(),
-              name.c_str(), n, r.thickness, r.normalized, r.dofs, r.seconds);
+  std::printf("%-7s %-20s N = %3d  t = %-8g normalized = %.5f  dofs = %6d  %.3f s\n", r.element.c_str(), name.c_str(),
+              n, r.thickness, r.normalized, r.dofs, r.seconds);
   return r.normalized;
 }
 
@@ -115,7 +115,7 @@ TEST(Mitc3Benchmarks, Mitc3PlusDoesNotLockAsThePlateGetsThin) {
 TEST(Mitc3Benchmarks, ThicknessOverrideScalesTheLoadOfBendingDominatedCases) {
   // Load ∝ t³ keeps the inextensional (bending) response O(1): normalised values at t and t/10 agree.
   EXPECT_NEAR(normalized("pinched-hemisphere", 16, 0.04), normalized("pinched-hemisphere", 16), 1e-12);
-  EXPECT_GT(normalized("pinched-hemisphere", 32, 0.004), 0.5);              // MITC3: stiff
+  EXPECT_GT(normalized("pinched-hemisphere", 32, 0.004), 0.5);                 // MITC3: stiff
   EXPECT_NEAR(normalized("pinched-hemisphere", 16, 0.004, kPlus), 1.0, 0.03);  // MITC3+: not
 }
 

@@ -17,8 +17,8 @@ double normalized(const std::string& name, int n, double thickness = 0.0, Mitc3V
   o.element = v;
   const BenchmarkResult r = run_benchmark(name, o);
   EXPECT_EQ(r.status, "ok") << name;
-  std::printf("%-7s %-20s N = %3d  t = %-8g normalized = %.5f  dofs = %6d  %.3f s\n", r.element.c_str(),
-              name.c_str(), n, r.thickness, r.normalized, r.dofs, r.seconds);
+  std::printf("%-7s %-20s N = %3d  t = %-8g normalized = %.5f  dofs = %6d  %.3f s\n", r.element.c_str(), name.c_str(),
+              n, r.thickness, r.normalized, r.dofs, r.seconds);
   return r.normalized;
 }
 

@@ -7,8 +7,8 @@
 #include <Eigen/Geometry>
 #include <random>
 
-#include "shell_solver/elements/mitc3.hpp"
 #include "mitc3_test_elements.hpp"
+#include "shell_solver/elements/mitc3.hpp"
 
 namespace capsim::wall {
 namespace {

@@ -68,8 +68,8 @@ TEST(Mitc3Rotations, MatchesTheReferenceElement) {
       EXPECT_EQ((plain.gradient - fast.gradient).norm(), 0.0);
       EXPECT_EQ(plain.hessian(0, 0), 7.0);
     }
-    std::printf("size %.2f h %.2f: max relative difference energy %.1e, gradient %.1e, rotation tangent %.1e\n",
-                size, h, worst[0], worst[1], worst[2]);
+    std::printf("size %.2f h %.2f: max relative difference energy %.1e, gradient %.1e, rotation tangent %.1e\n", size,
+                h, worst[0], worst[1], worst[2]);
     EXPECT_LT(worst[0], 1e-14) << "energy, h = " << h;
     EXPECT_LT(worst[1], 1e-14) << "gradient, h = " << h;
     EXPECT_LT(worst[2], 1e-14) << "tangent, h = " << h;

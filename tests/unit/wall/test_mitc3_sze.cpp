@@ -68,7 +68,9 @@ double nonlinear_over_load(const BenchmarkProblem& p, double s, int steps, doubl
   const Eigen::VectorXd f = s * p.load;
   const LoadSteppingResult r = follow_load_path(
       p.model, cur, p.constraints,
-      [&](double lambda) -> LoadFunction { return [g = Eigen::VectorXd(lambda * f)](const ShellConfiguration&) { return g; }; },
+      [&](double lambda) -> LoadFunction {
+        return [g = Eigen::VectorXd(lambda * f)](const ShellConfiguration&) { return g; };
+      },
       [](double, const ShellConfiguration&, const NewtonResult& nr) {
         std::printf("  Newton: %d iterations, relative residual %.2e\n", nr.iterations, nr.residual);
       },

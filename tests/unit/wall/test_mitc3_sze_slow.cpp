@@ -24,10 +24,10 @@ BenchmarkResult run_path(const std::string& name, int n) {
   const BenchmarkResult r = run_benchmark(name, o);
   const PathPoint& end = r.path.empty() ? PathPoint{} : r.path.back();
   std::printf("%s N = %d: %s %.4f, %s %.4f (Sze et al. %.3f, %.3f), %zu increments, %d Newton iterations, %.1f s, %s\n",
-              name.c_str(), n, r.path_names[0].c_str(), end.values.empty() ? NAN : end.values[0], r.path_names[1].c_str(),
-              end.values.empty() ? NAN : end.values[1], end.reference.empty() ? NAN : end.reference[0],
-              end.reference.empty() ? NAN : end.reference[1], r.path.size(), r.newton_iterations, r.seconds,
-              r.status.c_str());
+              name.c_str(), n, r.path_names[0].c_str(), end.values.empty() ? NAN : end.values[0],
+              r.path_names[1].c_str(), end.values.empty() ? NAN : end.values[1],
+              end.reference.empty() ? NAN : end.reference[0], end.reference.empty() ? NAN : end.reference[1],
+              r.path.size(), r.newton_iterations, r.seconds, r.status.c_str());
   return r;
 }
 

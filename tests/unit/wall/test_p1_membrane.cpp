@@ -36,7 +36,8 @@ Tri random_triangle(unsigned seed) {
   t.X[1] = t.X[0] + V3(1.0 + 0.3 * u(gen), 0.2 * u(gen), 0.2 * u(gen));
   t.X[2] = t.X[0] + V3(0.3 * u(gen), 0.9 + 0.3 * u(gen), 0.3 * u(gen));
   Eigen::Matrix3d A = Eigen::Matrix3d::Identity();
-  for (int i = 0; i < 3; ++i) for (int j = 0; j < 3; ++j) A(i, j) += 0.35 * u(gen);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) A(i, j) += 0.35 * u(gen);
   const V3 c(u(gen), u(gen), u(gen));
   for (int a = 0; a < 3; ++a) t.x[a] = A * t.X[a] + c;
   return t;
@@ -62,8 +63,7 @@ TEST(P1Membrane, GradientMatchesFiniteDifferences) {
           fd(i, a) = (energy(ref, law, xp) - energy(ref, law, xm)) / (2 * h);
         }
       }
-      EXPECT_LT((fd - r.gradient).norm(), 1e-7 * (1.0 + r.gradient.norm()))
-          << law_name(law.law) << " seed " << seed;
+      EXPECT_LT((fd - r.gradient).norm(), 1e-7 * (1.0 + r.gradient.norm())) << law_name(law.law) << " seed " << seed;
     }
   }
 }
@@ -165,9 +165,7 @@ TEST(P1Membrane, PrincipalTensionsMatchTheClosedForms) {
       const double J = l1 * l2;
       // Seed Eq. 6.3 (NH) and 6.4 (SK).
       auto t_nh = [&](double a, double b) { return G / (a * b) * (a * a - 1.0 / (a * a * b * b)); };
-      auto t_sk = [&](double a, double b) {
-        return G / (a * b) * (a * a * (a * a - 1.0) + C * J * J * (J * J - 1.0));
-      };
+      auto t_sk = [&](double a, double b) { return G / (a * b) * (a * a * (a * a - 1.0) + C * J * J * (J * J - 1.0)); };
       // Hooke: w = G (−2 det e + (tr e)²/(1 − ν)) in terms of the Green–Lagrange strain
       // (Eq. 2.15 with I1 = 2 tr e, I2 = 2 tr e + 4 det e); π_1 = ∂w/∂e_1 (Eq. 2.12),
       // T_1 = λ1 π_1 / λ2 (Eq. 2.13 in principal axes).
@@ -176,7 +174,10 @@ TEST(P1Membrane, PrincipalTensionsMatchTheClosedForms) {
         const double pi1 = G * (-2.0 * e2 + 2.0 * (e1 + e2) / (1.0 - nu));
         return a / b * pi1;
       };
-      struct Case { MembraneLaw law; double t1, t2; };
+      struct Case {
+        MembraneLaw law;
+        double t1, t2;
+      };
       const Case cases[] = {
           {MembraneLaw{Law::kNeoHookean, G, C, nu}, t_nh(l1, l2), t_nh(l2, l1)},
           {MembraneLaw{Law::kSkalak, G, C, nu}, t_sk(l1, l2), t_sk(l2, l1)},

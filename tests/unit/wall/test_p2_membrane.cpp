@@ -35,7 +35,8 @@ void random_element(unsigned seed, X6& X, X6& x) {
   X << a, b, c, 0.5 * (a + b), 0.5 * (b + c), 0.5 * (c + a);
   for (int k = 3; k < 6; ++k) X.col(k) += 0.08 * V3(u(gen), u(gen), u(gen));
   Eigen::Matrix3d A = Eigen::Matrix3d::Identity();
-  for (int i = 0; i < 3; ++i) for (int j = 0; j < 3; ++j) A(i, j) += 0.3 * u(gen);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) A(i, j) += 0.3 * u(gen);
   for (int k = 0; k < 6; ++k) {
     const V3 p = X.col(k);
     x.col(k) = A * p + 0.15 * V3(p.y() * p.y(), p.x() * p.z(), p.x() * p.y());
@@ -103,8 +104,7 @@ TEST(P2Membrane, StraightElementUnderAnAffineMapEqualsP1) {
     EXPECT_NEAR(r2.area, r1.area, 1e-14);
     // Uniform stress P: F_a = P ∮ N_a n ds. On an edge of length L the P2 vertex functions
     // integrate to L/6, the P1 ones to L/2: the P2 vertex forces are one third of the P1 ones.
-    EXPECT_LT((3.0 * r2.gradient.leftCols<3>() - r1.gradient).norm(), 1e-13 * r1.gradient.norm())
-        << law_name(law.law);
+    EXPECT_LT((3.0 * r2.gradient.leftCols<3>() - r1.gradient).norm(), 1e-13 * r1.gradient.norm()) << law_name(law.law);
     EXPECT_LT((r2.gradient.rowwise().sum()).norm(), 1e-13 * r1.gradient.norm());
   }
 }

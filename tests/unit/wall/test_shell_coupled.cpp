@@ -55,9 +55,19 @@ TEST(ShellCoupled, ShellRunFollowsTheMembraneRun) {
 // start, so a resumed shell run continues exactly as the uninterrupted one.
 TEST(ShellCoupled, ResumedShellRunContinuesTheSameRun) {
   const std::string whole = proc::temp_dir("shell-whole"), part = proc::temp_dir("shell-part");
-  const std::vector<std::string> common = {"--quiet", "--set", "wall.model=shell", "--set", "wall.thickness=0.01", "--set",
-                                           "mesh.subdivisions=1", "--set", "solvers.threads=1", "--set",
-                                           "output.every=0.1", "--set", "output.checkpoint_every=0.2"};
+  const std::vector<std::string> common = {"--quiet",
+                                           "--set",
+                                           "wall.model=shell",
+                                           "--set",
+                                           "wall.thickness=0.01",
+                                           "--set",
+                                           "mesh.subdivisions=1",
+                                           "--set",
+                                           "solvers.threads=1",
+                                           "--set",
+                                           "output.every=0.1",
+                                           "--set",
+                                           "output.checkpoint_every=0.2"};
   std::vector<std::string> a = {"run", scene(), "--out", whole, "--set", "time.t_end=0.6"};
   a.insert(a.end(), common.begin(), common.end());
   ASSERT_EQ(run_capsim(a), 0);
@@ -73,7 +83,7 @@ TEST(ShellCoupled, ResumedShellRunContinuesTheSameRun) {
 
 TEST(ShellCoupled, BadShellParametersAreRefused) {
   const std::string d = proc::temp_dir("shell-bad");
-  EXPECT_NE(run_capsim({"run", scene(), "--out", d, "--quiet", "--set", "wall.model=shell", "--set",
-                        "wall.poisson=0.7", "--set", "mesh.subdivisions=1", "--set", "time.t_end=0.1"}),
+  EXPECT_NE(run_capsim({"run", scene(), "--out", d, "--quiet", "--set", "wall.model=shell", "--set", "wall.poisson=0.7",
+                        "--set", "mesh.subdivisions=1", "--set", "time.t_end=0.1"}),
             0);
 }

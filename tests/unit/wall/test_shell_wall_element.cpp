@@ -9,8 +9,8 @@
 #include <cstdio>
 #include <random>
 
-#include "shell_solver/elements/mitc3.hpp"
 #include "mitc3_test_elements.hpp"
+#include "shell_solver/elements/mitc3.hpp"
 
 namespace capsim::wall {
 namespace {

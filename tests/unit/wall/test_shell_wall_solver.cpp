@@ -114,9 +114,9 @@ TEST(ShellWallSolver, RotationNewtonConvergesQuadratically) {
 // The Newton increments by block-Jacobi CG (the default) and by the Cholesky factor give the
 // same converged state: Newton converges quadratically whichever solve gives its increments, so
 // the states differ at round-off only (measured: loads ≤ 1.9e-15 relative, directors ≤ 2.0e-15;
-// the bounds leave room for another compiler's rounding, far below the CG tolerance's 1e-10). From the reference directors (~0.4 rad off) the first tangents are
-// indefinite, so this also runs CG's fallback to the shifted factor; α = 0.1 makes bending a
-// large part of the tangent (CG's hard case).
+// the bounds leave room for another compiler's rounding, far below the CG tolerance's 1e-10). From the reference
+// directors (~0.4 rad off) the first tangents are indefinite, so this also runs CG's fallback to the shifted factor; α
+// = 0.1 makes bending a large part of the tangent (CG's hard case).
 TEST(ShellWallSolver, IterativeAndDirectIncrementsAgree) {
   const geo::Mesh mesh = testing::icosphere(3);
   for (double alpha : {0.01, 0.1}) {
@@ -130,9 +130,8 @@ TEST(ShellWallSolver, IterativeAndDirectIncrementsAgree) {
       ASSERT_EQ(ra.status, WallStatus::kOk) << ra.message;
       ASSERT_EQ(rb.status, WallStatus::kOk) << rb.message;
       std::printf("alpha %.2f start %s: newton %d / %d, cg iterations %d, |dq|/|q| = %.2e, |dd| = %.2e\n", alpha,
-                  start.size() ? "reference" : "normals", ra.newton_iterations, rb.newton_iterations,
-                  ra.cg_iterations, max_norm(ra.load - rb.load) / max_norm(rb.load),
-                  max_norm(ra.directors - rb.directors));
+                  start.size() ? "reference" : "normals", ra.newton_iterations, rb.newton_iterations, ra.cg_iterations,
+                  max_norm(ra.load - rb.load) / max_norm(rb.load), max_norm(ra.directors - rb.directors));
       EXPECT_GT(ra.cg_iterations, 0);
       EXPECT_EQ(rb.cg_iterations, 0);
       EXPECT_EQ(ra.newton_iterations, rb.newton_iterations);
@@ -187,7 +186,8 @@ TEST(ShellWallSolver, InflationPressureIsTheMembraneOnePlusBending) {
       const MembraneResult m = membrane.evaluate(x);
       const double nu = 0.5;
       const double Wb = 4 * M_PI * alpha * alpha / 6 * (1 + nu) / (1 - nu) * (lambda - 1) * (lambda - 1);
-      const double pb = 4 * M_PI * alpha * alpha / 3 * (1 + nu) / (1 - nu) * (lambda - 1) / (4 * M_PI * lambda * lambda);
+      const double pb =
+          4 * M_PI * alpha * alpha / 3 * (1 + nu) / (1 - nu) * (lambda - 1) / (4 * M_PI * lambda * lambda);
       // Mean nodal pressures (q·n with n = x/|x|) and the analytic membrane one (Eq. 4.3, 4.5).
       double ps = 0.0, pm = 0.0;
       for (int i = 0; i < x.rows(); ++i) {
@@ -196,9 +196,10 @@ TEST(ShellWallSolver, InflationPressureIsTheMembraneOnePlusBending) {
         pm += m.load.row(i).dot(n) / x.rows();
       }
       const double p_exact = 2 * (1 - std::pow(lambda, -6.0)) / lambda;
-      std::printf("alpha %.3f lambda %.1f: W_bs %.4e (analytic %.4e), p_shell %.6f p_membrane %.6f p_exact(4.5) %.6f,"
-                  " p_shell - p_membrane %.3e (analytic p_b %.3e)\n",
-                  alpha, lambda, r.bending_energy, Wb, ps, pm, p_exact, ps - pm, pb);
+      std::printf(
+          "alpha %.3f lambda %.1f: W_bs %.4e (analytic %.4e), p_shell %.6f p_membrane %.6f p_exact(4.5) %.6f,"
+          " p_shell - p_membrane %.3e (analytic p_b %.3e)\n",
+          alpha, lambda, r.bending_energy, Wb, ps, pm, p_exact, ps - pm, pb);
       // Measured (s = 3, both α, all λ): W_bs/analytic = 0.9952; (p_s − p_m)/p_b = 1.0089–1.0094;
       // p_shell/p_exact = 1.0069 (the P1 membrane error at s = 3 dominates). Tolerances ≤ 2.2×.
       EXPECT_NEAR(r.bending_energy / Wb, 1.0, 1e-2);
@@ -215,7 +216,8 @@ TEST(ShellWallSolver, ConvergesAtRoundOffFromRest) {
   const ShellWallSolver solver(mesh, options(0.01));
   for (double eps : {1e-12, 1e-9, 1e-6}) {
     geo::Points x = mesh.X;
-    for (int i = 0; i < x.rows(); ++i) x.row(i) += eps * Eigen::RowVector3d(std::sin(3.0 * i), std::cos(5.0 * i), std::sin(7.0 * i + 1));
+    for (int i = 0; i < x.rows(); ++i)
+      x.row(i) += eps * Eigen::RowVector3d(std::sin(3.0 * i), std::cos(5.0 * i), std::sin(7.0 * i + 1));
     for (const geo::Points& start : {geo::Points(), solver.reference_directors()}) {
       const ShellWallResult r = solver.evaluate(x, start);
       ASSERT_EQ(r.status, WallStatus::kOk) << eps << ": " << r.message;

@@ -1,5 +1,6 @@
 // Test meshes of the wall tests: the icosahedron subdivided s times and projected on the unit
-// sphere (geo::make_sphere, seed section 3.2, N_E = 20·4^s), and a few helpers (random rotations, smooth deformations) shared by the test files.
+// sphere (geo::make_sphere, seed section 3.2, N_E = 20·4^s), and a few helpers (random rotations, smooth deformations)
+// shared by the test files.
 #pragma once
 
 #include <Eigen/Geometry>
