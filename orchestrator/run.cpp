@@ -361,7 +361,8 @@ void Session::start(const SceneConfig& config_in) {
                capsule_.reference.num_nodes(), capsule_.reference.num_elements(), flow, scene_.flow.capillary,
                scene_.flow.viscosity_ratio, scene_.time.integrator, st_.dt, scene_.time.t_end);
   if (scene_.time.tolerance == 0)
-    spdlog::info("time.tolerance = 0: {:.3g}, tied to the mesh (Δx³, Δx = {:.4g})", stepper_.tolerance(),
+    spdlog::info("time.tolerance = 0: {:.3g}, tied to the mesh ({:g}·Δx³, Δx = {:.4g})", stepper_.tolerance(),
+                 stepper_.options().mesh_tolerance_coefficient,
                  geo::mean_edge_length(capsule_.initial.X, capsule_.initial.T));
 }
 

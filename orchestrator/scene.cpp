@@ -178,7 +178,7 @@ const std::vector<KeySpec>& schema() {
        0.0,
        1.0,
        false,
-       "adaptive: max local position error per step (units of l); 0 = tied to the mesh, dx^3 clamped to [1e-5, 1e-2] "
+       "adaptive: max local position error per step (units of l); 0 = tied to the mesh, 7 dx^3 clamped to [1e-5, 1e-2] "
        "(docs/performance.md)"},
       {"time.on_failure",
        Type::kString,

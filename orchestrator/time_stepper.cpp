@@ -25,7 +25,7 @@ double automatic_dt(const Scene& s, const geo::Mesh& mesh, const StepperOptions&
 double step_tolerance(const Scene& s, const geo::Mesh& mesh, const StepperOptions& o) {
   if (s.time.tolerance > 0) return s.time.tolerance;
   const double dx = geo::mean_edge_length(mesh.X, mesh.T);
-  return std::clamp(dx * dx * dx, o.mesh_tolerance_min, o.mesh_tolerance_max);
+  return std::clamp(o.mesh_tolerance_coefficient * dx * dx * dx, o.mesh_tolerance_min, o.mesh_tolerance_max);
 }
 
 Scene with_step_tolerance(Scene s, const geo::Mesh& mesh, const StepperOptions& o) {
@@ -68,7 +68,8 @@ const Stage& TimeStepper::first_stage(const RunState& st) {
 
 bool TimeStepper::step(RunState& st, double t_event) {
   const Stage& first = first_stage(st);
-  const bool hit = t_event - st.t <= st.dt * (1 + opt_.grid_tolerance);
+  const double reach = adaptive_ ? opt_.event_stretch : opt_.grid_tolerance;
+  const bool hit = t_event - st.t <= st.dt * (1 + reach);
   const double h = hit ? t_event - st.t : st.dt;
   previous_ = st;
   const int stages = rkc_stage_count(st, first, h);

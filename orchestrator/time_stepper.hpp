@@ -2,7 +2,8 @@
 // names (orchestrator/integrator.hpp: Euler, Heun's RK2, the adaptive Heun–Euler pair, RKC2
 // fixed or error-controlled), with
 //  - the nominal step of a phase (time.dt, or automatic_dt below the stability limit of Eq. 3.1),
-//  - steps clipped to land exactly on the next event time (outputs, checkpoints, changes),
+//  - steps clipped to land exactly on the next event time (outputs, checkpoints, changes); an
+//    adaptive step within event_stretch of it stretched to it, so no sliver step is left,
 //  - RKC2's stage count from a spectral-radius estimate renewed on a fixed schedule,
 //  - error control (adaptive methods: reject and retry from the same state, the first stage
 //    reused), and the failure policy of docs/errors.md: a numerical failure (a side's
@@ -36,6 +37,11 @@ struct StepperOptions {
   /// Relative round-off allowed when a time falls on a grid: event times within
   /// grid_tolerance·dt_nominal, a step within dt·(1 + grid_tolerance) of its event.
   double grid_tolerance = 1e-9;
+  /// Adaptive methods: a step within dt·(1 + event_stretch) of the next event time goes to it,
+  /// instead of leaving a sliver step before the event (RKC2 spends at least 2 evaluations on it:
+  /// with outputs every 0.5 and dt = 0.245, three steps per output interval become two). The
+  /// error test judges the stretched step as any other (rejected: retried with a smaller dt).
+  double event_stretch = 0.1;
   /// The smallest step: dt_min = dt_nominal / shortest_step_ratio (halving and error control).
   double shortest_step_ratio = 1024.0;
   /// RKC2: steps between spectral-radius estimates (ρ moves slowly with the deformation).
@@ -44,12 +50,16 @@ struct StepperOptions {
   double rho_margin = 1.25;
   /// Fixed-step methods: after a rejection, dt doubles back after this many good steps.
   long regrow_after = 50;
-  /// time.tolerance = 0: the local error per step tied to the mesh, Δx³ clamped to
-  /// [mesh_tolerance_min, mesh_tolerance_max]. Why Δx³: the global time error of RKC2 under
-  /// this control grows as tolerance^(2/3) (measured: exponent 0.62-0.68) and the mesh error as
-  /// Δx², so Δx³ keeps their ratio fixed as the mesh is refined; the coefficient 1 puts the time
-  /// error at 0.4 of the mesh error on ζ(t) and at 0.12 on E(t) of a C2SK capsule
-  /// (docs/performance.md, "Time tolerance tied to the mesh", bench/results/tolerance-mesh.csv).
+  /// time.tolerance = 0: the local error per step tied to the mesh,
+  /// mesh_tolerance_coefficient·Δx³ clamped to [mesh_tolerance_min, mesh_tolerance_max]. Why Δx³:
+  /// the global time error of RKC2 under this control grows as tolerance^(2/3) (measured: exponent
+  /// 0.62-0.68) and the mesh error as Δx², so Δx³ keeps their ratio fixed as the mesh is refined.
+  /// The coefficient sets that ratio; it is chosen on the equilibrium of a long run (the mean ζ and
+  /// E of a C2SK capsule after γ̇t = 400, docs/performance.md, "Time tolerance tied to the mesh",
+  /// bench/results/tolerance-equilibrium.csv), where 7 keeps the time error below the mesh error.
+  /// The transient ζ(t) of the same run is more sensitive: there the coefficient 1 is what keeps
+  /// the time error below the mesh error (bench/results/tolerance-mesh.csv).
+  double mesh_tolerance_coefficient = 7.0;
   double mesh_tolerance_min = 1e-5;
   double mesh_tolerance_max = 1e-2;
 };
@@ -62,7 +72,7 @@ double automatic_dt(const Scene& scene, const geo::Mesh& mesh, const StepperOpti
 double nominal_dt(const Scene& phase, const geo::Mesh& mesh, const StepperOptions& options = {});
 
 /// The adaptive methods' local error bound on `mesh`: time.tolerance, or for 0 (the default)
-/// the mesh-tied Δx³ of StepperOptions (Δx the mean edge length, as automatic_dt).
+/// the mesh-tied c·Δx³ of StepperOptions (Δx the mean edge length, as automatic_dt).
 double step_tolerance(const Scene& scene, const geo::Mesh& mesh, const StepperOptions& options = {});
 /// `scene` with time.tolerance resolved by step_tolerance (what TimeStepper is built from).
 Scene with_step_tolerance(Scene scene, const geo::Mesh& mesh, const StepperOptions& options = {});
@@ -88,9 +98,9 @@ class TimeStepper {
   const Stage& first_stage(const RunState& st);
 
   /// One step from st towards t_event (> st.t): of size st.dt, or exactly to t_event when that
-  /// is within st.dt. Returns true when taken (st advanced), false when the error test rejected
-  /// it (st.dt reduced; call again). Throws SideError(kNumerical) for a refused end state or an
-  /// adaptive dt below dt_min, and whatever f throws.
+  /// is within st.dt (adaptive methods: within st.dt·(1 + event_stretch)). Returns true when taken (st advanced), false
+  /// when the error test rejected it (st.dt reduced; call again). Throws SideError(kNumerical) for a refused end state
+  /// or an adaptive dt below dt_min, and whatever f throws.
   bool step(RunState& st, double t_event);
 
   /// After a numerical failure `why`: restore the state before the last step (the evaluation

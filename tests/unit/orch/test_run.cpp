@@ -18,6 +18,7 @@
 #include "orchestrator/run.hpp"
 #include "orchestrator/run_folder.hpp"
 #include "orchestrator/stub_sides.hpp"
+#include "orchestrator/time_stepper.hpp"
 #include "tests/support/files.hpp"
 
 using namespace capsim;
@@ -187,14 +188,20 @@ TEST_P(AdaptiveRun, MeetsItsToleranceAndResumesExactly) {
 INSTANTIATE_TEST_SUITE_P(Run, AdaptiveRun, ::testing::Values("adaptive", "adaptive-rkc2"));
 
 TEST(Run, DefaultToleranceIsTheMeshsDxCubedEndToEnd) {
-  // time.tolerance = 0 reaches the stepper as Δx³ of the run's mesh: the same rows as the
-  // explicit value, other rows than a tighter one.
+  // time.tolerance = 0 reaches the stepper as c·Δx³ of the run's mesh (c the default
+  // StepperOptions' mesh_tolerance_coefficient): the same rows as the explicit value, other rows
+  // than a tighter one.
   SceneConfig c = stub_scene("hyperbolic", "adaptive-rkc2", 0.1, 1.0);
   c.set("time.tolerance=0");
+  c.set("mesh.subdivisions=4");  // 2562 nodes: c·Δx³ = 4.0e-3, inside the clamp (s = 2, 3 sit on its cap)
   const geo::Mesh mesh = build_initial_mesh(c.scene());
   const double dx = geo::mean_edge_length(mesh.X, mesh.T);
+  const StepperOptions o;
+  const double expected = o.mesh_tolerance_coefficient * dx * dx * dx;
+  ASSERT_GT(expected, o.mesh_tolerance_min);
+  ASSERT_LT(expected, o.mesh_tolerance_max);
   char tol[40];
-  std::snprintf(tol, sizeof(tol), "time.tolerance=%.17g", dx * dx * dx);
+  std::snprintf(tol, sizeof(tol), "time.tolerance=%.17g", expected);
   const Table by_default = run_scene(c, fresh_dir("tol-default"));
   c.set(tol);
   const Table explicit_value = run_scene(c, fresh_dir("tol-explicit"));

@@ -1,4 +1,5 @@
-// Verify that the TimeStepper clips steps to land exactly on an event time, that its adaptive
+// Verify that the TimeStepper clips steps to land exactly on an event time (an adaptive step
+// within event_stretch of it stretched to it), that its adaptive
 // error test rejects exactly the steps whose estimate exceeds the tolerance and retries them
 // with the first stage reused, that a numerical failure restores the state before the step and
 // halves dt (or stops), that a fixed step doubles back after StepperOptions::regrow_after good
@@ -97,6 +98,26 @@ TEST(TimeStepper, AdaptiveErrorTestRejectsExactlyTheStepsAboveTheToleranceAndReu
   EXPECT_EQ(st.t, h);
   EXPECT_EQ(d.calls, 1 + attempts);  // stage 1 once, stage 2 per attempt
   EXPECT_NEAR(st.X(0, 0), 1 - h + h * h / 2, 1e-15);
+}
+
+TEST(TimeStepper, AdaptiveStepWithinTheStretchOfAnEventGoesToItInOneStep) {
+  // An event 1.05 dt ahead is reached in one step of 1.05 dt (no sliver of 0.05 dt left); one
+  // 1.2 dt ahead takes dt first. A fixed step never stretches (its dt may sit at a stability limit).
+  Decay d;
+  TimeStepper stepper(scene_of("adaptive-rkc2", 1e-2), d.f());
+  ASSERT_EQ(stepper.options().event_stretch, 0.1);
+  RunState st = start(stepper, 0.1);
+  ASSERT_TRUE(stepper.step(st, 0.105));
+  EXPECT_EQ(st.t, 0.105);
+  EXPECT_EQ(st.step, 1);
+  const double dt = st.dt, t0 = st.t;
+  ASSERT_TRUE(stepper.step(st, t0 + 1.2 * dt));
+  EXPECT_EQ(st.t, t0 + dt);
+  Decay f;
+  TimeStepper fixed(scene_of("rkc2"), f.f());
+  RunState sf = start(fixed, 0.1);
+  ASSERT_TRUE(fixed.step(sf, 0.105));
+  EXPECT_EQ(sf.t, 0.1);
 }
 
 TEST(TimeStepper, AdaptiveStepBelowDtMinIsANumericalFailure) {
@@ -240,24 +261,29 @@ TEST(TimeStepper, Rkc2WithItsChosenStagesIsSecondOrderOnTheStiffProblem) {
 }
 
 TEST(TimeStepper, ZeroToleranceIsTiedToTheMeshAsDxCubed) {
-  // time.tolerance = 0 (the default) resolves to Δx³ of the mesh, clamped to
-  // [mesh_tolerance_min, mesh_tolerance_max] (the cap from s = 2, the floor from s = 6 of the unit
-  // sphere): a refinement that halves Δx divides it by 8, an
-  // explicit tolerance passes unchanged, and an adaptive stepper refuses an unresolved 0.
+  // time.tolerance = 0 (the default) resolves to c·Δx³ of the mesh (c = mesh_tolerance_coefficient),
+  // clamped to [mesh_tolerance_min, mesh_tolerance_max] (the cap from s = 3 of the unit sphere, the
+  // floor from s = 6 with c = 1): a refinement that halves Δx divides it by 8, an explicit tolerance
+  // passes unchanged, and an adaptive stepper refuses an unresolved 0.
   const StepperOptions o;
   Scene s = scene_of("adaptive-rkc2", 0.0);
   double dx[3], tol[3];
   for (int k = 0; k < 3; ++k) {
-    const geo::Mesh mesh = geo::make_sphere(geo::BaseSolid::kIcosahedron, k + 3);
+    const geo::Mesh mesh = geo::make_sphere(geo::BaseSolid::kIcosahedron, k + 4);
     dx[k] = geo::mean_edge_length(mesh.X, mesh.T);
     tol[k] = step_tolerance(s, mesh);
-    EXPECT_NEAR(tol[k], std::pow(dx[k], 3), 1e-15) << "s = " << k + 3;
+    EXPECT_NEAR(tol[k], o.mesh_tolerance_coefficient * std::pow(dx[k], 3), 1e-15) << "s = " << k + 4;
     EXPECT_EQ(with_step_tolerance(s, mesh).time.tolerance, tol[k]);
   }
   for (int k = 0; k < 2; ++k) EXPECT_NEAR(tol[k] / tol[k + 1], std::pow(dx[k] / dx[k + 1], 3), 1e-12);
   EXPECT_NEAR(tol[1] / tol[2], 8.0, 0.2);  // Δx ≈ halves per subdivision
-  EXPECT_EQ(step_tolerance(s, geo::make_sphere(geo::BaseSolid::kIcosahedron, 2)), o.mesh_tolerance_max);
-  EXPECT_EQ(step_tolerance(s, geo::make_sphere(geo::BaseSolid::kIcosahedron, 6)), o.mesh_tolerance_min);
+  EXPECT_EQ(step_tolerance(s, geo::make_sphere(geo::BaseSolid::kIcosahedron, 3)), o.mesh_tolerance_max);
+  StepperOptions unit = o;
+  unit.mesh_tolerance_coefficient = 1.0;
+  const geo::Mesh s6 = geo::make_sphere(geo::BaseSolid::kIcosahedron, 6);
+  EXPECT_EQ(step_tolerance(s, s6, unit), o.mesh_tolerance_min);
+  EXPECT_NEAR(step_tolerance(s, s6), o.mesh_tolerance_coefficient * std::pow(geo::mean_edge_length(s6.X, s6.T), 3),
+              1e-15);
   s.time.tolerance = 3e-4;
   EXPECT_EQ(step_tolerance(s, geo::make_sphere(geo::BaseSolid::kIcosahedron, 3)), 3e-4);
   Decay d;
