@@ -125,6 +125,7 @@ class Progress {
   Progress(bool quiet, double every_s, double t_end)
       : tty_(!quiet && ::isatty(STDERR_FILENO)), every_s_(every_s), t_end_(t_end) {}
   void update(double t, long step, double dxy, long steps_this_session) {
+    if (steps_this_session == 0) return;  // no rate or ETA yet
     const auto now = Clock::now();
     const double since = std::chrono::duration<double>(now - last_).count();
     if (since < (tty_ ? 0.5 : every_s_)) return;
@@ -439,6 +440,8 @@ void Session::write_due_outputs(const Stage& first) {
     last_dxy_ = row(first)[dxy_column_];
     have_dxy_ = true;
   }
+  // After the row at t_n, so the line shows Dxy(t_n) (before, it showed the previous row's).
+  progress_.update(st_.t, st_.step, last_dxy_, steps_session_);
   if (schedule_.due(Grid::kSnapshots, st_, stepper_.eps())) {
     write_snapshot(first);
     schedule_.pass(Grid::kSnapshots, st_, stepper_.eps());
@@ -509,7 +512,6 @@ void Session::step() {
   if (!stepper_.step(st_, t_event)) return;  // the error test rejected it: retried from the same state
   st_.motion_axis = track_motion_axis(capsule_.obs, st_.X, st_.motion_axis);  // every step: one physical axis
   ++steps_session_;
-  progress_.update(st_.t, st_.step, last_dxy_, steps_session_);
 }
 
 /// docs/errors.md: a numerical failure is retried with dt/2 (time.on_failure = "halve") or

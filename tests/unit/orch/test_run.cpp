@@ -5,10 +5,12 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <numbers>
+#include <sstream>
 
 #include "analysis/motion_analysis.hpp"
 #include "geometry/icosphere.hpp"
@@ -121,6 +123,30 @@ TEST(Run, WritesTheContractOutputs) {
     EXPECT_NE(s.find(k), std::string::npos) << k << "\n" << s;
   // The resolved scene is itself a valid scene.
   EXPECT_NO_THROW(SceneConfig::from_file(d + "/scene.toml").validate());
+}
+
+// The progress line (docs/outputs.md) shows Dxy at its own t: on the row grid it is that row's
+// Dxy (it once showed the previous row's, 0 at t = 0.1 here, since the row at t_n is written in
+// the next pass).
+TEST(Run, ProgressLineShowsTheDxyOfItsOwnTime) {
+  const std::string d = fresh_dir("progress");
+  SceneConfig c = stub_scene("hyperbolic", "rk2", 0.05, 0.5);
+  c.set("output.progress_every_s=1e-9");  // every step
+  const Table t = run_scene(c, d);
+  std::istringstream log(slurp(d + "/capsim.log"));
+  int on_grid = 0;
+  for (std::string line; std::getline(log, line);) {
+    double time = 0, dxy = 0;
+    const size_t at = line.find("t = ");
+    if (at == std::string::npos || line.find("steps/s") == std::string::npos) continue;  // progress lines only
+    ASSERT_EQ(std::sscanf(line.c_str() + at, "t = %lf / %*s step %*d Dxy = %lf", &time, &dxy), 2) << line;
+    for (const auto& r : t.rows)
+      if (std::abs(r[t.col("t")] - time) < 5e-5) {
+        EXPECT_NEAR(dxy, r[t.col("Dxy")], 6e-6) << line;  // printed with 5 decimals
+        ++on_grid;
+      }
+  }
+  EXPECT_EQ(on_grid, 5) << "one line per row at t = 0.1 … 0.5";
 }
 
 TEST(Run, ResumeContinuesToIdenticalRows) {
