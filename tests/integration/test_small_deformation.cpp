@@ -143,8 +143,8 @@ struct LawCase {
 // against the linear theory; measured deviations (mesh N_E = 320 plus the O(Ca_s) correction):
 // NH −1.2 … +0.2 %, SK −0.6 … −0.3 %, GH −2.3 … −1.7 % (the s = 3 run is given in
 // docs/validation.md, "Small-deformation limit per law"). θ → 45°: extrapolated linearly in
-// Ca_s from 0.025 and 0.0125 at T* = 32, measured within 0.08° of 45° for the three laws
-// (θ itself is 42–43.7°: the O(Ca_s) tilt).
+// Ca_s from 0.025 and 0.0125 at T* = 32, measured within 0.09° of 45° for the three laws (44.98°, 44.91°, 44.96°; the
+// band 0.25° is 2.8× the largest) (θ itself is 42–43.7°: the O(Ca_s) tilt).
 TEST(SmallDeformation, EachLawFollowsTheLinearTheoryOfItsAreaModulus) {
   const std::vector<LawCase> laws = {{"neo-hookean", {"wall.law=neo-hookean"}, 3.0, 0.02},
                                      {"skalak", {"wall.law=skalak", "wall.skalak_c=10"}, 21.0, 0.01},
