@@ -9,15 +9,15 @@ namespace capsim::orch {
 
 namespace {
 geo::Mesh unit_sphere_mesh(const Scene& s) {
-  const geo::BaseSolid base = s.mesh.base == "octahedron" ? geo::BaseSolid::kOctahedron : geo::BaseSolid::kIcosahedron;
-  return geo::make_sphere(base, s.mesh.subdivisions, s.mesh.element == "p2" ? 2 : 1);
+  return geo::make_sphere(s.mesh.base, s.mesh.subdivisions, mesh_order(s.mesh.element));
 }
 /// Unit-sphere nodes mapped to capsule.shape (ℓ = 1), node for node.
 void map_to_shape(geo::Points& X, const Scene& s) {
-  if (s.capsule.shape == "rbc")
+  if (s.capsule.shape == CapsuleShape::kRbc)
     geo::map_to_evans_fung(X, s.capsule.orientation_deg);
   else
-    geo::map_to_spheroid(X, s.capsule.shape == "spheroid" ? s.capsule.aspect_ratio : 1.0, s.capsule.orientation_deg);
+    geo::map_to_spheroid(X, s.capsule.shape == CapsuleShape::kSpheroid ? s.capsule.aspect_ratio : 1.0,
+                         s.capsule.orientation_deg);
 }
 
 SceneError mesh_file_error(const Scene& s, const std::string& why) {
@@ -29,7 +29,7 @@ SceneError mesh_file_error(const Scene& s, const std::string& why) {
 geo::Mesh file_shape_mesh(const Scene& s) {
   try {
     geo::Mesh m = io::import_closed_surface(s.capsule.mesh_file);
-    if (s.capsule.mesh_scaling == "equal-volume") geo::centre_and_scale_to_unit_radius(m.X, m.T);
+    if (s.capsule.mesh_scaling == MeshScaling::kEqualVolume) geo::centre_and_scale_to_unit_radius(m.X, m.T);
     return m;
   } catch (const io::MeshFileError& e) {
     throw mesh_file_error(s, e.what());
@@ -45,15 +45,16 @@ void tilt(geo::Points& X, const Scene& s) {
 /// (then a spheroid's image of it), which needs a shape star-shaped about its centroid.
 geo::Mesh file_reference_mesh(const Scene& s) {
   geo::Mesh m = file_shape_mesh(s);
-  if (s.capsule.reference != "initial") {
-    if (s.capsule.mesh_scaling == "none") geo::centre_and_scale_to_unit_radius(m.X, m.T);
+  if (s.capsule.reference != ReferenceShape::kInitial) {
+    if (s.capsule.mesh_scaling == MeshScaling::kNone) geo::centre_and_scale_to_unit_radius(m.X, m.T);
     if (const int e = geo::project_radially_on_unit_sphere(m.X, m.T); e >= 0)
-      throw mesh_file_error(s, "capsule.reference = \"" + s.capsule.reference +
+      throw mesh_file_error(s, "capsule.reference = \"" + std::string(kReferenceShapes.spelling(s.capsule.reference)) +
                                    "\" projects the mesh radially onto the sphere, which needs a "
                                    "shape star-shaped about its volume centroid; triangle " +
                                    std::to_string(e) +
                                    " is not seen counter-clockwise from there. Use capsule.reference = \"initial\"");
-    if (s.capsule.reference == "spheroid") geo::map_to_spheroid(m.X, s.capsule.reference_aspect_ratio, 0.0);
+    if (s.capsule.reference == ReferenceShape::kSpheroid)
+      geo::map_to_spheroid(m.X, s.capsule.reference_aspect_ratio, 0.0);
   }
   tilt(m.X, s);
   return m;
@@ -61,19 +62,19 @@ geo::Mesh file_reference_mesh(const Scene& s) {
 }  // namespace
 
 geo::Mesh build_reference_mesh(const Scene& s) {
-  if (s.capsule.shape == "file") return file_reference_mesh(s);
+  if (s.capsule.shape == CapsuleShape::kFile) return file_reference_mesh(s);
   geo::Mesh m = unit_sphere_mesh(s);
-  if (s.capsule.reference == "initial")
+  if (s.capsule.reference == ReferenceShape::kInitial)
     map_to_shape(m.X, s);
   else
-    geo::map_to_spheroid(m.X, s.capsule.reference == "spheroid" ? s.capsule.reference_aspect_ratio : 1.0,
+    geo::map_to_spheroid(m.X, s.capsule.reference == ReferenceShape::kSpheroid ? s.capsule.reference_aspect_ratio : 1.0,
                          s.capsule.orientation_deg);
   return m;
 }
 
 geo::Mesh build_initial_mesh(const Scene& s) {
   geo::Mesh m;
-  if (s.capsule.shape == "file") {
+  if (s.capsule.shape == CapsuleShape::kFile) {
     m = file_shape_mesh(s);
     tilt(m.X, s);
   } else {

@@ -7,15 +7,6 @@
 
 namespace capsim::orch {
 
-Integrator parse_integrator(const std::string& name) {
-  if (name == "euler") return Integrator::kEuler;
-  if (name == "rk2") return Integrator::kRk2;
-  if (name == "adaptive") return Integrator::kAdaptive;
-  if (name == "rkc2") return Integrator::kRkc2;
-  if (name == "adaptive-rkc2") return Integrator::kAdaptiveRkc2;
-  throw std::invalid_argument("unknown integrator '" + name + "' (allowed: euler, rk2, adaptive, rkc2, adaptive-rkc2)");
-}
-
 namespace {
 // Accept when error ≤ tolerance; next dt = dt·clamp(safety·(tolerance/error)^(1/order), 0.2, 2)
 // for a local error estimate O(dt^order).

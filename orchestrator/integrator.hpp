@@ -11,20 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "orchestrator/scene_choices.hpp"
 #include "orchestrator/sides.hpp"
 
 namespace capsim::orch {
 
-/// kAdaptive: Heun's RK2 with the embedded Euler solution as error estimate (a 1(2) pair, the
-/// same two stages as kRk2), dt controlled to keep the local error below time.tolerance.
-/// kRkc2: the second-order Runge–Kutta–Chebyshev method (Sommeijer, Shampine & Verwer 1997,
-/// damping ε = 2/13) at a fixed dt: s stages, stable for dt·ρ ≤ β(s) ≈ 0.653 s², so the
-/// stability-limited step grows like s² while the cost grows like s. The membrane's stiff modes
-/// (seed appendix A: eigenvalues ~ −1/(Δx Ca_s), near the real axis) are what limits RK2;
-/// s is chosen from an estimate ρ of the spectral radius of ∂v/∂x (spectral_radius()).
-/// kAdaptiveRkc2: the same with dt controlled by the method's embedded error estimate.
-enum class Integrator { kEuler, kRk2, kAdaptive, kRkc2, kAdaptiveRkc2 };
-Integrator parse_integrator(const std::string& name);
+// The methods (Integrator) and their spellings: kIntegrators, orchestrator/scene_choices.hpp.
 
 /// Everything one evaluation of v(x, t) produced.
 struct Stage {

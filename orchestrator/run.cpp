@@ -238,7 +238,7 @@ Capsule build_capsule(const Scene& scene) {
       throw SceneError(std::string(m == &c.reference ? "reference" : "initial") +
                        " mesh is not a valid closed wall: " + p);
     }
-  c.obs = make_observable_context(c.initial, scene.output.shape_measure == "curved",
+  c.obs = make_observable_context(c.initial, scene.output.shape_measure == ShapeMeasure::kCurved,
                                   geo::spheroid_axis(scene.capsule.orientation_deg));
   c.obs.X0 = c.reference.X;  // local area dilatation against the stress-free reference
   return c;
@@ -360,7 +360,7 @@ void Session::start(const SceneConfig& config_in) {
   const char* flow = protocol::kFlowKinds.spelling(scene_.flow.kind);
   spdlog::info("capsim run: {} nodes, {} elements, flow {}, Ca_s = {}, lambda = {}, {} dt = {}, t_end = {}",
                capsule_.reference.num_nodes(), capsule_.reference.num_elements(), flow, scene_.flow.capillary,
-               scene_.flow.viscosity_ratio, scene_.time.integrator, st_.dt, scene_.time.t_end);
+               scene_.flow.viscosity_ratio, kIntegrators.spelling(scene_.time.integrator), st_.dt, scene_.time.t_end);
   if (scene_.time.tolerance == 0)
     spdlog::info("time.tolerance = 0: {:.3g}, tied to the mesh ({:g}·Δx³, Δx = {:.4g})", stepper_.tolerance(),
                  stepper_.options().mesh_tolerance_coefficient,

@@ -25,7 +25,8 @@ struct KeySpec {
   const char* doc;
 };
 
-/// The schema row of a choice: its spellings and default from the choice's table (protocol/choices.hpp).
+/// The schema row of a choice: its spellings and default from the choice's table (protocol/choices.hpp,
+/// orchestrator/scene_choices.hpp).
 template <class Table>
 KeySpec choice_key(const Table& table, const char* doc) {
   return {
@@ -35,15 +36,9 @@ KeySpec choice_key(const Table& table, const char* doc) {
 
 const std::vector<KeySpec>& schema() {
   static const std::vector<KeySpec> s = {
-      {"capsule.shape",
-       Type::kString,
-       std::string("sphere"),
-       {"sphere", "spheroid", "rbc", "file"},
-       -INFINITY,
-       INFINITY,
-       false,
-       "initial shape, equal-volume radius 1: sphere, spheroid of capsule.aspect_ratio, rbc (the Evans-Fung biconcave "
-       "disc), or file (the mesh of capsule.mesh_file)"},
+      choice_key(kCapsuleShapes,
+                 "initial shape, equal-volume radius 1: sphere, spheroid of capsule.aspect_ratio, rbc (the Evans-Fung "
+                 "biconcave disc), or file (the mesh of capsule.mesh_file)"),
       {"capsule.mesh_file",
        Type::kString,
        std::string(""),
@@ -55,16 +50,10 @@ const std::vector<KeySpec>& schema() {
        "binary) or .vtp (ASCII or appended raw, as capsim writes it); checked closed, manifold, connected, not "
        "self-intersecting, and turned outward; a relative path is taken from the scene file's folder (from the working "
        "folder in --set)"},
-      {"capsule.mesh_scaling",
-       Type::kString,
-       std::string("equal-volume"),
-       {"equal-volume", "none"},
-       -INFINITY,
-       INFINITY,
-       false,
-       "capsule.mesh_file's coordinates: equal-volume = volume centroid moved to the origin and scaled to equal-volume "
-       "radius 1 (flat facets), none = used as written (a mesh already in units of the radius, e.g. a capsim "
-       "vtk/step_*.vtp)"},
+      choice_key(kMeshScalings,
+                 "capsule.mesh_file's coordinates: equal-volume = volume centroid moved to the origin and scaled to "
+                 "equal-volume radius 1 (flat facets), none = used as written (a mesh already in units of the radius, "
+                 "e.g. a capsim vtk/step_*.vtp)"),
       {"capsule.aspect_ratio",
        Type::kNumber,
        1.0,
@@ -81,16 +70,10 @@ const std::vector<KeySpec>& schema() {
        360,
        false,
        "zeta0: tilt of the revolution axis (e_z; of a file shape, the file's z axis) about e_x, degrees"},
-      {"capsule.reference",
-       Type::kString,
-       std::string("initial"),
-       {"initial", "sphere", "spheroid"},
-       -INFINITY,
-       INFINITY,
-       false,
-       "stress-free shape of the wall, equal-volume radius 1: the initial shape, the sphere, or a spheroid of "
-       "capsule.reference_aspect_ratio tilted like the capsule (of a file shape: its radial projection, for "
-       "star-shaped meshes only)"},
+      choice_key(kReferenceShapes,
+                 "stress-free shape of the wall, equal-volume radius 1: the initial shape, the sphere, or a spheroid "
+                 "of capsule.reference_aspect_ratio tilted like the capsule (of a file shape: its radial projection, "
+                 "for star-shaped meshes only)"),
       {"capsule.reference_aspect_ratio", Type::kNumber, 1.0, {}, 0.0, INFINITY, true, "a/b of the reference spheroid"},
       {"capsule.prestress",
        Type::kNumber,
@@ -100,14 +83,7 @@ const std::vector<KeySpec>& schema() {
        INFINITY,
        true,
        "alpha_p: the initial positions are (1 + alpha_p) times those of capsule.shape (Lac & Barthes-Biesel 2005)"},
-      {"mesh.base",
-       Type::kString,
-       std::string("icosahedron"),
-       {"icosahedron", "octahedron"},
-       -INFINITY,
-       INFINITY,
-       false,
-       "solid subdivided into the sphere mesh"},
+      choice_key(kBaseSolids, "solid subdivided into the sphere mesh"),
       {"mesh.subdivisions",
        Type::kInteger,
        3.0,
@@ -116,14 +92,7 @@ const std::vector<KeySpec>& schema() {
        7,
        false,
        "s: N_E = 20*4^s (icosahedron) or 8*4^s (octahedron)"},
-      {"mesh.element",
-       Type::kString,
-       std::string("p1"),
-       {"p1", "p2"},
-       -INFINITY,
-       INFINITY,
-       false,
-       "p1 flat or p2 curved triangles"},
+      choice_key(kMeshElements, "p1 flat or p2 curved triangles"),
       choice_key(protocol::kWallModels, "2D membrane or MITC3 thin shell"),
       choice_key(protocol::kWallLaws, "membrane constitutive law"),
       {"wall.skalak_c", Type::kNumber, 1.0, {}, -0.5, INFINITY, true, "C of the Skalak law (> -1/2)"},
@@ -161,14 +130,9 @@ const std::vector<KeySpec>& schema() {
        INFINITY,
        false,
        "[T1, Ca1, T2, Ca2, ...]: Ca_s becomes Ca_i from time T_i on (times increasing)"},
-      {"time.integrator",
-       Type::kString,
-       std::string("adaptive-rkc2"),
-       {"euler", "rk2", "adaptive", "rkc2", "adaptive-rkc2"},
-       -INFINITY,
-       INFINITY,
-       false,
-       "time integrator (adaptive: Heun-Euler pair; rkc2: Runge-Kutta-Chebyshev, stages from the spectral radius)"},
+      choice_key(
+          kIntegrators,
+          "time integrator (adaptive: Heun-Euler pair; rkc2: Runge-Kutta-Chebyshev, stages from the spectral radius)"),
       {"time.dt", Type::kNumber, 0.0, {}, 0.0, INFINITY, false, "time step (0 = automatic from the stability limit)"},
       {"time.t_end", Type::kNumber, 10.0, {}, 0.0, INFINITY, true, "end time (units of 1/gamma_dot)"},
       {"time.tolerance",
@@ -180,16 +144,10 @@ const std::vector<KeySpec>& schema() {
        false,
        "adaptive: max local position error per step (units of l); 0 = tied to the mesh, 7 dx^3 clamped to [1e-5, 1e-2] "
        "(docs/performance.md)"},
-      {"time.on_failure",
-       Type::kString,
-       std::string("halve"),
-       {"halve", "stop"},
-       -INFINITY,
-       INFINITY,
-       false,
-       "on a numerical failure (a server's NUMERICAL_FAILURE, e.g. a shell Newton that does not converge, or "
-       "non-finite positions / a volume error above time.max_volume_error after a step): retry the step with dt/2, "
-       "down to dt/1024 (dt grows back after 50 good steps), or stop with a checkpoint"},
+      choice_key(kOnFailures,
+                 "on a numerical failure (a server's NUMERICAL_FAILURE, e.g. a shell Newton that does not converge, or "
+                 "non-finite positions / a volume error above time.max_volume_error after a step): retry the step with "
+                 "dt/2, down to dt/1024 (dt grows back after 50 good steps), or stop with a checkpoint"),
       {"time.volume_correction",
        Type::kBool,
        true,
@@ -210,15 +168,9 @@ const std::vector<KeySpec>& schema() {
       {"output.every", Type::kNumber, 0.1, {}, 0.0, INFINITY, true, "timeseries row interval"},
       {"output.vtk_every", Type::kNumber, 0.0, {}, 0.0, INFINITY, false, "VTK snapshot interval (0 = off)"},
       {"output.checkpoint_every", Type::kNumber, 1.0, {}, 0.0, INFINITY, false, "checkpoint interval (0 = off)"},
-      {"output.shape_measure",
-       Type::kString,
-       std::string("curved"),
-       {"curved", "flat"},
-       -INFINITY,
-       INFINITY,
-       false,
-       "surface the shape columns (Dxy, theta, D*, L*) are measured on: curved lift through the nodes or the flat "
-       "facets"},
+      choice_key(kShapeMeasures,
+                 "surface the shape columns (Dxy, theta, D*, L*) are measured on: curved lift through the nodes or the "
+                 "flat facets"),
       {"output.progress_every_s",
        Type::kNumber,
        10.0,
@@ -489,21 +441,27 @@ T get(const std::map<std::string, SceneValue>& m, const std::string& key) {
   return std::get<T>(m.at(key));
 }
 
+/// The typed value of a validated choice key.
+template <class Table>
+auto choice(const std::map<std::string, SceneValue>& m, const Table& table) {
+  return table.value_of(get<std::string>(m, table.key));
+}
+
 /// capsule.shape = "file" and capsule.mesh_file go together; the file is a P1 mesh of its own,
 /// so the keys that build the icosphere must keep their defaults.
 void check_file_shape(const std::map<std::string, SceneValue>& m) {
-  const bool file = get<std::string>(m, "capsule.shape") == "file";
+  const bool file = choice(m, kCapsuleShapes) == CapsuleShape::kFile;
   const std::string& path = get<std::string>(m, "capsule.mesh_file");
   if (file && path.empty())
     throw SceneError("scene key 'capsule.mesh_file' is empty: capsule.shape = \"file\" needs the path of a mesh file");
   if (!file && !path.empty())
     throw SceneError("scene key 'capsule.mesh_file' = \"" + path +
                      "\": only used with capsule.shape = \"file\"; set the shape or remove the key");
-  if (!file && get<std::string>(m, "capsule.mesh_scaling") != "equal-volume")
+  if (!file && choice(m, kMeshScalings) != MeshScaling::kEqualVolume)
     throw SceneError("scene key 'capsule.mesh_scaling' = " + show(m.at("capsule.mesh_scaling")) +
                      ": only used with capsule.shape = \"file\"");
   if (!file) return;
-  if (get<std::string>(m, "mesh.element") != "p1")
+  if (choice(m, kMeshElements) != MeshElement::kP1)
     throw SceneError("scene key 'mesh.element' = " + show(m.at("mesh.element")) +
                      ": capsule.shape = \"file\" reads flat P1 triangles; use \"p1\"");
   for (const char* key : {"mesh.subdivisions", "mesh.base"})
@@ -593,7 +551,7 @@ void SceneConfig::validate() const {
   for (const auto& k : schema()) check_value(k, values_.at(k.key));
   const auto& m = values_;
   auto fail = [](const std::string& s) { throw SceneError(s); };
-  if (get<std::string>(m, "flow.kind") == "linear") {
+  if (choice(m, protocol::kFlowKinds) == geo::FlowKind::kLinear) {
     const auto g = get<std::vector<double>>(m, "flow.gradient");
     if (g.size() != 9)
       fail("scene key 'flow.gradient' = " + show(g) + ": flow.kind = \"linear\" needs 9 values (row-major 3x3)");
@@ -604,14 +562,15 @@ void SceneConfig::validate() const {
       fail("scene key 'flow.gradient': must be traceless (incompressible flow), trace = " + show(tr));
   }
   check_capillary_schedule(get<std::vector<double>>(m, "flow.capillary_after"));
-  if (get<std::string>(m, "capsule.shape") != "spheroid" && get<double>(m, "capsule.aspect_ratio") != 1.0)
+  if (choice(m, kCapsuleShapes) != CapsuleShape::kSpheroid && get<double>(m, "capsule.aspect_ratio") != 1.0)
     fail("scene key 'capsule.aspect_ratio' = " + show(m.at("capsule.aspect_ratio")) +
          ": only used with capsule.shape = \"spheroid\"; set the shape or remove the key");
   check_file_shape(m);
-  if (get<std::string>(m, "capsule.reference") != "spheroid" && get<double>(m, "capsule.reference_aspect_ratio") != 1.0)
+  if (choice(m, kReferenceShapes) != ReferenceShape::kSpheroid &&
+      get<double>(m, "capsule.reference_aspect_ratio") != 1.0)
     fail("scene key 'capsule.reference_aspect_ratio' = " + show(m.at("capsule.reference_aspect_ratio")) +
          ": only used with capsule.reference = \"spheroid\"; set the reference or remove the key");
-  if (get<std::string>(m, "wall.model") == "shell" && get<double>(m, "wall.poisson") > 0.5)
+  if (choice(m, protocol::kWallModels) == protocol::WallModel::kShell && get<double>(m, "wall.poisson") > 0.5)
     fail("scene key 'wall.poisson' = " + show(m.at("wall.poisson")) + ": the shell's Poisson ratio must be <= 0.5");
   for (const char* side : {"solvers.fluid", "solvers.shell"}) {
     const auto& s = get<std::string>(m, side);
@@ -634,37 +593,32 @@ void SceneConfig::validate() const {
   }
   if (client_key && !any_server_key)
     fail("scene key 'solvers.client_secret_key' needs solvers.fluid_public_key or solvers.shell_public_key");
-  if (get<std::string>(m, "mesh.element") == "p2" && get<std::string>(m, "wall.model") != "membrane")
+  const bool p2 = choice(m, kMeshElements) == MeshElement::kP2;
+  if (p2 && choice(m, protocol::kWallModels) != protocol::WallModel::kMembrane)
     fail(
         "scene key 'mesh.element' = \"p2\": curved P2 elements are for wall.model = \"membrane\"; the shell uses "
         "\"p1\" (MITC3)");
-  if (get<std::string>(m, "mesh.element") == "p2" && get<std::string>(m, "wall.mass_matrix") != "consistent" &&
-      get<std::string>(m, "wall.mass_matrix") != "default")
+  const protocol::MassMatrix mass = choice(m, protocol::kMassMatrices);
+  if (p2 && mass != protocol::MassMatrix::kConsistent && mass != protocol::MassMatrix::kDefault)
     fail("scene key 'wall.mass_matrix' = " + show(m.at("wall.mass_matrix")) +
          ": diagonal mass matrices are P1 only; use \"consistent\" with mesh.element = \"p2\"");
-}
-
-/// The typed value of a validated choice key.
-template <class Table>
-auto choice(const std::map<std::string, SceneValue>& m, const Table& table) {
-  return table.value_of(get<std::string>(m, table.key));
 }
 
 Scene SceneConfig::scene() const {
   validate();
   const auto& m = values_;
   Scene s;
-  s.capsule.shape = get<std::string>(m, "capsule.shape");
+  s.capsule.shape = choice(m, kCapsuleShapes);
   s.capsule.aspect_ratio = get<double>(m, "capsule.aspect_ratio");
   s.capsule.orientation_deg = get<double>(m, "capsule.orientation_deg");
-  s.capsule.reference = get<std::string>(m, "capsule.reference");
+  s.capsule.reference = choice(m, kReferenceShapes);
   s.capsule.reference_aspect_ratio = get<double>(m, "capsule.reference_aspect_ratio");
   s.capsule.prestress = get<double>(m, "capsule.prestress");
   s.capsule.mesh_file = get<std::string>(m, "capsule.mesh_file");
-  s.capsule.mesh_scaling = get<std::string>(m, "capsule.mesh_scaling");
-  s.mesh.base = get<std::string>(m, "mesh.base");
+  s.capsule.mesh_scaling = choice(m, kMeshScalings);
+  s.mesh.base = choice(m, kBaseSolids);
   s.mesh.subdivisions = static_cast<int>(get<double>(m, "mesh.subdivisions"));
-  s.mesh.element = get<std::string>(m, "mesh.element");
+  s.mesh.element = choice(m, kMeshElements);
   s.wall.model = choice(m, protocol::kWallModels);
   s.wall.law = choice(m, protocol::kWallLaws);
   s.wall.skalak_c = get<double>(m, "wall.skalak_c");
@@ -674,7 +628,8 @@ Scene SceneConfig::scene() const {
   // Row-sum lumping is 5–8× more accurate than the consistent mass in coupled P1 runs and 3.6×
   // less stiff (docs/validation.md, "Mass matrix and shape measure"); P2 needs the consistent one.
   if (s.wall.mass_matrix == protocol::MassMatrix::kDefault)
-    s.wall.mass_matrix = s.mesh.element == "p2" ? protocol::MassMatrix::kConsistent : protocol::MassMatrix::kRowSum;
+    s.wall.mass_matrix =
+        s.mesh.element == MeshElement::kP2 ? protocol::MassMatrix::kConsistent : protocol::MassMatrix::kRowSum;
   s.flow.kind = choice(m, protocol::kFlowKinds);
   s.flow.capillary = get<double>(m, "flow.capillary");
   s.flow.viscosity_ratio = get<double>(m, "flow.viscosity_ratio");
@@ -683,18 +638,18 @@ Scene SceneConfig::scene() const {
   s.flow.tube_radius = get<double>(m, "flow.tube_radius");
   s.flow.stop_at = get<double>(m, "flow.stop_at");
   s.flow.capillary_after = get<std::vector<double>>(m, "flow.capillary_after");
-  s.time.integrator = get<std::string>(m, "time.integrator");
+  s.time.integrator = choice(m, kIntegrators);
   s.time.dt = get<double>(m, "time.dt");
   s.time.t_end = get<double>(m, "time.t_end");
   s.time.tolerance = get<double>(m, "time.tolerance");
-  s.time.on_failure = get<std::string>(m, "time.on_failure");
+  s.time.on_failure = choice(m, kOnFailures);
   s.time.max_volume_error = get<double>(m, "time.max_volume_error");
   s.time.volume_correction = get<bool>(m, "time.volume_correction");
   s.output.every = get<double>(m, "output.every");
   s.output.vtk_every = get<double>(m, "output.vtk_every");
   s.output.checkpoint_every = get<double>(m, "output.checkpoint_every");
   s.output.progress_every_s = get<double>(m, "output.progress_every_s");
-  s.output.shape_measure = get<std::string>(m, "output.shape_measure");
+  s.output.shape_measure = choice(m, kShapeMeasures);
   s.solvers.fluid = get<std::string>(m, "solvers.fluid");
   s.solvers.shell = get<std::string>(m, "solvers.shell");
   s.solvers.fluid_model = choice(m, protocol::kFluidModels);

@@ -9,6 +9,7 @@
 #include <variant>
 #include <vector>
 
+#include "orchestrator/scene_choices.hpp"
 #include "protocol/choices.hpp"
 
 namespace capsim::orch {
@@ -24,19 +25,19 @@ using SceneValue = std::variant<std::string, double, bool, std::vector<double>>;
 /// Typed view of a validated scene (what the run uses).
 struct Scene {
   struct {
-    std::string shape = "sphere";               ///< initial shape: "sphere" | "spheroid" | "rbc" | "file"
-    double aspect_ratio = 1.0;                  ///< a/b
-    double orientation_deg = 0.0;               ///< ζ0 about e_x
-    std::string reference = "initial";          ///< stress-free shape: "initial" | "sphere" | "spheroid"
-    double reference_aspect_ratio = 1.0;        ///< a/b of the reference spheroid
-    double prestress = 0.0;                     ///< α_p: initial = (1 + α_p) × capsule.shape
-    std::string mesh_file;                      ///< shape "file": the mesh's path (absolute once loaded from a file)
-    std::string mesh_scaling = "equal-volume";  ///< shape "file": "equal-volume" | "none"
+    CapsuleShape shape = kCapsuleShapes.default_value;          ///< the initial shape
+    double aspect_ratio = 1.0;                                  ///< a/b
+    double orientation_deg = 0.0;                               ///< ζ0 about e_x
+    ReferenceShape reference = kReferenceShapes.default_value;  ///< the stress-free shape
+    double reference_aspect_ratio = 1.0;                        ///< a/b of the reference spheroid
+    double prestress = 0.0;                                     ///< α_p: initial = (1 + α_p) × capsule.shape
+    std::string mesh_file;  ///< shape "file": the mesh's path (absolute once loaded from a file)
+    MeshScaling mesh_scaling = kMeshScalings.default_value;  ///< shape "file": how its coordinates are taken
   } capsule;
   struct {
-    std::string base = "icosahedron";
+    geo::BaseSolid base = kBaseSolids.default_value;
     int subdivisions = 3;
-    std::string element = "p1";
+    MeshElement element = kMeshElements.default_value;
   } mesh;
   struct {
     protocol::WallModel model = protocol::kWallModels.default_value;
@@ -58,11 +59,11 @@ struct Scene {
     std::vector<double> capillary_after;  ///< [T1, Ca1, T2, Ca2, ...]: Ca_s = Ca_i from T_i on
   } flow;
   struct {
-    std::string integrator = "adaptive-rkc2";
+    Integrator integrator = kIntegrators.default_value;
     double dt = 0.0;  ///< 0 = automatic from the stability limit
     double t_end = 10.0;
-    double tolerance = 0.0;            ///< 0: tied to the mesh (orchestrator/time_stepper.hpp, step_tolerance)
-    std::string on_failure = "halve";  ///< "stop" | "halve"
+    double tolerance = 0.0;  ///< 0: tied to the mesh (orchestrator/time_stepper.hpp, step_tolerance)
+    OnFailure on_failure = kOnFailures.default_value;
     double max_volume_error = 0.05;
     bool volume_correction = true;
   } time;
@@ -71,8 +72,7 @@ struct Scene {
     double vtk_every = 0.0;
     double checkpoint_every = 1.0;
     double progress_every_s = 10.0;
-    std::string shape_measure = "curved";  ///< "curved" | "flat"
-
+    ShapeMeasure shape_measure = kShapeMeasures.default_value;
   } output;
   struct {
     std::string fluid = "spawn";

@@ -14,7 +14,7 @@ namespace capsim::orch {
 double automatic_dt(const Scene& s, const geo::Mesh& mesh, const StepperOptions& o) {
   const double dx = geo::mean_edge_length(mesh.X, mesh.T);  // Δx of Eq. 3.1 / Table 3.1
   double dt = o.stability_fraction * dx * s.flow.capillary;
-  if (s.solvers.wall_physics != protocol::WallPhysics::kFiniteElement || s.time.integrator == "rkc2")
+  if (s.solvers.wall_physics != protocol::WallPhysics::kFiniteElement || s.time.integrator == Integrator::kRkc2)
     dt = o.accuracy_travel * dx;
   dt = std::min(dt, s.output.every);
   // Land exactly on the output grid: an integer number of steps per output interval.
@@ -38,9 +38,9 @@ double nominal_dt(const Scene& phase, const geo::Mesh& mesh, const StepperOption
 }
 
 TimeStepper::TimeStepper(const Scene& scene, StageFunction f, EndCheck check, StepperOptions options)
-    : method_(parse_integrator(scene.time.integrator)),
+    : method_(scene.time.integrator),
       adaptive_(is_adaptive(method_)),
-      halve_(scene.time.on_failure == "halve"),
+      halve_(scene.time.on_failure == OnFailure::kHalve),
       tolerance_(scene.time.tolerance),
       dt_max_(scene.output.every),
       f_(std::move(f)),

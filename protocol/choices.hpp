@@ -1,75 +1,21 @@
 // One table per choice that crosses the wire (flow kind; fluid model, method, quadrature, geometry;
 // wall model, law, physics, mass matrix): each row is {typed value, scene spelling, capsim.v1
-// value}, and the table names its scene key and its default. The scene schema takes its allowed
-// spellings and its default from here (so do `capsim keys` and docs/scenes.md, which list the
-// schema), Scene holds the typed values, the remote side sends table.wire(value), and a server
-// may read a request's value back with table.from_wire. The defaults live here and nowhere else
-// in the orchestrator: a FluidSetupData or WallSetupData made without a scene starts from them.
+// value}, and the table (protocol/choice_table.hpp, the one table type of every scene choice)
+// names its scene key and its default. The scene schema takes its allowed spellings and its
+// default from here (so do `capsim keys` and docs/scenes.md, which list the schema), Scene holds
+// the typed values, the remote side sends table.wire(value), and a server may read a request's
+// value back with table.from_wire. The defaults live here and nowhere else in the orchestrator:
+// a FluidSetupData or WallSetupData made without a scene starts from them.
 // In the wire target (no sockets): every peer may include it.
 #pragma once
 
-#include <array>
-#include <cstddef>
 #include <optional>
-#include <stdexcept>
-#include <string>
-#include <string_view>
-#include <vector>
 
 #include "capsim.pb.h"
 #include "geometry/flows.hpp"
+#include "protocol/choice_table.hpp"
 
 namespace capsim::protocol {
-
-template <class E, class W>
-struct ChoiceRow {
-  E value;
-  const char* spelling;
-  std::optional<W> wire;  ///< empty: a scene-only spelling resolved before anything is sent
-};
-
-template <class E, class W, std::size_t N>
-struct ChoiceTable {
-  const char* key;  ///< the scene key, "solvers.fluid_quadrature"
-  std::array<ChoiceRow<E, W>, N> rows;
-  E default_value;
-
-  constexpr const ChoiceRow<E, W>& row(E e) const {
-    for (const auto& r : rows)
-      if (r.value == e) return r;
-    throw std::logic_error(std::string(key) + ": a value without a row");
-  }
-  constexpr const char* spelling(E e) const { return row(e).spelling; }
-  constexpr const char* default_spelling() const { return spelling(default_value); }
-  std::optional<E> parse(std::string_view s) const {
-    for (const auto& r : rows)
-      if (s == r.spelling) return r.value;
-    return std::nullopt;
-  }
-  /// The value of spelling `s`; throws std::invalid_argument naming the key and the spellings.
-  E value_of(std::string_view s) const {
-    if (auto e = parse(s)) return *e;
-    std::string allowed;
-    for (const auto& r : rows) allowed += (allowed.empty() ? "" : ", ") + std::string(r.spelling);
-    throw std::invalid_argument(std::string(key) + ": '" + std::string(s) + "' is not one of " + allowed);
-  }
-  /// Throws std::logic_error for a scene-only spelling (resolved before setup, see the rows).
-  W wire(E e) const {
-    const auto& r = row(e);
-    if (!r.wire) throw std::logic_error(std::string(key) + " = " + r.spelling + " has no wire value");
-    return *r.wire;
-  }
-  std::optional<E> from_wire(W w) const {
-    for (const auto& r : rows)
-      if (r.wire && *r.wire == w) return r.value;
-    return std::nullopt;
-  }
-  std::vector<std::string> spellings() const {
-    std::vector<std::string> out;
-    for (const auto& r : rows) out.emplace_back(r.spelling);
-    return out;
-  }
-};
 
 // ---- fluid server (FluidSetup) ----
 

@@ -16,7 +16,7 @@ using namespace capsim::orch;
 namespace {
 Scene scene() {
   Scene s;
-  s.time.integrator = "euler";
+  s.time.integrator = Integrator::kEuler;
   s.time.t_end = 1.05;
   s.output.every = 0.1;
   s.output.vtk_every = 0.25;

@@ -5,6 +5,8 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <map>
+#include <set>
 
 #include "orchestrator/scene.hpp"
 #include "tests/support/error_message.hpp"
@@ -70,7 +72,7 @@ TEST(Scene, SetOverridesParseByType) {
   c.set("mesh.subdivisions=2");
   const Scene s = c.scene();
   EXPECT_DOUBLE_EQ(s.flow.capillary, 0.3);
-  EXPECT_EQ(s.time.integrator, "euler");
+  EXPECT_EQ(s.time.integrator, Integrator::kEuler);
   EXPECT_EQ(s.wall.mass_matrix, capsim::protocol::MassMatrix::kVoronoi);
   EXPECT_EQ(s.mesh.subdivisions, 2);
   EXPECT_NE(error_of([&] { c.set("flow.capillary=abc"); }).find("flow.capillary"), std::string::npos);
@@ -114,6 +116,52 @@ TEST(Scene, ChoicesComeFromTheirTables) {
   SceneConfig p2;
   p2.set("mesh.element=p2");
   EXPECT_EQ(p2.scene().wall.mass_matrix, p::MassMatrix::kConsistent);  // "default" on P2
+}
+
+// A scene-only choice (orchestrator/scene_choices.hpp): the table's checks as for the wire
+// tables (unique spellings and values, spelling and parse inverse, the default has a row, an
+// unknown spelling refused naming the key and every spelling), the scene's (check_choice_key),
+// and every spelling set in a scene reaches Scene as its typed value. `needs` holds the other
+// keys a spelling is only valid with.
+template <class Table, class Field>
+void check_scene_only_choice(const Table& table, Field field,
+                             const std::map<std::string, std::vector<std::string>>& needs = {}) {
+  SCOPED_TRACE(table.key);
+  std::set<std::string> spellings;
+  std::set<int> values;
+  for (const auto& r : table.rows) {
+    EXPECT_TRUE(spellings.insert(r.spelling).second) << "spelling " << r.spelling << " twice";
+    EXPECT_TRUE(values.insert(static_cast<int>(r.value)).second) << r.spelling << ": value twice";
+    EXPECT_FALSE(r.wire.has_value()) << r.spelling;
+    EXPECT_EQ(table.parse(r.spelling), r.value);
+    EXPECT_STREQ(table.spelling(r.value), r.spelling);
+    SceneConfig c;
+    if (const auto it = needs.find(r.spelling); it != needs.end())
+      for (const auto& a : it->second) c.set(a);
+    c.set(std::string(table.key) + "=" + r.spelling);
+    EXPECT_EQ(field(c.scene()), r.value) << r.spelling;
+  }
+  EXPECT_EQ(field(Scene()), table.default_value);
+  EXPECT_EQ(field(SceneConfig().scene()), table.default_value);
+  const std::string e = capsim::test::error_of<std::invalid_argument>([&] { (void)table.value_of("no-such-choice"); });
+  EXPECT_NE(e.find(table.key), std::string::npos) << e;
+  for (const auto& r : table.rows) EXPECT_NE(e.find(r.spelling), std::string::npos) << e;
+  check_choice_key(table);
+}
+
+TEST(Scene, SceneOnlyChoicesRoundTripThroughTheirTables) {
+  const std::vector<std::string> file = {"capsule.shape=file", "capsule.mesh_file=/m.off"};
+  check_scene_only_choice(kCapsuleShapes, [](const Scene& s) { return s.capsule.shape; },
+                          {{"file", {"capsule.mesh_file=/m.off"}}});
+  check_scene_only_choice(kReferenceShapes, [](const Scene& s) { return s.capsule.reference; });
+  check_scene_only_choice(kMeshScalings, [](const Scene& s) { return s.capsule.mesh_scaling; }, {{"none", file}});
+  check_scene_only_choice(kBaseSolids, [](const Scene& s) { return s.mesh.base; });
+  check_scene_only_choice(kMeshElements, [](const Scene& s) { return s.mesh.element; });
+  check_scene_only_choice(kIntegrators, [](const Scene& s) { return s.time.integrator; });
+  check_scene_only_choice(kOnFailures, [](const Scene& s) { return s.time.on_failure; });
+  check_scene_only_choice(kShapeMeasures, [](const Scene& s) { return s.output.shape_measure; });
+  EXPECT_EQ(mesh_order(MeshElement::kP1), 1);
+  EXPECT_EQ(mesh_order(MeshElement::kP2), 2);
 }
 
 TEST(Scene, ResolvedSceneReadsBackIdentically) {

@@ -20,7 +20,7 @@ using namespace capsim::orch;
 namespace {
 Scene scene_of(const std::string& integrator, double tolerance = 1e-4) {
   Scene s;
-  s.time.integrator = integrator;
+  s.time.integrator = kIntegrators.value_of(integrator);
   s.time.tolerance = tolerance;
   s.output.every = 10.0;  // the adaptive methods' largest step
   return s;
@@ -164,7 +164,7 @@ TEST(TimeStepper, NumericalFailureStopsWithOnFailureStopOrBelowDtMin) {
   for (const bool stop : {true, false}) {
     Decay d;
     Scene s = scene_of("euler");
-    if (stop) s.time.on_failure = "stop";
+    if (stop) s.time.on_failure = OnFailure::kStop;
     TimeStepper stepper(s, d.f());
     RunState st = start(stepper, 0.1);
     if (!stop) st.dt = 1.5 * stepper.dt_min();  // dt/2 would be below dt_min
@@ -232,14 +232,14 @@ TEST(TimeStepper, AutomaticDtIsBelowTheStabilityLimitAndFillsTheOutputIntervalEx
   const geo::Mesh mesh = geo::make_sphere(geo::BaseSolid::kIcosahedron, 2);
   const double dx = geo::mean_edge_length(mesh.X, mesh.T);
   Scene s;  // Ca_s = 0.6, output.every = 0.1
-  s.time.integrator = "rk2";
+  s.time.integrator = Integrator::kRk2;
   const StepperOptions o;
   const double dt = automatic_dt(s, mesh), bound = o.stability_fraction * dx * s.flow.capillary;
   const double n = s.output.every / dt;
   EXPECT_LE(dt, bound);
   EXPECT_NEAR(n, std::round(n), 1e-9);
   EXPECT_GT(dt, bound * (std::round(n) - 1) / std::round(n));  // the largest such step
-  s.time.integrator = "rkc2";  // accuracy-bound: accuracy_travel·Δx, capped by the interval
+  s.time.integrator = Integrator::kRkc2;  // accuracy-bound: accuracy_travel·Δx, capped by the interval
   EXPECT_LE(automatic_dt(s, mesh), std::min(o.accuracy_travel * dx, s.output.every));
   s.time.dt = 0.003;
   EXPECT_EQ(nominal_dt(s, mesh), 0.003);
