@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "fluid_solver/target_blocks.hpp"
+#include "geometry/quadrature/dunavant.hpp"
 
 namespace capsim::fluid {
 namespace {
@@ -54,7 +55,7 @@ PatchLayout::PatchLayout(const geo::Points& X, const geo::Triangles& T) {
 AdaptiveQuadrature::AdaptiveQuadrature(const Discretization& d, const PatchLayout& layout, double tolerance)
     : layout_(layout), num_elements_(d.num_elements()) {
   levels_.reserve(3);
-  for (int degree : {6, 4, 2}) levels_.emplace_back(d, reference_dunavant(degree), &layout.element_order);
+  for (int degree : {6, 4, 2}) levels_.emplace_back(d, geo::dunavant(degree), &layout.element_order);
   t6_ = std::max(2.5, 4.0 * std::pow(1.3e-5 / tolerance, 1.0 / 4.5));
   t2_ = std::max(t6_, 8.0 * std::pow(8e-5 / tolerance, 1.0 / 2.26));
   update_patches(d);

@@ -17,12 +17,12 @@
 #include "fluid_solver/double_layer.hpp"
 #include "fluid_solver/gmres.hpp"
 #include "fluid_solver/near_field.hpp"
-#include "fluid_solver/quadrature/reference_rule.hpp"
 #include "fluid_solver/relaxation.hpp"
 #include "fluid_solver/single_layer.hpp"
 #include "fluid_solver/surface_quadrature.hpp"
 #include "fluid_solver/tree_quadrature.hpp"
 #include "geometry/curved_geometry.hpp"
+#include "geometry/quadrature/dunavant.hpp"
 
 namespace capsim::fluid {
 
@@ -92,7 +92,7 @@ struct BoundaryIntegralSolver::Impl {
   int num_nodes = 0;
   geo::BackgroundFlow flow;
   BimOptions options;
-  NodeIncidence incidence;
+  geo::NodeIncidence incidence;
   geo::EdgeTopology edges;        ///< P1 walls with curved geometry
   PatchLayout patches;            ///< adaptive quadrature
   std::vector<int> target_order;  ///< kTree: Morton order of the reference nodes
@@ -103,7 +103,7 @@ struct BoundaryIntegralSolver::Impl {
   mutable std::optional<AdaptiveQuadrature> aq, aq_dl;
   mutable std::optional<TreeQuadrature> tq;
   mutable NearField nf, nf_dl;
-  ReferenceRule regular = reference_dunavant(6);
+  geo::TriangleRule regular = geo::dunavant(6);
 };
 
 BoundaryIntegralSolver::BoundaryIntegralSolver(const geo::Mesh& reference, const geo::BackgroundFlow& flow,
@@ -127,7 +127,7 @@ BoundaryIntegralSolver::BoundaryIntegralSolver(const geo::Mesh& reference, const
   if (options.quadrature == QuadratureMode::kAdaptive && options.tree_min_nodes > 0 &&
       reference.num_nodes() >= options.tree_min_nodes)
     impl_->options.quadrature = QuadratureMode::kTree;
-  impl_->incidence = NodeIncidence(reference.T, reference.num_nodes());
+  impl_->incidence = geo::NodeIncidence(reference.T, reference.num_nodes());
   if (reference.order == 1 && options.geometry == WallGeometry::kCurved) impl_->edges = geo::EdgeTopology(reference.T);
   if (options.quadrature != QuadratureMode::kFull) impl_->patches = PatchLayout(reference.X, reference.T);
   if (impl_->options.quadrature == QuadratureMode::kTree) {

@@ -6,6 +6,7 @@
 
 #include "fluid_solver/kernels/stokeslet_batch.hpp"
 #include "fluid_solver/target_blocks.hpp"
+#include "geometry/quadrature/dunavant.hpp"
 
 namespace capsim::fluid {
 
@@ -67,10 +68,10 @@ geo::Points apply_double_layer(SurfaceQuadrature& sq, const NearField& nf, const
 std::vector<Eigen::Matrix3d> double_layer_identity(const geo::Mesh& mesh, const NearFieldOptions& options) {
   NearFieldOptions o = options;
   o.double_layer = true;
-  const ReferenceRule rule = reference_dunavant(6);
+  const geo::TriangleRule rule = geo::dunavant(6);
   const Discretization d{mesh.X, mesh.T, mesh.order, mesh.T, mesh.order};
   SurfaceQuadrature sq(d, rule);
-  const NodeIncidence inc(mesh.T, mesh.num_nodes());
+  const geo::NodeIncidence inc(mesh.T, mesh.num_nodes());
   const NearField nf = build_near_field(d, mesh.X, inc, rule, o);
   const int nn = mesh.num_nodes();
   std::vector<Eigen::Matrix3d> D(nn, Eigen::Matrix3d::Zero());

@@ -26,7 +26,7 @@ struct Segment {
 // points of a target are gathered here (reference coordinates and signed weights in `pts`,
 // then r = y − x and a = ∂y/∂ξ × ∂y/∂η), so the kernel runs once over all of them.
 struct Scratch {
-  ReferenceRule pts;
+  geo::TriangleRule pts;
   std::vector<Segment> seg;
   std::vector<double> rx, ry, rz, ax, ay, az, W, N;
   std::vector<double> j[6], k[6];
@@ -39,12 +39,12 @@ struct Scratch {
 // max_depth is reached). Corner positions are handed down (the children share them).
 void subdivide(const ElementMap& map, const Eigen::Vector3d& x, const double p0[2], const double p1[2],
                const double p2[2], const Eigen::Vector3d& y0, const Eigen::Vector3d& y1, const Eigen::Vector3d& y2,
-               int depth, const NearFieldOptions& o, const ReferenceRule& base, ReferenceRule& out) {
+               int depth, const NearFieldOptions& o, const geo::TriangleRule& base, geo::TriangleRule& out) {
   const Eigen::Vector3d c = map.position((p0[0] + p1[0] + p2[0]) / 3, (p0[1] + p1[1] + p2[1]) / 3);
   const double rho = std::max({(y0 - c).norm(), (y1 - c).norm(), (y2 - c).norm()});
   const double d = (x - c).norm() - rho;
   if ((depth > 0 && d >= o.near_ratio * 2.0 * rho) || depth >= o.max_depth) {
-    append_mapped(base, p0, p1, p2, out);
+    geo::append_mapped(base, p0, p1, p2, out);
     return;
   }
   const double m01[2] = {(p0[0] + p1[0]) / 2, (p0[1] + p1[1]) / 2};
@@ -186,7 +186,7 @@ void target_blocks(const Discretization& d, const Eigen::Vector3d& x, const Near
   for (auto& v : w.j) v.resize(o.single_layer ? np : 0);
   for (auto& v : w.k) v.resize(o.double_layer ? np : 0);
   for (const Segment& s : w.seg) segment_geometry(d, s, x, w);
-  std::copy(w.pts.W.begin(), w.pts.W.end(), w.W.begin());
+  std::copy(w.pts.w.begin(), w.pts.w.end(), w.W.begin());
   for (int k = n; k < np; ++k)  // padding: away from the target, zero weight
     w.rx[k] = 1.0, w.ry[k] = w.rz[k] = w.ax[k] = w.ay[k] = w.az[k] = w.W[k] = 0.0;
   double* jp[6];
@@ -201,33 +201,21 @@ void target_blocks(const Discretization& d, const Eigen::Vector3d& x, const Near
 }
 
 // The regular rule with negated weights (it is replaced by the accurate one).
-void append_negated(const ReferenceRule& regular, ReferenceRule& out) {
-  for (int g = 0; g < regular.size(); ++g) out.add(regular.xi[g], regular.eta[g], -regular.W[g]);
+void append_negated(const geo::TriangleRule& regular, geo::TriangleRule& out) {
+  for (int g = 0; g < regular.size(); ++g) out.add(regular.xi[g], regular.eta[g], -regular.w[g]);
 }
 
 }  // namespace
 
-NodeIncidence::NodeIncidence(const geo::Triangles& T, int num_nodes) {
-  offset.assign(num_nodes + 1, 0);
-  for (Eigen::Index e = 0; e < T.rows(); ++e)
-    for (Eigen::Index a = 0; a < T.cols(); ++a) ++offset[T(e, a) + 1];
-  for (int i = 0; i < num_nodes; ++i) offset[i + 1] += offset[i];
-  element_local.resize(offset[num_nodes]);
-  std::vector<int> fill(offset.begin(), offset.end() - 1);
-  for (Eigen::Index e = 0; e < T.rows(); ++e)
-    for (Eigen::Index a = 0; a < T.cols(); ++a)
-      element_local[fill[T(e, a)]++] = {static_cast<int>(e), static_cast<int>(a)};
-}
-
-NearField build_near_field(const Discretization& d, const geo::Points& X, const NodeIncidence& incidence,
-                           const ReferenceRule& regular, const NearFieldOptions& o) {
+NearField build_near_field(const Discretization& d, const geo::Points& X, const geo::NodeIncidence& incidence,
+                           const geo::TriangleRule& regular, const NearFieldOptions& o) {
   NearField nf;
   build_near_field(d, X, incidence, regular, o, nf);
   return nf;
 }
 
-void build_near_field(const Discretization& d, const geo::Points& X, const NodeIncidence& incidence,
-                      const ReferenceRule& regular, const NearFieldOptions& o, NearField& nf) {
+void build_near_field(const Discretization& d, const geo::Points& X, const geo::NodeIncidence& incidence,
+                      const geo::TriangleRule& regular, const NearFieldOptions& o, NearField& nf) {
   const int nn = static_cast<int>(X.rows());
   const int ne = d.num_elements();
   const int mg = 3 * d.geo_order;

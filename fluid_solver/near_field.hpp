@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "fluid_solver/element_map.hpp"
-#include "fluid_solver/quadrature/reference_rule.hpp"
 #include "geometry/mesh.hpp"
+#include "geometry/quadrature/triangle_rule.hpp"
 
 namespace capsim::fluid {
 
@@ -25,14 +25,6 @@ struct NearFieldOptions {
   int duffy_angular = 10;     ///< Gauss points along the angle (asinh variable)
   bool single_layer = true;   ///< build the Stokeslet blocks J
   bool double_layer = false;  ///< build the stresslet blocks K
-};
-
-/// node → elements holding it (and its local index), from the topology only.
-struct NodeIncidence {
-  std::vector<int> offset;                         ///< #nodes+1
-  std::vector<std::pair<int, int>> element_local;  ///< (element, local node index)
-  NodeIncidence() = default;
-  NodeIncidence(const geo::Triangles& T, int num_nodes);
 };
 
 /// Correction blocks of one target for one node.
@@ -50,11 +42,11 @@ struct NearField {
 /// Build the corrections for targets = the collocation nodes X (#nodes×3) of the wall d
 /// (incidence built from d.T). `regular` is the reference rule used on all elements (the one
 /// to be replaced).
-NearField build_near_field(const Discretization& d, const geo::Points& X, const NodeIncidence& incidence,
-                           const ReferenceRule& regular, const NearFieldOptions& options);
+NearField build_near_field(const Discretization& d, const geo::Points& X, const geo::NodeIncidence& incidence,
+                           const geo::TriangleRule& regular, const NearFieldOptions& options);
 
 /// The same into `out`, reusing its storage (no allocation after the first evaluation).
-void build_near_field(const Discretization& d, const geo::Points& X, const NodeIncidence& incidence,
-                      const ReferenceRule& regular, const NearFieldOptions& options, NearField& out);
+void build_near_field(const Discretization& d, const geo::Points& X, const geo::NodeIncidence& incidence,
+                      const geo::TriangleRule& regular, const NearFieldOptions& options, NearField& out);
 
 }  // namespace capsim::fluid

@@ -15,6 +15,5 @@ set(CAPSIM_FLUID_SOURCES
   relaxation.cpp
   kernels/stokeslet_batch.cpp
   kernels/correction_entries.cpp
-  quadrature/reference_rule.cpp
   quadrature/singular.cpp
 )

@@ -9,7 +9,7 @@
 
 namespace capsim::fluid {
 
-SurfaceQuadrature::SurfaceQuadrature(const Discretization& d, const ReferenceRule& rule,
+SurfaceQuadrature::SurfaceQuadrature(const Discretization& d, const geo::TriangleRule& rule,
                                      const std::vector<int>* element_order)
     : T_(d.T), order_(d.order), G_(rule.size()), m_(3 * d.order), rule_(rule) {
   if (element_order) perm_ = *element_order;
@@ -25,7 +25,7 @@ SurfaceQuadrature::SurfaceQuadrature(const Discretization& d, const ReferenceRul
 }
 
 void SurfaceQuadrature::update(const Discretization& d) {
-  const ReferenceRule& rule = rule_;
+  const geo::TriangleRule& rule = rule_;
   const int ne = d.num_elements();
   bool degenerate = false;
   int bad = -1;
@@ -46,7 +46,7 @@ void SurfaceQuadrature::update(const Discretization& d) {
         }
       }
       const Eigen::Vector3d n = jac > 0 ? Eigen::Vector3d(a / jac) : Eigen::Vector3d::Zero();
-      const double w = rule.W[g] * jac;
+      const double w = rule.w[g] * jac;
       w_[k] = w;
       pts_.x[k] = y(0), pts_.y[k] = y(1), pts_.z[k] = y(2);
       pts_.bx[k] = w * n(0), pts_.by[k] = w * n(1), pts_.bz[k] = w * n(2);

@@ -8,8 +8,8 @@
 #include <vector>
 
 #include "fluid_solver/element_map.hpp"
-#include "fluid_solver/quadrature/reference_rule.hpp"
 #include "geometry/mesh.hpp"
+#include "geometry/quadrature/triangle_rule.hpp"
 
 namespace capsim::fluid {
 
@@ -27,7 +27,7 @@ class SurfaceQuadrature {
   /// element_order (optional, a permutation of the elements): slot i holds element
   /// element_order[i], so that patches of consecutive slots are contiguous (adaptive mode).
   /// Throws std::invalid_argument if an element has zero area at a quadrature point.
-  SurfaceQuadrature(const Discretization& d, const ReferenceRule& rule,
+  SurfaceQuadrature(const Discretization& d, const geo::TriangleRule& rule,
                     const std::vector<int>* element_order = nullptr);
 
   /// Recompute the geometry for new positions of the same wall (same topology and rule),
@@ -51,7 +51,7 @@ class SurfaceQuadrature {
   int order_, G_, m_;
   std::vector<double> N_;  ///< G×m shape functions
   std::vector<int> perm_;  ///< slot → element (empty: identity)
-  ReferenceRule rule_;
+  geo::TriangleRule rule_;
   std::vector<double> w_;
   PointArrays pts_;
 };

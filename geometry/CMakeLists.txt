@@ -10,6 +10,7 @@ add_library(capsim_geometry
   orientation.cpp
   quadrature/dunavant.cpp
   quadrature/gauss_legendre.cpp
+  quadrature/triangle_rule.cpp
 )
 target_include_directories(capsim_geometry PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(capsim_geometry PUBLIC Eigen3::Eigen)

@@ -254,4 +254,16 @@ std::vector<std::pair<int, int>> unique_edges(const Triangles& T) {
   return edges;
 }
 
+NodeIncidence::NodeIncidence(const Triangles& T, int num_nodes) {
+  offset.assign(num_nodes + 1, 0);
+  for (Eigen::Index e = 0; e < T.rows(); ++e)
+    for (Eigen::Index a = 0; a < T.cols(); ++a) ++offset[T(e, a) + 1];
+  for (int i = 0; i < num_nodes; ++i) offset[i + 1] += offset[i];
+  element_local.resize(offset[num_nodes]);
+  std::vector<int> fill(offset.begin(), offset.end() - 1);
+  for (Eigen::Index e = 0; e < T.rows(); ++e)
+    for (Eigen::Index a = 0; a < T.cols(); ++a)
+      element_local[fill[T(e, a)]++] = {static_cast<int>(e), static_cast<int>(a)};
+}
+
 }  // namespace capsim::geo

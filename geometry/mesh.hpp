@@ -36,6 +36,18 @@ struct MeshCheck {
 /// and every node used. Vertex topology only (P2 mid-edge nodes must be referenced too).
 MeshCheck check_closed_surface(const Mesh& mesh);
 
+/// Node → the elements holding it and its local index there, in element order (so that sums
+/// over a node's elements have a fixed order), from the topology only: the elements of node i
+/// are element_local[offset[i]] .. element_local[offset[i + 1] − 1]. Every column of T counts
+/// (P2: the mid-edge nodes too). Indices must be in [0, num_nodes).
+struct NodeIncidence {
+  std::vector<int> offset;                         ///< #nodes + 1
+  std::vector<std::pair<int, int>> element_local;  ///< (element, local node index)
+  NodeIncidence() = default;
+  NodeIncidence(const Triangles& T, int num_nodes);
+  int count(int node) const { return offset[node + 1] - offset[node]; }
+};
+
 /// Unique undirected vertex edges (i < j) of the P1 connectivity (first three columns of T).
 std::vector<std::pair<int, int>> unique_edges(const Triangles& T);
 

@@ -98,7 +98,7 @@ VolumeMoments volume_moments_p2(const Points& Xg, const Triangles& Tg) {
       const P2Shape sh = p2_shape(rule.xi[q], rule.eta[q]);
       const Eigen::Vector3d xq = x * sh.N;
       const Eigen::Vector3d a = (x * sh.dxi).cross(x * sh.deta);  // n dS / (dξ dη)
-      const double flux = 0.5 * rule.w[q] * xq.dot(a);            // reference area 1/2
+      const double flux = rule.w[q] * xq.dot(a);
       V += flux / 3.0;
       M1 += (flux / 4.0) * xq;
       M2 += (flux / 5.0) * (xq * xq.transpose());

@@ -55,10 +55,7 @@ struct MembraneSolver::Impl {
   std::vector<P1Reference> refs;   // order 1
   std::vector<P2Reference> refs2;  // order 2
   const geo::TriangleRule* rule = nullptr;
-  // Node → (element, local index) incidence, in element order: fixed-order gathers.
-  std::vector<int> inc_ptr;
-  std::vector<int> inc_elem;
-  std::vector<int> inc_local;
+  geo::NodeIncidence incidence;  // in element order: fixed-order gathers
   MassPattern pattern;
   mutable std::mutex mutex;
   mutable CholmodSolver cholmod;
@@ -104,25 +101,10 @@ MembraneSolver::MembraneSolver(const geo::Mesh& reference, const MembraneOptions
       m.refs2[e] = make_p2_reference(Xe, *m.rule);
     }
   }
-  m.inc_ptr.assign(m.n + 1, 0);
-  for (int e = 0; e < ne; ++e)
-    for (int a = 0; a < m.k; ++a) ++m.inc_ptr[m.T(e, a) + 1];
-  for (int i = 0; i < m.n; ++i) {
-    if (m.inc_ptr[i + 1] == 0) {  // still a count here: a node no element uses has no mass
+  m.incidence = geo::NodeIncidence(m.T, m.n);
+  for (int i = 0; i < m.n; ++i)  // a node no element uses has no mass
+    if (m.incidence.count(i) == 0)
       throw std::invalid_argument("MembraneSolver: node " + std::to_string(i) + " belongs to no element");
-    }
-    m.inc_ptr[i + 1] += m.inc_ptr[i];
-  }
-  m.inc_elem.resize(m.k * ne);
-  m.inc_local.resize(m.k * ne);
-  std::vector<int> fill(m.inc_ptr.begin(), m.inc_ptr.end() - 1);
-  for (int e = 0; e < ne; ++e) {
-    for (int a = 0; a < m.k; ++a) {
-      const int slot = fill[m.T(e, a)]++;
-      m.inc_elem[slot] = e;
-      m.inc_local[slot] = a;
-    }
-  }
   if (!options.lumped_mass) {
     m.pattern = make_mass_pattern(m.T, m.n);
     const SparseStatus s = m.cholmod.analyse(m.n, m.pattern.col_ptr.data(), m.pattern.row_ind.data());
@@ -200,9 +182,10 @@ MembraneResult MembraneSolver::evaluate(const geo::Points& X) const {
   for (int i = 0; i < m.n; ++i) {
     Eigen::Vector3d f = Eigen::Vector3d::Zero();
     double a = 0.0, tmin = 0.0, tmax = 0.0;
-    for (int s = m.inc_ptr[i]; s < m.inc_ptr[i + 1]; ++s) {
-      const auto& x = el[m.inc_elem[s]];
-      f += x.gradient.col(m.inc_local[s]);
+    for (int s = m.incidence.offset[i]; s < m.incidence.offset[i + 1]; ++s) {
+      const auto [e, local] = m.incidence.element_local[s];
+      const auto& x = el[e];
+      f += x.gradient.col(local);
       a += x.area;
       tmin += x.area * x.tension_min;
       tmax += x.area * x.tension_max;

@@ -21,6 +21,7 @@
 #include "fluid_solver/near_field.hpp"
 #include "geometry/curved_geometry.hpp"
 #include "geometry/icosphere.hpp"
+#include "geometry/quadrature/dunavant.hpp"
 
 namespace {
 
@@ -169,8 +170,8 @@ void NearField(benchmark::State& state) {
   geo::Triangles Tg;
   const geo::Points Xg = geo::lift_to_p2(m.X, m.T, topo, Tg);
   const fluid::Discretization d{Xg, Tg, 2, m.T, 1};
-  const fluid::NodeIncidence inc(m.T, m.num_nodes());
-  const fluid::ReferenceRule regular = fluid::reference_dunavant(6);
+  const geo::NodeIncidence inc(m.T, m.num_nodes());
+  const geo::TriangleRule regular = geo::dunavant(6);
   fluid::NearFieldOptions o;
   o.double_layer = state.range(1) != 0;
   fluid::NearField nf;

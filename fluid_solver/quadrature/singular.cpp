@@ -22,15 +22,15 @@ const geo::LineRule& gauss(int n) {
 
 }  // namespace
 
-ReferenceRule duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular, const Eigen::Vector3d& c0,
-                         const Eigen::Vector3d& c1, const Eigen::Vector3d& c2) {
-  ReferenceRule out;
+geo::TriangleRule duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular, const Eigen::Vector3d& c0,
+                             const Eigen::Vector3d& c1, const Eigen::Vector3d& c2) {
+  geo::TriangleRule out;
   append_duffy_rule(s_xi, s_eta, n_radial, n_angular, c0, c1, c2, out);
   return out;
 }
 
 void append_duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular, const Eigen::Vector3d& c0,
-                       const Eigen::Vector3d& c1, const Eigen::Vector3d& c2, ReferenceRule& out) {
+                       const Eigen::Vector3d& c1, const Eigen::Vector3d& c2, geo::TriangleRule& out) {
   const geo::LineRule& gu = gauss(n_radial);
   const geo::LineRule& gt = gauss(n_angular);
   const double corner[3][2] = {{0, 0}, {1, 0}, {0, 1}};
@@ -52,10 +52,10 @@ void append_duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular, c
     const double t1 = std::asinh(-w0 * L / h), t2 = std::asinh((1.0 - w0) * L / h);
     const int nr = gu.size(), na = gt.size();
     const std::size_t base = out.xi.size();
-    for (auto* v : {&out.xi, &out.eta, &out.W}) v->resize(base + std::size_t(nr) * na);
+    for (auto* v : {&out.xi, &out.eta, &out.w}) v->resize(base + std::size_t(nr) * na);
     double* oxi = out.xi.data() + base;
     double* oeta = out.eta.data() + base;
-    double* oW = out.W.data() + base;
+    double* oW = out.w.data() + base;
     for (int j = 0; j < na; ++j) {
       const double t = t1 + (t2 - t1) * gt.x[j];
       // sinh and cosh from one exponential (|t| ≤ asinh(L/h): no overflow; the absolute
@@ -73,11 +73,11 @@ void append_duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular, c
   }
 }
 
-ReferenceRule duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular) {
+geo::TriangleRule duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular) {
   const geo::LineRule& gu = gauss(n_radial);
   const geo::LineRule& gw = gauss(n_angular);
   const double corner[3][2] = {{0, 0}, {1, 0}, {0, 1}};
-  ReferenceRule out;
+  geo::TriangleRule out;
   for (int k = 0; k < 3; ++k) {
     const double* p = corner[k];
     const double* q = corner[(k + 1) % 3];

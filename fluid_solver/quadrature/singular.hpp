@@ -12,22 +12,22 @@
 
 #include <Eigen/Core>
 
-#include "fluid_solver/quadrature/reference_rule.hpp"
+#include "geometry/quadrature/triangle_rule.hpp"
 
 namespace capsim::fluid {
 
 /// Duffy rule on the reference triangle for a singularity at reference point (s_xi, s_eta)
 /// (a vertex, a mid-edge node, or an interior point). Degenerate sub-triangles are skipped.
-/// Weights in the reference measure (Σ W = 1/2).
-ReferenceRule duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular);
+/// Weights in the reference measure (Σ w = 1/2, geometry/quadrature/triangle_rule.hpp).
+geo::TriangleRule duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular);
 
 /// The same with the asinh angular substitution for the element whose reference corners
 /// (0,0), (1,0), (0,1) lie at c0, c1, c2 (the flat triangle through them sets the substitution).
-ReferenceRule duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular, const Eigen::Vector3d& c0,
-                         const Eigen::Vector3d& c1, const Eigen::Vector3d& c2);
+geo::TriangleRule duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular, const Eigen::Vector3d& c0,
+                             const Eigen::Vector3d& c1, const Eigen::Vector3d& c2);
 
 /// The same rule appended to `out` (reuses its storage: no allocation once warm).
 void append_duffy_rule(double s_xi, double s_eta, int n_radial, int n_angular, const Eigen::Vector3d& c0,
-                       const Eigen::Vector3d& c1, const Eigen::Vector3d& c2, ReferenceRule& out);
+                       const Eigen::Vector3d& c1, const Eigen::Vector3d& c2, geo::TriangleRule& out);
 
 }  // namespace capsim::fluid

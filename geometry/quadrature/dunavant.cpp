@@ -7,8 +7,10 @@
 namespace capsim::geo {
 namespace {
 
-// Orbits of the symmetric rules, given as barycentric triples (a, b, c) and one weight.
-void add_orbit(TriangleRule& r, double a, double b, double c, double w) {
+// Orbits of the symmetric rules, given as barycentric triples (a, b, c) and one weight as
+// Dunavant tabulates it (the mean convention, Σ = 1), stored halved (triangle_rule.hpp: Σ w = 1/2).
+void add_orbit(TriangleRule& r, double a, double b, double c, double mean_weight) {
+  const double w = 0.5 * mean_weight;
   // All distinct permutations of (a, b, c); only ξ = second, η = third coordinate are stored.
   const double p[6][3] = {{a, b, c}, {a, c, b}, {b, a, c}, {b, c, a}, {c, a, b}, {c, b, a}};
   for (int i = 0; i < 6; ++i) {

@@ -245,7 +245,7 @@ Mitc3Matrix mitc3_stiffness(const Mitc3Geometry& e, const Mitc3Material& m) {
       B.row(2) = 2.0 * local(0, 1);
       B.row(3) = 2.0 * local(1, 2);
       B.row(4) = 2.0 * local(0, 2);
-      K.noalias() += (0.5 * tri.w[q] * wt * detJ) * (B.transpose() * D * B);
+      K.noalias() += (tri.w[q] * wt * detJ) * (B.transpose() * D * B);
     }
   }
   K = 0.5 * (K + K.transpose());
@@ -393,7 +393,7 @@ Mitc3NonlinearResponse mitc3_nonlinear(const Mitc3Geometry& ref, const Mitc3Geom
         B.row(a) = eps[a].b;
       }
       const Eigen::Matrix<double, 5, 1> S = D * ev;
-      const double w = 0.5 * tri.w[q] * wt * detJ;
+      const double w = tri.w[q] * wt * detJ;
       out.energy += 0.5 * w * ev.dot(S);
       out.gradient.noalias() += w * (B.transpose() * S);
       out.hessian.noalias() += w * (B.transpose() * D * B);
@@ -516,7 +516,7 @@ Mitc3BendingReference mitc3_bending_reference(const Mitc3Geometry& ref, double h
     const V3 nrm = r0.g[0].cross(r0.g[1]);
     const double dA = nrm.norm();
     if (!(dA > 0.0)) throw std::invalid_argument("mitc3_bending_shear: singular mid-surface metric");
-    gp.weight = 0.5 * tri.w[q] * dA;
+    gp.weight = tri.w[q] * dA;
     Eigen::Matrix2d A;
     A << r0.g[0].dot(r0.g[0]), r0.g[0].dot(r0.g[1]), r0.g[1].dot(r0.g[0]), r0.g[1].dot(r0.g[1]);
     const Eigen::Matrix2d Ainv = A.inverse();

@@ -26,12 +26,9 @@ Eigen::Matrix<double, 6, 2> p2_shape_derivatives(double r, double s) {
 
 P2Reference make_p2_reference(const Eigen::Matrix<double, 3, 6>& X, const geo::TriangleRule& rule) {
   P2Reference ref;
-  ref.xi = rule.xi;
-  ref.eta = rule.eta;
-  ref.w = rule.w;
   ref.points.reserve(rule.size());
   for (int q = 0; q < rule.size(); ++q) {
-    ref.points.push_back(make_membrane_point<6>(p2_shape_derivatives(rule.xi[q], rule.eta[q]), X, 0.5 * rule.w[q]));
+    ref.points.push_back(make_membrane_point<6>(p2_shape_derivatives(rule.xi[q], rule.eta[q]), X, rule.w[q]));
     ref.area0 += ref.points.back().weight;
   }
   return ref;
@@ -66,7 +63,7 @@ Eigen::Matrix<double, 6, 6> p2_mass(const geo::TriangleRule& rule, const Eigen::
   Eigen::Matrix<double, 6, 6> M = Eigen::Matrix<double, 6, 6>::Zero();
   for (int q = 0; q < rule.size(); ++q) {
     const Eigen::Matrix<double, 3, 2> g = x * p2_shape_derivatives(rule.xi[q], rule.eta[q]);
-    const double dS = 0.5 * rule.w[q] * g.col(0).cross(g.col(1)).norm();
+    const double dS = rule.w[q] * g.col(0).cross(g.col(1)).norm();
     const Eigen::Matrix<double, 6, 1> N = p2_shape(rule.xi[q], rule.eta[q]);
     M += dS * N * N.transpose();
   }

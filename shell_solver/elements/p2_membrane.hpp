@@ -22,7 +22,6 @@ Eigen::Matrix<double, 6, 2> p2_shape_derivatives(double xi, double eta);
 
 struct P2Reference {
   std::vector<MembranePoint<6>> points;  ///< one per rule point
-  std::vector<double> xi, eta, w;        ///< the rule (weights sum to 1)
   double area0 = 0.0;                    ///< reference area (Σ point weights)
 };
 

@@ -11,6 +11,7 @@
 #include "fluid_solver/double_layer.hpp"
 #include "fluid_solver/single_layer.hpp"
 #include "fluid_test_support.hpp"
+#include "geometry/quadrature/dunavant.hpp"
 
 namespace capsim::fluid::testing {
 namespace {
@@ -71,7 +72,7 @@ TEST(AdaptiveQuadrature, CachedRunsGiveBitwiseTheSameLayers) {
   AdaptiveQuadrature aq(d, layout, 1e-4);
   NearFieldOptions no;
   no.double_layer = true;
-  const NearField nf = build_near_field(d, m.X, NodeIncidence(m.T, m.num_nodes()), reference_dunavant(6), no);
+  const NearField nf = build_near_field(d, m.X, geo::NodeIncidence(m.T, m.num_nodes()), geo::dunavant(6), no);
   const geo::Points v = apply(strain_matrix(), m.X) + cross(Eigen::Vector3d(0.1, -0.3, 0.2), m.X);
   const geo::Points q = apply(strain_matrix(), normals(m.X));
   const geo::Points D0 = apply_double_layer(aq, nf, m.X, v);

@@ -8,9 +8,9 @@
 #include <numbers>
 
 #include "fluid_solver/element_map.hpp"
-#include "fluid_solver/quadrature/reference_rule.hpp"
 #include "fluid_test_support.hpp"
 #include "geometry/curved_geometry.hpp"
+#include "geometry/quadrature/dunavant.hpp"
 
 namespace capsim::fluid::testing {
 namespace {
@@ -20,10 +20,10 @@ double lifted_area(const geo::Mesh& m) {
   geo::Triangles Tg;
   const geo::Points Xg = geo::lift_to_p2(m.X, m.T, topo, Tg);
   const Discretization d{Xg, Tg, 2, m.T, 1};
-  const ReferenceRule r = reference_dunavant(6);
+  const geo::TriangleRule r = geo::dunavant(6);
   double area = 0;
   for (int e = 0; e < m.num_elements(); ++e)
-    for (int k = 0; k < r.size(); ++k) area += r.W[k] * map_point(d, e, r.xi[k], r.eta[k]).jac;
+    for (int k = 0; k < r.size(); ++k) area += r.w[k] * map_point(d, e, r.xi[k], r.eta[k]).jac;
   return area;
 }
 

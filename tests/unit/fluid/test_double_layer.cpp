@@ -23,7 +23,7 @@ namespace {
 
 // Interior solid angle of the polyhedral cone at node i (van Oosterom & Strackee 1983,
 // summed over the fan of facets around the node, seen from the inward direction).
-double interior_solid_angle(const geo::Mesh& m, const NodeIncidence& inc, int i) {
+double interior_solid_angle(const geo::Mesh& m, const geo::NodeIncidence& inc, int i) {
   const Eigen::Vector3d x = m.X.row(i).transpose(), c = -x.normalized();
   double om = 0;
   for (int k = inc.offset[i]; k < inc.offset[i + 1]; ++k) {
@@ -39,7 +39,7 @@ TEST(DoubleLayerIdentity, MatchesTheSolidAngleAtEveryNodeAndTendsToIdentity) {
   double dev[3], h[3];
   for (int k = 0; k < 3; ++k) {
     const geo::Mesh& m = sphere(k + 2);
-    const NodeIncidence inc(m.T, m.num_nodes());
+    const geo::NodeIncidence inc(m.T, m.num_nodes());
     const std::vector<Eigen::Matrix3d> D = double_layer_identity(m);
     double tr_err = 0, asym = 0;
     dev[k] = 0;

@@ -107,11 +107,11 @@ TEST(DuffyRule, IntegratesOneOverRExactlyOnAFlatTriangle) {
   geo::Triangles T(1, 3);
   T << 0, 1, 2;
   for (int n : {4, 6, 8, 12}) {
-    const ReferenceRule r = duffy_rule(0.0, 0.0, 2, n);
+    const geo::TriangleRule r = duffy_rule(0.0, 0.0, 2, n);
     double sum = 0;
     for (int k = 0; k < r.size(); ++k) {
       const SurfacePoint p = map_point(X, T, 1, 0, r.xi[k], r.eta[k]);
-      sum += r.W[k] * p.jac / (p.y - p0).norm();
+      sum += r.w[k] * p.jac / (p.y - p0).norm();
     }
     const double err = std::abs(sum - exact) / exact;
     std::printf("Duffy 2 x %d points: relative error %.2e\n", n, err);
@@ -133,11 +133,11 @@ TEST(DuffyRule, AsinhAngularVariableIntegratesOneOverRExactlyOnElongatedTriangle
   X.row(0) = p0.transpose(), X.row(1) = p1.transpose(), X.row(2) = p2.transpose();
   geo::Triangles T(1, 3);
   T << 0, 1, 2;
-  auto integrate = [&](const ReferenceRule& r) {
+  auto integrate = [&](const geo::TriangleRule& r) {
     double sum = 0;
     for (int k = 0; k < r.size(); ++k) {
       const SurfacePoint p = map_point(X, T, 1, 0, r.xi[k], r.eta[k]);
-      sum += r.W[k] * p.jac / (p.y - p0).norm();
+      sum += r.w[k] * p.jac / (p.y - p0).norm();
     }
     return std::abs(sum - exact) / exact;
   };
@@ -150,9 +150,9 @@ TEST(DuffyRule, AsinhAngularVariableIntegratesOneOverRExactlyOnElongatedTriangle
 
 TEST(DuffyRule, WeightsSumToTheReferenceAreaForVertexAndEdgeSingularities) {
   for (const auto& s : {std::pair{0.0, 0.0}, {1.0, 0.0}, {0.5, 0.5}, {0.0, 0.5}, {0.2, 0.3}}) {
-    const ReferenceRule r = duffy_rule(s.first, s.second, 3, 6);
+    const geo::TriangleRule r = duffy_rule(s.first, s.second, 3, 6);
     double sum = 0;
-    for (double w : r.W) sum += w;
+    for (double w : r.w) sum += w;
     EXPECT_NEAR(sum, 0.5, 1e-14);
   }
 }

@@ -13,6 +13,7 @@
 #include "fluid_solver/treecode/chebyshev.hpp"
 #include "fluid_test_support.hpp"
 #include "geometry/curved_geometry.hpp"
+#include "geometry/quadrature/dunavant.hpp"
 
 namespace capsim::fluid::testing {
 namespace {
@@ -61,7 +62,7 @@ geo::Points tree_single_layer(const geo::Mesh& m, const geo::Points& q, const Pr
   for (int i = 0; i < m.num_nodes(); ++i) nodes[i] = m.X.row(i).transpose();
   TreeQuadrature tq(d, layout, BimOptions{}.adaptive_tolerance, options, morton_order(nodes));
   const NearField nf =
-      build_near_field(d, m.X, NodeIncidence(m.T, m.num_nodes()), reference_dunavant(6), NearFieldOptions{});
+      build_near_field(d, m.X, geo::NodeIncidence(m.T, m.num_nodes()), geo::dunavant(6), NearFieldOptions{});
   return apply_single_layer(tq, nf, m.X, q);
 }
 

@@ -13,9 +13,9 @@ namespace {
 
 double factorial(int n) { return std::tgamma(n + 1.0); }
 
-// Mean of ξ^a η^b over the reference triangle (area 1/2): ∫ ξ^a η^b = a! b!/(a + b + 2)!, so
-// the mean, which is what a rule with Σ w = 1 returns, is twice that.
-double triangle_mean(int a, int b) { return 2.0 * factorial(a) * factorial(b) / factorial(a + b + 2); }
+// ∫ ξ^a η^b dξ dη over the reference triangle (area 1/2) = a! b!/(a + b + 2)!: what a rule in the
+// reference measure (triangle_rule.hpp, Σ w = 1/2) returns.
+double triangle_integral(int a, int b) { return factorial(a) * factorial(b) / factorial(a + b + 2); }
 
 double apply(const TriangleRule& r, int a, int b) {
   double s = 0;
@@ -39,7 +39,7 @@ TEST(Dunavant, PointCountsWeightsAndDomain) {
       EXPECT_LT(r.xi[k] + r.eta[k], 1.0);
       sum += r.w[k];
     }
-    EXPECT_NEAR(sum, 1.0, 1e-14);
+    EXPECT_NEAR(sum, 0.5, 1e-14);  // the reference triangle's area
   }
 }
 
@@ -48,11 +48,11 @@ TEST(Dunavant, ExactUpToDegreeAndNotBeyond) {
     const TriangleRule& r = dunavant(d);
     for (int n = 0; n <= d; ++n)
       for (int a = 0; a <= n; ++a)
-        EXPECT_NEAR(apply(r, a, n - a), triangle_mean(a, n - a), 1e-13)
+        EXPECT_NEAR(apply(r, a, n - a), triangle_integral(a, n - a), 1e-13)
             << "degree " << d << ", ξ^" << a << " η^" << n - a;
     double worst = 0;
     for (int a = 0; a <= d + 1; ++a)
-      worst = std::max(worst, std::abs(apply(r, a, d + 1 - a) - triangle_mean(a, d + 1 - a)));
+      worst = std::max(worst, std::abs(apply(r, a, d + 1 - a) - triangle_integral(a, d + 1 - a)));
     EXPECT_GT(worst, 1e-6) << "degree " << d << " rule is exact at degree " << d + 1;
   }
 }
