@@ -24,6 +24,49 @@ struct FluidService::Session {
 };
 
 namespace {
+using O = capsim::v1::FluidOptions;
+// One mapping per choice from its wire value to the kernel's (the values and spellings:
+// protocol/choices.hpp); DEFAULT_*: `server_default`, BimOptions' own. require_known_enums has
+// refused a number capsim.proto does not name.
+IterativeMethod kernel_method(O::Method m, IterativeMethod server_default) {
+  switch (m) {
+    case O::DEFAULT_METHOD:
+      return server_default;
+    case O::GMRES:
+      return IterativeMethod::kGmres;
+    case O::RELAXATION:
+      return IterativeMethod::kRelaxation;
+    default:
+      throw RequestError(E::BAD_ARGUMENT, "unknown fluid method " + std::to_string(m));
+  }
+}
+QuadratureMode kernel_quadrature(O::Quadrature q, QuadratureMode server_default) {
+  switch (q) {
+    case O::DEFAULT_QUADRATURE:
+      return server_default;
+    case O::FULL:
+      return QuadratureMode::kFull;
+    case O::ADAPTIVE:
+      return QuadratureMode::kAdaptive;
+    case O::TREE:
+      return QuadratureMode::kTree;
+    default:
+      throw RequestError(E::BAD_ARGUMENT, "unknown fluid quadrature " + std::to_string(q));
+  }
+}
+WallGeometry kernel_geometry(O::Geometry g, WallGeometry server_default) {
+  switch (g) {
+    case O::DEFAULT_GEOMETRY:
+      return server_default;
+    case O::CURVED:
+      return WallGeometry::kCurved;
+    case O::FLAT:
+      return WallGeometry::kFlat;
+    default:
+      throw RequestError(E::BAD_ARGUMENT, "unknown fluid geometry " + std::to_string(g));
+  }
+}
+
 // Bytes a cached session is accounted for in the session cache: its setup's wire size times
 // kSessionBytesPerSetupByte, the largest heap a session was seen to hold per setup byte after
 // its first evaluation (icosphere s = 3, 4, mallinfo2: 107 (λ = 1, full rule) to 313 (λ = 5, adaptive)).
@@ -71,13 +114,9 @@ Envelope FluidService::setup(const Envelope& request) {
     o.viscosity_ratio = lambda;
     o.threads = options_.threads;
     const auto& opt = s.options();
-    if (opt.method() == capsim::v1::FluidOptions::GMRES) o.method = IterativeMethod::kGmres;
-    if (opt.method() == capsim::v1::FluidOptions::RELAXATION) o.method = IterativeMethod::kRelaxation;
-    if (opt.quadrature() == capsim::v1::FluidOptions::FULL) o.quadrature = QuadratureMode::kFull;
-    if (opt.quadrature() == capsim::v1::FluidOptions::ADAPTIVE) o.quadrature = QuadratureMode::kAdaptive;
-    if (opt.quadrature() == capsim::v1::FluidOptions::TREE) o.quadrature = QuadratureMode::kTree;
-    if (opt.geometry() == capsim::v1::FluidOptions::FLAT) o.geometry = WallGeometry::kFlat;
-    if (opt.geometry() == capsim::v1::FluidOptions::CURVED) o.geometry = WallGeometry::kCurved;
+    o.method = kernel_method(opt.method(), o.method);
+    o.quadrature = kernel_quadrature(opt.quadrature(), o.quadrature);
+    o.geometry = kernel_geometry(opt.geometry(), o.geometry);
     if (opt.tolerance() != 0.0) o.tolerance = opt.tolerance();
     if (opt.max_iterations() != 0) o.max_iterations = static_cast<int>(opt.max_iterations());
     try {

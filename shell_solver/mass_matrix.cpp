@@ -151,6 +151,35 @@ Eigen::VectorXd assemble_voronoi_mass(const geo::Points& X, const geo::Triangles
   return m;
 }
 
+LoadSolver::LoadSolver(const geo::Triangles& T, int num_nodes, bool lumped, MassLumping lumping,
+                       const geo::TriangleRule* p2_rule, const std::string& owner)
+    : T_(T), lumped_(lumped), lumping_(lumping), p2_rule_(p2_rule) {
+  if (lumped_) return;
+  pattern_ = make_mass_pattern(T_, num_nodes);
+  const SparseStatus s = cholmod_.analyse(num_nodes, pattern_.col_ptr.data(), pattern_.row_ind.data());
+  if (!s.ok()) throw std::runtime_error(owner + ": " + s.message);
+}
+
+std::string LoadSolver::solve(const geo::Points& X, const geo::Points& F, geo::Points& q) {
+  if (lumped_) {
+    const Eigen::VectorXd ml =
+        lumping_ == MassLumping::kVoronoi ? assemble_voronoi_mass(X, T_) : assemble_lumped_mass(X, T_);
+    if (!(ml.minCoeff() > 0.0)) return "lumped mass has a non-positive node area";
+    q = F.array().colwise() / ml.array();
+  } else {
+    const std::vector<double> values = T_.cols() == 3 ? assemble_consistent_mass(pattern_, X, T_)
+                                                      : assemble_consistent_mass_p2(pattern_, X, T_, *p2_rule_);
+    const Eigen::MatrixXd rhs = F;  // column-major n×3
+    Eigen::MatrixXd solution;
+    SparseStatus s = cholmod_.factorize(values.data());
+    if (s.ok()) s = cholmod_.solve(rhs, solution);
+    if (!s.ok()) return "mass matrix solve failed: " + s.message;
+    q = solution;
+  }
+  if (!q.allFinite()) return "non-finite load";
+  return "";
+}
+
 Eigen::SparseMatrix<double> consistent_mass_matrix(const geo::Points& X, const geo::Triangles& T) {
   if (T.cols() == 6) {
     std::vector<Eigen::Triplet<double>> trip;

@@ -8,12 +8,21 @@
 
 #include <Eigen/Core>
 #include <Eigen/SparseCore>
+#include <string>
 #include <vector>
 
 #include "geometry/mesh.hpp"
 #include "geometry/quadrature/triangle_rule.hpp"
+#include "shell_solver/sparse/cholmod_solver.hpp"
 
 namespace capsim::wall {
+
+/// Diagonal mass used when MembraneOptions::lumped_mass is set.
+enum class MassLumping {
+  kRowSum,   ///< row sums of the consistent M: A_e/3 per vertex
+  kVoronoi,  ///< mixed Voronoi areas (Meyer et al. 2003); on a mesh inscribed in a sphere the
+             ///< normal load of an inflation is then exact (cotangent identity)
+};
 
 /// Upper-triangle CSC pattern of the mass matrix of a mesh with k = 3 or 6 nodes per element,
 /// and per element the value slot of each local pair (a, b): slots[k²·e + k·a + b] (symmetric).
@@ -49,6 +58,29 @@ Eigen::VectorXd assemble_lumped_mass(const geo::Points& X, const geo::Triangles&
 /// triangle gives each vertex its circumcentric (Voronoi) part, (|PR|² cot Q + |PQ|² cot R)/8;
 /// an obtuse one gives A/2 to the obtuse vertex and A/4 to the others. Σ = area. #nodes.
 Eigen::VectorXd assemble_voronoi_mass(const geo::Points& X, const geo::Triangles& T);
+
+/// The load solve of a wall, M(x) q = F (the membrane's Eq. 2.19, the shell's Eq. 3.18a), on a
+/// fixed topology: a diagonal M (lumped, P1 only) divides F row by row; the consistent one is
+/// assembled on the current surface and factorised by CHOLMOD on a pattern analysed once, here.
+/// Not thread-safe: its owner serialises the calls.
+class LoadSolver {
+ public:
+  /// T: #elements×3 (P1) or ×6 (P2: consistent mass only, integrated by `p2_rule`, which must
+  /// outlive the solver). Throws std::runtime_error "`owner`: ..." when the analysis fails.
+  LoadSolver(const geo::Triangles& T, int num_nodes, bool lumped, MassLumping lumping, const geo::TriangleRule* p2_rule,
+             const std::string& owner);
+  /// q (#nodes×3) of M(X) q = F; returns "" or the numerical failure (a non-positive lumped node
+  /// area, a failed factorisation or solve, a non-finite load).
+  std::string solve(const geo::Points& X, const geo::Points& F, geo::Points& q);
+
+ private:
+  geo::Triangles T_;
+  bool lumped_;
+  MassLumping lumping_;
+  const geo::TriangleRule* p2_rule_;
+  MassPattern pattern_;
+  CholmodSolver cholmod_;
+};
 
 /// The consistent mass as a full symmetric Eigen matrix (tests, diagnostics): P1 for 3-column
 /// T, P2 (Dunavant degree 6) for 6-column T.

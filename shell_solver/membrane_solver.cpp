@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -56,9 +57,8 @@ struct MembraneSolver::Impl {
   std::vector<P2Reference> refs2;  // order 2
   const geo::TriangleRule* rule = nullptr;
   geo::NodeIncidence incidence;  // in element order: fixed-order gathers
-  MassPattern pattern;
   mutable std::mutex mutex;
-  mutable CholmodSolver cholmod;
+  mutable std::optional<LoadSolver> load;  // M q = F, under `mutex`
 };
 
 MembraneSolver::MembraneSolver(const geo::Mesh& reference, const MembraneOptions& options)
@@ -105,11 +105,7 @@ MembraneSolver::MembraneSolver(const geo::Mesh& reference, const MembraneOptions
   for (int i = 0; i < m.n; ++i)  // a node no element uses has no mass
     if (m.incidence.count(i) == 0)
       throw std::invalid_argument("MembraneSolver: node " + std::to_string(i) + " belongs to no element");
-  if (!options.lumped_mass) {
-    m.pattern = make_mass_pattern(m.T, m.n);
-    const SparseStatus s = m.cholmod.analyse(m.n, m.pattern.col_ptr.data(), m.pattern.row_ind.data());
-    if (!s.ok()) throw std::runtime_error("MembraneSolver: " + s.message);
-  }
+  m.load.emplace(m.T, m.n, options.lumped_mass, options.lumping, m.rule, "MembraneSolver");
 }
 
 MembraneSolver::~MembraneSolver() = default;
@@ -197,23 +193,8 @@ MembraneResult MembraneSolver::evaluate(const geo::Points& X) const {
     }
   }
 
-  if (m.options.lumped_mass) {
-    const Eigen::VectorXd ml =
-        m.options.lumping == MassLumping::kVoronoi ? assemble_voronoi_mass(X, m.T) : assemble_lumped_mass(X, m.T);
-    if (!(ml.minCoeff() > 0.0)) return fail("lumped mass has a non-positive node area");
-    r.load = r.internal_force.array().colwise() / ml.array();
-  } else {
-    const std::vector<double> values = m.order == 1 ? assemble_consistent_mass(m.pattern, X, m.T)
-                                                    : assemble_consistent_mass_p2(m.pattern, X, m.T, *m.rule);
-    const Eigen::MatrixXd rhs = r.internal_force;  // column-major n×3
-    Eigen::MatrixXd q;
-    std::lock_guard<std::mutex> lock(m.mutex);
-    SparseStatus s = m.cholmod.factorize(values.data());
-    if (s.ok()) s = m.cholmod.solve(rhs, q);
-    if (!s.ok()) return fail("mass matrix solve failed: " + s.message);
-    r.load = q;
-  }
-  if (!r.load.allFinite()) return fail("non-finite load");
+  std::lock_guard<std::mutex> lock(m.mutex);
+  if (const std::string err = m.load->solve(X, r.internal_force, r.load); !err.empty()) return fail(err);
   return r;
 }
 

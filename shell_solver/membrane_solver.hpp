@@ -11,15 +11,9 @@
 
 #include "geometry/mesh.hpp"
 #include "shell_solver/laws/law.hpp"
+#include "shell_solver/mass_matrix.hpp"  // MassLumping
 
 namespace capsim::wall {
-
-/// Diagonal mass used when MembraneOptions::lumped_mass is set.
-enum class MassLumping {
-  kRowSum,   ///< row sums of the consistent M: A_e/3 per vertex
-  kVoronoi,  ///< mixed Voronoi areas (Meyer et al. 2003); on a mesh inscribed in a sphere the
-             ///< normal load of an inflation is then exact (cotangent identity)
-};
 
 struct MembraneOptions {
   Law law = Law::kNeoHookean;

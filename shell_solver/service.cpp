@@ -62,6 +62,47 @@ void check_wall(const W& w) {
   if (w.model() == W::SHELL && !(w.poisson() >= 0 && w.poisson() <= 0.5))
     bad("wall.poisson must be in [0, 0.5] for a shell, got " + std::to_string(w.poisson()));
 }
+// One mapping per choice from its wire value to the kernel's (the values and spellings:
+// protocol/choices.hpp); require_known_enums has refused a number capsim.proto does not name.
+Law kernel_law(W::Law law) {
+  switch (law) {
+    case W::NEO_HOOKEAN:
+      return Law::kNeoHookean;
+    case W::SKALAK:
+      return Law::kSkalak;
+    case W::HOOKE:
+      return Law::kHooke;
+    default:
+      throw RequestError(E::BAD_ARGUMENT, "unknown wall law " + std::to_string(law));
+  }
+}
+/// The mass matrix of the load solve: the consistent one or a diagonal.
+void set_mass(capsim::v1::MassMatrix mass, MembraneOptions& o) {
+  switch (mass) {
+    case capsim::v1::CONSISTENT:
+      o.lumped_mass = false;
+      return;
+    case capsim::v1::ROW_SUM:
+      o.lumped_mass = true, o.lumping = MassLumping::kRowSum;
+      return;
+    case capsim::v1::VORONOI:
+      o.lumped_mass = true, o.lumping = MassLumping::kVoronoi;
+      return;
+    default:
+      throw RequestError(E::BAD_ARGUMENT, "unknown mass matrix " + std::to_string(mass));
+  }
+}
+/// The options of the membrane of a finite-element wall: a membrane wall's, or a shell's mid-surface.
+MembraneOptions membrane_options(const capsim::v1::ShellSetup& s) {
+  MembraneOptions o;
+  o.law = kernel_law(s.wall().law());
+  o.shear_modulus = 1.0 / s.wall().capillary();  // G_s = 1/Ca_s
+  o.skalak_c = s.wall().skalak_c();
+  o.poisson = s.wall().poisson();
+  set_mass(s.mass(), o);
+  return o;
+}
+
 // Bytes a cached session is accounted for in the session cache: its setup's wire size times
 // kSessionBytesPerSetupByte, the largest heap a session was seen to hold per setup byte after
 // its first evaluation (icosphere s = 3, 4, mallinfo2: 23 (membrane) to 139 (MITC3 shell)).
@@ -84,41 +125,22 @@ Envelope WallService::setup(const Envelope& request) {
       break;
     case capsim::v1::ZERO_LOAD:
       break;
-    case capsim::v1::FINITE_ELEMENT: {
-      const Law law = s.wall().law() == W::SKALAK  ? Law::kSkalak
-                      : s.wall().law() == W::HOOKE ? Law::kHooke
-                                                   : Law::kNeoHookean;
-      if (s.wall().model() == W::SHELL) {
-        ShellWallOptions o;
-        o.law = law;
-        o.shear_modulus = Gs;
-        o.skalak_c = s.wall().skalak_c();
-        o.poisson = s.wall().poisson();
-        o.thickness = s.wall().thickness();
-        o.lumped_mass = s.mass() != capsim::v1::CONSISTENT;
-        o.lumping = s.mass() == capsim::v1::VORONOI ? MassLumping::kVoronoi : MassLumping::kRowSum;
-        try {
-          session->shell.emplace(session->mesh, o);
-        } catch (const std::invalid_argument& e) {
-          throw RequestError(E::BAD_ARGUMENT, e.what());
-        }
-        break;
-      }
-      MembraneOptions o;
-      o.law = law;
-      o.shear_modulus = Gs;
-      o.skalak_c = s.wall().skalak_c();
-      o.poisson = s.wall().poisson();
-      o.lumped_mass = s.mass() != capsim::v1::CONSISTENT;
-      o.lumping = s.mass() == capsim::v1::VORONOI ? MassLumping::kVoronoi : MassLumping::kRowSum;
+    case capsim::v1::FINITE_ELEMENT:
       try {
-        o.validate();
-        session->membrane.emplace(session->mesh, o);
+        if (s.wall().model() == W::SHELL) {
+          ShellWallOptions o;
+          static_cast<MembraneOptions&>(o) = membrane_options(s);  // the mid-surface's
+          o.thickness = s.wall().thickness();
+          session->shell.emplace(session->mesh, o);
+        } else {
+          const MembraneOptions o = membrane_options(s);
+          o.validate();
+          session->membrane.emplace(session->mesh, o);
+        }
       } catch (const std::invalid_argument& e) {
         throw RequestError(E::BAD_ARGUMENT, e.what());
       }
       break;
-    }
     default:
       throw RequestError(E::BAD_ARGUMENT, "unknown wall physics " + std::to_string(s.physics()));
   }

@@ -58,9 +58,8 @@ struct ShellWallSolver::Impl {
   std::vector<Mitc3BendingReference> ref;  // per element reference quantities
   Mitc3Material material;
   std::optional<MembraneSolver> membrane;
-  MassPattern pattern;
   mutable std::mutex mutex;
-  mutable CholmodSolver mass_solver;
+  mutable std::optional<LoadSolver> load;  // M q = R_s, under `mutex`
   mutable std::optional<RotationTangent> rotations;
   mutable std::vector<Mitc3RotationResponse> responses;  // per element, reused by every call
 };
@@ -77,12 +76,9 @@ ShellWallSolver::ShellWallSolver(const geo::Mesh& reference, const ShellWallOpti
   m.n = reference.num_nodes();
   m.X = reference.X;
   // The membrane elements give ∂W_m/∂x and the tensions; their (lumped) load is not used.
-  MembraneOptions mo;
-  mo.law = options.law;
-  mo.shear_modulus = options.shear_modulus;
-  mo.skalak_c = options.skalak_c;
-  mo.poisson = options.poisson;
+  MembraneOptions mo = options;
   mo.lumped_mass = true;
+  mo.lumping = MassLumping::kRowSum;
   m.membrane.emplace(reference, mo);  // validates indices and node use
   // Bulk material of the wall (docs/architecture.md): h = α, G = G_s/α, E = 2G(1+ν).
   m.material.thickness = options.thickness;
@@ -105,11 +101,7 @@ ShellWallSolver::ShellWallSolver(const geo::Mesh& reference, const ShellWallOpti
   }
   m.rotations.emplace(m.T, m.n);
   m.responses.resize(ne);
-  if (!options.lumped_mass) {
-    m.pattern = make_mass_pattern(m.T, m.n);
-    const SparseStatus s = m.mass_solver.analyse(m.n, m.pattern.col_ptr.data(), m.pattern.row_ind.data());
-    if (!s.ok()) throw std::runtime_error("ShellWallSolver: " + s.message);
-  }
+  m.load.emplace(m.T, m.n, options.lumped_mass, options.lumping, nullptr, "ShellWallSolver");
 }
 
 ShellWallSolver::~ShellWallSolver() = default;
@@ -261,21 +253,7 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
   r.directors.resize(m.n, 3);
   for (int i = 0; i < m.n; ++i) r.directors.row(i) = frames[i].vn.transpose();
 
-  if (m.options.lumped_mass) {
-    const Eigen::VectorXd ml =
-        m.options.lumping == MassLumping::kVoronoi ? assemble_voronoi_mass(x, m.T) : assemble_lumped_mass(x, m.T);
-    if (!(ml.minCoeff() > 0.0)) return fail("lumped mass has a non-positive node area");
-    r.load = r.internal_force.array().colwise() / ml.array();
-  } else {
-    const std::vector<double> values = assemble_consistent_mass(m.pattern, x, m.T);
-    const Eigen::MatrixXd rhs = r.internal_force;
-    Eigen::MatrixXd q;
-    SparseStatus s = m.mass_solver.factorize(values.data());
-    if (s.ok()) s = m.mass_solver.solve(rhs, q);
-    if (!s.ok()) return fail("mass matrix solve failed: " + s.message);
-    r.load = q;
-  }
-  if (!r.load.allFinite()) return fail("non-finite load");
+  if (const std::string err = m.load->solve(x, r.internal_force, r.load); !err.empty()) return fail(err);
   return r;
 }
 

@@ -28,16 +28,13 @@
 
 namespace capsim::wall {
 
-struct ShellWallOptions {
-  Law law = Law::kNeoHookean;  ///< membrane law of the mid-surface (Eq. 2.53)
-  double shear_modulus = 1.0;  ///< G_s = 1/Ca_s
-  double skalak_c = 1.0;       ///< C (Skalak), > −1/2
-  double poisson = 0.5;        ///< ν of the bending/shear Hooke part, in [0, 0.5]; also ν_s of
-                               ///< the generalized Hooke membrane law ((α ℓ) C0 = ∂²w_s/∂γ², Eq. 2.53)
-  double thickness = 0.01;     ///< α = h/ℓ > 0
-  double shear_factor = 1.0;   ///< k in D0 = 4 k G A^{αλ}; the seed's Eq. 2.49 has k = 1
-  bool lumped_mass = false;    ///< diagonal M instead of the consistent one
-  MassLumping lumping = MassLumping::kRowSum;
+/// The membrane's options (MembraneOptions) are the mid-surface's: law (Eq. 2.53), shear_modulus
+/// G_s = 1/Ca_s, skalak_c, the load's mass (lumped_mass, lumping; quadrature_degree is for P2
+/// meshes and unused here); poisson is ν of the bending/shear Hooke part, in [0, 0.5], and also
+/// ν_s of the generalized Hooke membrane law ((α ℓ) C0 = ∂²w_s/∂γ², Eq. 2.53). The shell adds:
+struct ShellWallOptions : MembraneOptions {
+  double thickness = 0.01;    ///< α = h/ℓ > 0
+  double shear_factor = 1.0;  ///< k in D0 = 4 k G A^{αλ}; the seed's Eq. 2.49 has k = 1
   /// Newton stops once the applied increment has ‖Δθ‖∞ ≤ tolerance (Eq. 3.22, seed: 1e-7); by
   /// the quadratic convergence the rotations left are then O(tolerance²) off.
   double tolerance = 1e-8;

@@ -19,17 +19,6 @@ constexpr int kNd = 17;
 using Row = Eigen::Matrix<double, 1, kNd>;
 using Du = Eigen::Matrix<double, 3, kNd>;
 
-// The MITC3 tying points of the transverse shear (Lee & Bathe 2004), one table for the linear,
-// the nonlinear and the bending-reference evaluations: covariant e_it (i = 0: r, 1: s) at
-// (r, s): T1 = e_rt(½,0), T2 = e_st(0,½), T3 = e_st(½,½), T4 = e_rt(½,½). Tied strains:
-// ẽ_rt = T1 + c s, ẽ_st = T2 − c r with c = T2 − T1 − T3 + T4 (constant tangential shear
-// along each edge; for the mid-surface, Eq. 2.48: e_α3 = ζ_α, no ξ³ dependence).
-struct TyingPoint {
-  double r, s;
-  int i;
-};
-constexpr TyingPoint kTying[4] = {{0.5, 0.0, 0}, {0.0, 0.5, 1}, {0.5, 0.5, 1}, {0.5, 0.5, 0}};
-
 // Shape function derivatives: h0 = 1 − r − s, h1 = r, h2 = s.
 constexpr double kDr[3] = {-1.0, 1.0, 0.0};
 constexpr double kDs[3] = {-1.0, 0.0, 1.0};
@@ -95,7 +84,7 @@ Row covariant(const Point& p, int i, int j) {
 
 // Assumed covariant transverse shear rows (ẽ_rt, ẽ_st) at (r, s) and thickness coordinate t.
 struct TiedShear {
-  // MITC3: the tying points kTying, ẽ_rt = T1 + c s, ẽ_st = T2 − c r.
+  // MITC3: the tying points kMitc3Tying (mitc3.hpp), ẽ_rt = T1 + c s, ẽ_st = T2 − c r.
   Row ert1, est2, c;
   // MITC3+ (Lee, Lee & Bathe 2014, Eq. 11–12): points A (1/6, 2/3), B (2/3, 1/6), C (1/6, 1/6)
   // and D, E, F at distance d = 1e-4 around the centroid for the correction ĉ.
@@ -104,10 +93,10 @@ struct TiedShear {
   void make(const Mitc3Geometry& e, const Bubble& bub, double h, double t) {
     plus = bub.on;
     if (!plus) {
-      ert1 = covariant(evaluate_point(e, bub, h, kTying[0].r, kTying[0].s, t), kTying[0].i, 2);
-      est2 = covariant(evaluate_point(e, bub, h, kTying[1].r, kTying[1].s, t), kTying[1].i, 2);
-      const Point p3 = evaluate_point(e, bub, h, kTying[2].r, kTying[2].s, t);  // T3 and T4 share the point
-      c = est2 - ert1 - covariant(p3, kTying[2].i, 2) + covariant(p3, kTying[3].i, 2);
+      ert1 = covariant(evaluate_point(e, bub, h, kMitc3Tying[0].r, kMitc3Tying[0].s, t), kMitc3Tying[0].i, 2);
+      est2 = covariant(evaluate_point(e, bub, h, kMitc3Tying[1].r, kMitc3Tying[1].s, t), kMitc3Tying[1].i, 2);
+      const Point p3 = evaluate_point(e, bub, h, kMitc3Tying[2].r, kMitc3Tying[2].s, t);  // T3 and T4 share the point
+      c = est2 - ert1 - covariant(p3, kMitc3Tying[2].i, 2) + covariant(p3, kMitc3Tying[3].i, 2);
       return;
     }
     constexpr double d = 1.0e-4;
@@ -359,8 +348,8 @@ Mitc3NonlinearResponse mitc3_nonlinear(const Mitc3Geometry& ref, const Mitc3Geom
   for (int k = 0; k < line.size(); ++k) {
     const double t = 2.0 * line.x[k] - 1.0;
     const double wt = 2.0 * line.w[k];
-    // MITC3 tying (kTying), as in the linear element.
-    auto tied = [&](int k) { return strain_at(kTying[k].r, kTying[k].s, t, kTying[k].i, 2); };
+    // MITC3 tying (kMitc3Tying), as in the linear element.
+    auto tied = [&](int k) { return strain_at(kMitc3Tying[k].r, kMitc3Tying[k].s, t, kMitc3Tying[k].i, 2); };
     const Strain ert1 = tied(0), est2 = tied(1);
     const Strain cc = est2 - ert1 - tied(2) + tied(3);
     for (int q = 0; q < tri.size(); ++q) {
@@ -503,8 +492,8 @@ Mitc3BendingReference mitc3_bending_reference(const Mitc3Geometry& ref, double h
   Mitc3BendingReference out;
   out.thickness = h;
   for (int k = 0; k < 4; ++k) {
-    const Point p = evaluate_point(ref, none, h, kTying[k].r, kTying[k].s, 0.0);
-    out.tying[k] = p.g[kTying[k].i].dot(p.g[2]);
+    const Point p = evaluate_point(ref, none, h, kMitc3Tying[k].r, kMitc3Tying[k].s, 0.0);
+    out.tying[k] = p.g[kMitc3Tying[k].i].dot(p.g[2]);
   }
   const geo::TriangleRule& tri = geo::dunavant(2);
   for (int q = 0; q < 3; ++q) {
@@ -587,8 +576,8 @@ void mitc3_bending_shear(const Mitc3BendingReference& ref, const Mitc3Geometry& 
   Point tcur[4];
   Linear tying[4];
   for (int k = 0; k < 4; ++k) {
-    tcur[k] = evaluate_point(cur, none, h, kTying[k].r, kTying[k].s, 0.0);
-    tying[k] = gl_first(tcur[k], ref.tying[k], kTying[k].i, 2);
+    tcur[k] = evaluate_point(cur, none, h, kMitc3Tying[k].r, kMitc3Tying[k].s, 0.0);
+    tying[k] = gl_first(tcur[k], ref.tying[k], kMitc3Tying[k].i, 2);
   }
   double lam_tying[4] = {0.0, 0.0, 0.0, 0.0};
 
@@ -646,9 +635,11 @@ void mitc3_bending_shear(const Mitc3BendingReference& ref, const Mitc3Geometry& 
   if (tangent == Mitc3Tangent::kNone) return;
   for (int k = 0; k < 4; ++k) {
     if (rot_only)
-      add_rotation_hessian(H6, lam_tying[k], tcur[k], cur, h, kTying[k].r, kTying[k].s, 0.0, kTying[k].i, 2);
+      add_rotation_hessian(H6, lam_tying[k], tcur[k], cur, h, kMitc3Tying[k].r, kMitc3Tying[k].s, 0.0, kMitc3Tying[k].i,
+                           2);
     else
-      add_gl_hessian(out.hessian, lam_tying[k], tcur[k], cur, h, kTying[k].r, kTying[k].s, 0.0, kTying[k].i, 2);
+      add_gl_hessian(out.hessian, lam_tying[k], tcur[k], cur, h, kMitc3Tying[k].r, kMitc3Tying[k].s, 0.0,
+                     kMitc3Tying[k].i, 2);
   }
   if (rot_only) {
     H6 = 0.5 * (H6 + H6.transpose());

@@ -107,6 +107,18 @@ enum class Mitc3Tangent { kFull, kRotations, kNone };
 Mitc3NonlinearResponse mitc3_bending_shear(const Mitc3Geometry& reference, const Mitc3Geometry& current,
                                            const Mitc3Material& m, Mitc3Tangent tangent = Mitc3Tangent::kFull);
 
+/// The MITC3 tying points of the transverse shear (Lee & Bathe 2004), one table for the linear,
+/// the nonlinear, the bending-reference and the closed-form rotation evaluations (mitc3.cpp,
+/// mitc3_rotations.cpp): covariant e_it (i = 0: r, 1: s) at (r, s): T1 = e_rt(½,0),
+/// T2 = e_st(0,½), T3 = e_st(½,½), T4 = e_rt(½,½). Tied strains: ẽ_rt = T1 + c s, ẽ_st = T2 − c r
+/// with c = T2 − T1 − T3 + T4 (constant tangential shear along each edge; for the mid-surface,
+/// Eq. 2.48: e_α3 = ζ_α, no ξ³ dependence).
+struct Mitc3TyingPoint {
+  double r, s;
+  int i;
+};
+inline constexpr Mitc3TyingPoint kMitc3Tying[4] = {{0.5, 0.0, 0}, {0.0, 0.5, 1}, {0.5, 0.5, 1}, {0.5, 0.5, 0}};
+
 /// What mitc3_bending_shear needs of the reference element, computed once per element and
 /// thickness: Gauss weights (mid-surface area), the maps from the covariant bending and tying
 /// strains to the local Cartesian ones (A^{αβ}), and the reference metric at faces and tying points.

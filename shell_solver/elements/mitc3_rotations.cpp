@@ -11,12 +11,6 @@ using Row15 = Eigen::Matrix<double, 1, 15>;
 // ∂g_α/∂x_a = kD[α][a] (shape derivatives of h0 = 1 − r − s, h1 = r, h2 = s).
 constexpr double kD[2][3] = {{-1.0, 1.0, 0.0}, {-1.0, 0.0, 1.0}};
 constexpr int kComp[3][2] = {{0, 0}, {1, 1}, {0, 1}};  // bending components rr, ss, rs
-// MITC3 tying points (Lee & Bathe 2004), as in mitc3.cpp: e_αt at (r, s), α = i.
-struct Tying {
-  double r, s;
-  int i;
-};
-constexpr Tying kTying[4] = {{0.5, 0.0, 0}, {0.0, 0.5, 1}, {0.5, 0.5, 1}, {0.5, 0.5, 0}};
 
 // A strain of the element: value (less its reference part), variation on the 15 DOFs, and the
 // diagonal of its second variation on the rotations of each node (the same for α and β).
@@ -50,7 +44,7 @@ Strain bending(const V3 (&a)[2], const V3 (&b)[2], const Mitc3Geometry& cur, dou
 // Tied shear e_it = ½(a_i·g_t − G_it) at tying point k, g_t = (h/2) Σ h_a V_a: ∂/∂x_a =
 // ½ kD_i g_t, ∂/∂θ_a = ½ (h/2) h_a a_i·P_a, ∂²/∂θ_a² = −½ (h/2) h_a a_i·V_a.
 Strain tying(const V3 (&a)[2], const Mitc3Geometry& cur, double h, double reference, int k) {
-  const Tying& p = kTying[k];
+  const Mitc3TyingPoint& p = kMitc3Tying[k];
   const double sh[3] = {1.0 - p.r - p.s, p.r, p.s};
   const V3 gt = 0.5 * h * (sh[0] * cur.frame[0].vn + sh[1] * cur.frame[1].vn + sh[2] * cur.frame[2].vn);
   const V3& ai = a[p.i];

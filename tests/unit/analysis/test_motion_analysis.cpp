@@ -14,7 +14,7 @@
 using namespace capsim::analysis;
 
 namespace {
-constexpr double kPi = std::numbers::pi, kDeg = kPi / 180.0;
+constexpr double kDeg = std::numbers::pi / 180.0;
 
 /// A synthetic history: the axis direction, the apex angle ξ and the marker's in-plane angle
 /// (degrees, about the centroid) as functions of t.
@@ -43,7 +43,7 @@ MotionSeries sample(const Motion& m, double t_end, double dt = 0.05) {
     s.marker_angle_deg.push_back(std::remainder(m.marker(t), 360.0));  // as atan2 writes it
     s.Dxy.push_back(m.Dxy(t));
     s.D13.push_back(i == 0 ? m.D13_0 : 0.3);
-    s.energy.push_back(0.1 + 0.01 * std::cos(4 * kPi * t / 12.0));
+    s.energy.push_back(0.1 + 0.01 * std::cos(4 * std::numbers::pi * t / 12.0));
     s.D12.push_back(0.3), s.D23.push_back(0.05), s.Lz.push_back(0.8);
   }
   return s;
@@ -54,7 +54,8 @@ MotionSeries sample(const Motion& m, double t_end, double dt = 0.05) {
 /// Written φ = 90° − χ with tan χ = r tan(ωt), χ continuous (it equals ωt at multiples of π/2).
 double jeffery_phi_deg(double t, double r) {
   const double u = t / (r + 1 / r);
-  const double chi = std::atan2(r * std::sin(u), std::cos(u)) + 2 * kPi * std::round(u / (2 * kPi));
+  const double chi =
+      std::atan2(r * std::sin(u), std::cos(u)) + 2 * std::numbers::pi * std::round(u / (2 * std::numbers::pi));
   return 90.0 - chi / kDeg;
 }
 
@@ -69,7 +70,7 @@ std::string regime_of(const Motion& m, double t_end) { return analyze_motion(sam
 }  // namespace
 
 TEST(MotionAnalysis, MarkerPeriodOfAJefferyRotation) {
-  const double r = 2, T = 2 * kPi * (r + 1 / r);
+  const double r = 2, T = 2 * std::numbers::pi * (r + 1 / r);
   const MotionAnalysis a = analyze_motion(sample(tumbling(r), 3.2 * T));
   EXPECT_EQ(a.period_source, "marker");
   EXPECT_EQ(a.marker_turns, 3);
@@ -83,7 +84,7 @@ TEST(MotionAnalysis, MarkerPeriodOfAJefferyRotation) {
 TEST(MotionAnalysis, PeriodFallsBackToZetaWhenTheMarkerDoesNotTurn) {
   Motion m;
   m.marker = [](double t) { return 20.0 * std::sin(t); };  // oscillates, never a full turn
-  m.zeta = [](double t) { return 60.0 + 10.0 * std::sin(2 * kPi * t / 7.0); };
+  m.zeta = [](double t) { return 60.0 + 10.0 * std::sin(2 * std::numbers::pi * t / 7.0); };
   const MotionAnalysis a = analyze_motion(sample(m, 70));
   EXPECT_EQ(a.marker_turns, 0);
   EXPECT_EQ(a.period_source, "zeta");
@@ -97,7 +98,7 @@ TEST(MotionAnalysis, MovingAverageRemovesAFullPeriodOscillation) {
   std::vector<double> t, x;
   for (int i = 0; i <= 600; ++i) {
     t.push_back(0.05 * i);
-    x.push_back(2 + 0.1 * t.back() + std::sin(2 * kPi * t.back() / 6.0));
+    x.push_back(2 + 0.1 * t.back() + std::sin(2 * std::numbers::pi * t.back() / 6.0));
   }
   const std::vector<double> m = centred_moving_average(t, x, 6.0);
   for (size_t i = 0; i < t.size(); ++i) {
@@ -128,9 +129,9 @@ TEST(MotionAnalysis, ConvergenceTimeOfAnOscillatingDecayUsesThePeriodAverage) {
   const double tau0 = 20, T = 12;
   Motion m;
   m.marker = [T](double t) { return -360.0 * t / T; };
-  m.zeta = [&](double t) { return 80 - 35 * std::exp(-t / tau0) + 5 * std::sin(2 * kPi * t / T); };
-  m.xi = [&](double t) { return 60 - 15 * std::exp(-t / (2 * tau0)) + 5 * std::sin(2 * kPi * t / T); };
-  m.in_plane = [T](double t) { return 30 + 10 * std::sin(2 * kPi * t / T); };
+  m.zeta = [&](double t) { return 80 - 35 * std::exp(-t / tau0) + 5 * std::sin(2 * std::numbers::pi * t / T); };
+  m.xi = [&](double t) { return 60 - 15 * std::exp(-t / (2 * tau0)) + 5 * std::sin(2 * std::numbers::pi * t / T); };
+  m.in_plane = [T](double t) { return 30 + 10 * std::sin(2 * std::numbers::pi * t / T); };
   const MotionSeries s = sample(m, 400);
   const MotionAnalysis a = analyze_motion(s);
   EXPECT_EQ(a.regime, "wobbling") << a.reason;
@@ -154,7 +155,7 @@ TEST(MotionAnalysis, RegimesOfSyntheticHistories) {
   EXPECT_EQ(regime_of(tumbling(2), 60), "tumbling");
 
   Motion swinging = base;  // axis and apex in the shear plane, axis oscillating about 25°
-  swinging.in_plane = [T](double t) { return 25 + 8 * std::sin(4 * kPi * t / T); };
+  swinging.in_plane = [T](double t) { return 25 + 8 * std::sin(4 * std::numbers::pi * t / T); };
   EXPECT_EQ(regime_of(swinging, 60), "swinging");
 
   Motion rolling = base;  // prolate, long axis on the vorticity axis, apex stays there
@@ -169,16 +170,18 @@ TEST(MotionAnalysis, RegimesOfSyntheticHistories) {
   EXPECT_EQ(regime_of(oblate_rolling, 60), "rolling");
 
   Motion wobbling = base;  // axis precesses about e_z (turns with the body), ζ between 27° and 43°
-  wobbling.zeta = [T](double t) { return 35 + 8 * std::sin(4 * kPi * t / T); };
+  wobbling.zeta = [T](double t) { return 35 + 8 * std::sin(4 * std::numbers::pi * t / T); };
   wobbling.in_plane = [T](double t) { return -360.0 * t / T; };
-  wobbling.xi = [T](double t) { return 38 + 8 * std::sin(4 * kPi * t / T); };
+  wobbling.xi = [T](double t) { return 38 + 8 * std::sin(4 * std::numbers::pi * t / T); };
   EXPECT_EQ(regime_of(wobbling, 60), "wobbling");
 
   Motion osc = base;  // axis oscillates about the shear plane and about 30° in it; membrane turns
-  osc.zeta = [T](double t) { return 75 + 15 * std::sin(4 * kPi * t / T); };                    // 90° at t = T/8 + kT/2
-  osc.side = [T](double t) { return std::sin(2 * kPi * (t - T / 8) / T) >= 0 ? 1.0 : -1.0; };  // crosses there
-  osc.in_plane = [T](double t) { return 30 + 10 * std::sin(2 * kPi * t / T); };
-  osc.xi = [T](double t) { return 50 + 20 * std::sin(2 * kPi * t / T); };
+  osc.zeta = [T](double t) { return 75 + 15 * std::sin(4 * std::numbers::pi * t / T); };  // 90° at t = T/8 + kT/2
+  osc.side = [T](double t) {
+    return std::sin(2 * std::numbers::pi * (t - T / 8) / T) >= 0 ? 1.0 : -1.0;
+  };  // crosses there
+  osc.in_plane = [T](double t) { return 30 + 10 * std::sin(2 * std::numbers::pi * t / T); };
+  osc.xi = [T](double t) { return 50 + 20 * std::sin(2 * std::numbers::pi * t / T); };
   EXPECT_EQ(regime_of(osc, 60), "oscillating-swinging");
   Motion touching = osc;  // the same ζ(t), but the tip comes back on the side it came from
   touching.side = [](double) { return 1.0; };
@@ -188,19 +191,19 @@ TEST(MotionAnalysis, RegimesOfSyntheticHistories) {
   // axis' in-plane direction within ±7°): capsim's C2SK at Ca_s = 0.9, ζ0 = 45° (P1, s = 3).
   // The seed's ζ_max < 90° (Fig. 6.10a): wobbling, although the axis does not turn.
   Motion offset_loop = base;
-  offset_loop.zeta = [T](double t) { return 45.5 + 20.5 * std::sin(2 * kPi * t / T); };
-  offset_loop.in_plane = [T](double t) { return -160 + 7 * std::cos(2 * kPi * t / T); };
-  offset_loop.xi = [T](double t) { return 41 + 12 * std::sin(2 * kPi * t / T); };
+  offset_loop.zeta = [T](double t) { return 45.5 + 20.5 * std::sin(2 * std::numbers::pi * t / T); };
+  offset_loop.in_plane = [T](double t) { return -160 + 7 * std::cos(2 * std::numbers::pi * t / T); };
+  offset_loop.xi = [T](double t) { return 41 + 12 * std::sin(2 * std::numbers::pi * t / T); };
   EXPECT_EQ(regime_of(offset_loop, 60), "wobbling");
 
   // Seed §7.3.1's oblate "wobbling" at Ca_s = 0.9 (M3 a little off the plane, A3 precessing at
   // 44° ± 12°): chapter 6's oscillating-swinging, the name this analysis uses.
   Motion ch7 = base;
-  ch7.zeta = [T](double t) { return 88 + 2 * std::sin(4 * kPi * t / T); };
-  ch7.in_plane = [T](double t) { return 20 + 8 * std::sin(4 * kPi * t / T); };
-  ch7.xi = [T](double t) { return 44 + 12 * std::sin(2 * kPi * t / T); };
+  ch7.zeta = [T](double t) { return 88 + 2 * std::sin(4 * std::numbers::pi * t / T); };
+  ch7.in_plane = [T](double t) { return 20 + 8 * std::sin(4 * std::numbers::pi * t / T); };
+  ch7.xi = [T](double t) { return 44 + 12 * std::sin(2 * std::numbers::pi * t / T); };
   ch7.side = [T](double t) {
-    return std::sin(2 * kPi * (t - T / 8) / T) >= 0 ? 1.0 : -1.0;
+    return std::sin(2 * std::numbers::pi * (t - T / 8) / T) >= 0 ? 1.0 : -1.0;
   };  // "oscillates about the shear plane"
   EXPECT_EQ(regime_of(ch7, 60), "oscillating-swinging");
 
@@ -213,7 +216,9 @@ TEST(MotionAnalysis, RegimesOfSyntheticHistories) {
   EXPECT_EQ(regime_of(sphere, 60), "unsettled");
 
   Motion drifting = wobbling;  // ζ still rising 0.45°/γ̇t at the end: the period means drift
-  drifting.zeta = [T](double t) { return 20 + 45 * (1 - std::exp(-t / 100)) + 8 * std::sin(4 * kPi * t / T); };
+  drifting.zeta = [T](double t) {
+    return 20 + 45 * (1 - std::exp(-t / 100)) + 8 * std::sin(4 * std::numbers::pi * t / T);
+  };
   EXPECT_EQ(regime_of(drifting, 60), "unsettled");
   EXPECT_EQ(regime_of(tumbling(2), 20), "unsettled");  // 1.3 periods
 }

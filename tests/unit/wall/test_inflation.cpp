@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 #include <vector>
 
 #include "geometry/icosphere.hpp"
@@ -206,7 +207,7 @@ TEST_F(Inflation, RowSumLumpingHasItsValenceFiveLimit) {
   // (3/4) / cos²(π/n) as h → 0 (F from the cotangent formula, A_bary = Σ A_e/3): exact for
   // n = 6, +14.59 % for n = 5. Derivation in docs/validation.md.
   const auto& e = errors(Law::kNeoHookean, 1);
-  const double limit5 = 0.75 / std::pow(std::cos(M_PI / 5.0), 2) - 1.0;
+  const double limit5 = 0.75 / std::pow(std::cos(std::numbers::pi / 5.0), 2) - 1.0;
   EXPECT_NEAR(e[2].normal_max, limit5, 0.002);
   const double h1 = mesh_size(meshes_[1]), h2 = mesh_size(meshes_[2]);
   const double r_rms = rate(e[1].normal_rms, e[2].normal_rms, h1, h2);

@@ -8,6 +8,7 @@
 #include <Eigen/SparseCore>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 #include "geometry/quadrature/dunavant.hpp"
 
@@ -82,7 +83,7 @@ TEST(MassMatrix, P2PatternAssemblyEqualsTripletAssemblyAndAreaConverges) {
     const Eigen::SparseMatrix<double> B = consistent_mass_matrix(m.X, m.T);
     EXPECT_LT((A - B).norm(), 1e-15 * B.norm());
     // Area of the curved P2 sphere against 4π: O(h⁴) for isoparametric P2 on a sphere.
-    const double err = std::abs(B.sum() - 4.0 * M_PI) / (4.0 * M_PI);
+    const double err = std::abs(B.sum() - 4.0 * std::numbers::pi) / (4.0 * std::numbers::pi);
     if (s > 0) {
       std::printf("P2 sphere N_E %d: area error %.3e, rate %.2f\n", m.num_elements(), err, std::log2(prev / err));
       if (s >= 2) {

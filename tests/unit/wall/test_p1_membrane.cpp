@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include "shell_solver/elements/p1_membrane.hpp"
@@ -128,7 +129,7 @@ TEST(P1Membrane, UniformStretchPassesThePatchTest) {
   // interior node must carry no force (the uniform tension is divergence-free).
   std::vector<V3> X = {V3::Zero()};
   for (int k = 0; k < 6; ++k) {
-    const double a = k * M_PI / 3.0 + 0.2 * std::sin(1.7 * k);  // irregular hexagon
+    const double a = k * std::numbers::pi / 3.0 + 0.2 * std::sin(1.7 * k);  // irregular hexagon
     X.push_back(V3(std::cos(a), std::sin(a), 0.0) * (1.0 + 0.1 * k));
   }
   Eigen::Matrix3d A;

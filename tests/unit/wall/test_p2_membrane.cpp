@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include "geometry/quadrature/dunavant.hpp"
@@ -114,7 +115,7 @@ TEST(P2Membrane, UniformStretchPassesThePatchTest) {
   // centre vertex and the six interior mid-edge nodes carry no force.
   std::vector<V3> rim;
   for (int k = 0; k < 6; ++k) {
-    const double t = k * M_PI / 3.0 + 0.2 * std::sin(1.7 * k);
+    const double t = k * std::numbers::pi / 3.0 + 0.2 * std::sin(1.7 * k);
     rim.push_back(V3(std::cos(t), std::sin(t), 0.0) * (1.0 + 0.1 * k));
   }
   Eigen::Matrix3d A;

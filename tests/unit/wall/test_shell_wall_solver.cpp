@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 #include "shell_solver/membrane_solver.hpp"
 #include "shell_solver/shell_wall_solver.hpp"
@@ -185,9 +186,9 @@ TEST(ShellWallSolver, InflationPressureIsTheMembraneOnePlusBending) {
       ASSERT_EQ(r.status, WallStatus::kOk) << r.message;
       const MembraneResult m = membrane.evaluate(x);
       const double nu = 0.5;
-      const double Wb = 4 * M_PI * alpha * alpha / 6 * (1 + nu) / (1 - nu) * (lambda - 1) * (lambda - 1);
-      const double pb =
-          4 * M_PI * alpha * alpha / 3 * (1 + nu) / (1 - nu) * (lambda - 1) / (4 * M_PI * lambda * lambda);
+      const double Wb = 4 * std::numbers::pi * alpha * alpha / 6 * (1 + nu) / (1 - nu) * (lambda - 1) * (lambda - 1);
+      const double pb = 4 * std::numbers::pi * alpha * alpha / 3 * (1 + nu) / (1 - nu) * (lambda - 1) /
+                        (4 * std::numbers::pi * lambda * lambda);
       // Mean nodal pressures (q·n with n = x/|x|) and the analytic membrane one (Eq. 4.3, 4.5).
       double ps = 0.0, pm = 0.0;
       for (int i = 0; i < x.rows(); ++i) {
