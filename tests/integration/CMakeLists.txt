@@ -32,3 +32,8 @@ add_dependencies(test_file_shape_run capsim capsim-fluid capsim-shell)
 # run at s = 2 heading for rolling (about 15 s); the study itself is the slow test spheroid_study.
 capsim_add_test(test_spheroid_regimes SOURCES test_spheroid_regimes.cpp LIBS capsim::orch capsim::analysis LABELS integration no-asan TIMEOUT 300)
 add_dependencies(test_spheroid_regimes capsim capsim-fluid capsim-shell)
+# The run folders committed under bench/checkpoints/ still resume (one evaluation each at its
+# time: 11 s for the s = 6 shell run on an idle machine). no-asan: a 40 962-node evaluation.
+add_test(NAME committed_checkpoints COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/committed_checkpoints.sh)
+set_tests_properties(committed_checkpoints PROPERTIES LABELS "integration;no-asan" TIMEOUT 300
+  ENVIRONMENT "CAPSIM_BIN_DIR=${CMAKE_BINARY_DIR}/bin;CAPSIM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
