@@ -68,8 +68,7 @@ const Stage& TimeStepper::first_stage(const RunState& st) {
 
 bool TimeStepper::step(RunState& st, double t_event) {
   const Stage& first = first_stage(st);
-  const double reach = adaptive_ ? opt_.event_stretch : opt_.grid_tolerance;
-  const bool hit = t_event - st.t <= st.dt * (1 + reach);
+  const bool hit = t_event - st.t <= st.dt * (1 + opt_.grid_tolerance);
   const double h = hit ? t_event - st.t : st.dt;
   previous_ = st;
   const int stages = rkc_stage_count(st, first, h);

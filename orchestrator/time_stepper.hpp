@@ -2,8 +2,7 @@
 // names (orchestrator/integrator.hpp: Euler, Heun's RK2, the adaptive Heun–Euler pair, RKC2
 // fixed or error-controlled), with
 //  - the nominal step of a phase (time.dt, or automatic_dt below the stability limit of Eq. 3.1),
-//  - steps clipped to land exactly on the next event time (outputs, checkpoints, changes); an
-//    adaptive step within event_stretch of it stretched to it, so no sliver step is left,
+//  - steps clipped to land exactly on the next event time (outputs, checkpoints, changes),
 //  - RKC2's stage count from a spectral-radius estimate renewed on a fixed schedule,
 //  - error control (adaptive methods: reject and retry from the same state, the first stage
 //    reused), and the failure policy of docs/errors.md: a numerical failure (a side's
@@ -37,11 +36,6 @@ struct StepperOptions {
   /// Relative round-off allowed when a time falls on a grid: event times within
   /// grid_tolerance·dt_nominal, a step within dt·(1 + grid_tolerance) of its event.
   double grid_tolerance = 1e-9;
-  /// Adaptive methods: a step within dt·(1 + event_stretch) of the next event time goes to it,
-  /// instead of leaving a sliver step before the event (RKC2 spends at least 2 evaluations on it:
-  /// with outputs every 0.5 and dt = 0.245, three steps per output interval become two). The
-  /// error test judges the stretched step as any other (rejected: retried with a smaller dt).
-  double event_stretch = 0.1;
   /// The smallest step: dt_min = dt_nominal / shortest_step_ratio (halving and error control).
   double shortest_step_ratio = 1024.0;
   /// RKC2: steps between spectral-radius estimates (ρ moves slowly with the deformation).
@@ -98,7 +92,7 @@ class TimeStepper {
   const Stage& first_stage(const RunState& st);
 
   /// One step from st towards t_event (> st.t): of size st.dt, or exactly to t_event when that
-  /// is within st.dt (adaptive methods: within st.dt·(1 + event_stretch)). Returns true when taken (st advanced), false
+  /// is within st.dt. Returns true when taken (st advanced), false
   /// when the error test rejected it (st.dt reduced; call again). Throws SideError(kNumerical) for a refused end state
   /// or an adaptive dt below dt_min, and whatever f throws.
   bool step(RunState& st, double t_event);

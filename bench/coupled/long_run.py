@@ -4,13 +4,15 @@ nodes"): the equilibrium ζ and E of a finished run, and the cost of a timed one
 
   bench/coupled/long_run.py collect RUN_DIR... --csv bench/results/tolerance-equilibrium.csv
       one row per finished run folder: mesh, tolerance, steps, evaluations, the seconds of
-      summary.json, this build's motion analysis (period, ζ and E means over its window W) and
-      the means of ζ and E over the last --window γ̇t (default 100) of timeseries.csv
-  bench/coupled/long_run.py timed RUN_DIR --csv bench/results/long-run-s4.csv -- capsim run ...
+      summary.json, this build's motion analysis (period, ζ and E means over its window W), the
+      means of ζ and E over γ̇t 100-200, 200-300 and 400-500 of timeseries.csv (empty where the
+      run stopped before) and ζ(20), a transient value
+  bench/coupled/long_run.py timed --csv bench/results/long-run-s4.csv RUN_DIR -- capsim run ...
       runs the command (its --out must be RUN_DIR), samples /proc/loadavg every 10 s, and writes
       the row of `collect` plus the wall time, the CPU seconds of the command and everything it
       waited for (getrusage of the children), and the load average before, during and after
-The command goes into the CSV's first line ("# command: ..."); collect takes it from --command.
+The command goes into the CSV's first line ("# command: ..."); collect takes it from --command and
+further comment lines from --note.
 """
 import argparse
 import csv
@@ -24,7 +26,9 @@ import time
 
 FIELDS = ["subdivisions", "element", "nodes", "tolerance", "t_end", "steps", "fluid_evaluations", "rejected_steps",
           "wall_time_s", "fluid_compute_s", "wall_compute_s", "regime", "period", "zeta_mean_deg_W",
-          "energy_mean_W", "tau_zeta", "zeta_mean_deg_late", "energy_mean_late", "late_from"]
+          "energy_mean_W", "tau_zeta", "zeta_20", "energy_100_200", "zeta_100_200", "energy_200_300", "zeta_200_300",
+          "energy_400_500", "zeta_400_500"]
+WINDOWS = [(100, 200), (200, 300), (400, 500)]
 TIMED = ["elapsed_s", "cpu_user_s", "cpu_sys_s", "load_before", "load_min", "load_mean", "load_max", "load_after"]
 
 
@@ -43,14 +47,20 @@ def scene_value(run_dir, section, key):
     return ""
 
 
-def run_row(run_dir, window):
+def run_row(run_dir):
     with open(os.path.join(run_dir, "summary.json")) as f:
         s = json.load(f)
     with open(os.path.join(run_dir, "timeseries.csv"), newline="") as f:
         rows = list(csv.DictReader(f))
     t_end = float(rows[-1]["t"])
-    late = [r for r in rows if float(r["t"]) >= t_end - window - 1e-9]
-    mean = lambda key: sum(float(r[key]) for r in late) / len(late)
+
+    def mean(key, a, b):
+        if t_end < b - 1e-9:
+            return ""
+        sel = [float(r[key]) for r in rows if a - 1e-9 <= float(r["t"]) <= b + 1e-9]
+        return "%.6g" % (sum(sel) / len(sel))
+
+    z20 = [r["zeta_deg"] for r in rows if abs(float(r["t"]) - 20) < 1e-9]
     tolerance = scene_value(run_dir, "time", "tolerance")
     if float(tolerance or 0) == 0:  # tied to the mesh: the value the run's log names
         with open(os.path.join(run_dir, "capsim.log")) as f:
@@ -65,14 +75,16 @@ def run_row(run_dir, window):
         "wall_compute_s": round(s["timing"]["wall_compute_s"], 1), "regime": s["regime"],
         "period": "%.4f" % s["period"] if s["period"] else "", "zeta_mean_deg_W": "%.4g" % s["zeta_mean_deg"],
         "energy_mean_W": "%.6f" % s["energy_mean"], "tau_zeta": "%.2f" % s["tau_zeta"] if s["tau_zeta"] else "",
-        "zeta_mean_deg_late": "%.4g" % mean("zeta_deg"), "energy_mean_late": "%.6f" % mean("energy"),
-        "late_from": t_end - window,
-    }
+        "zeta_20": "%.5f" % float(z20[0]) if z20 else "",
+    } | {"%s_%d_%d" % (name, a, b): mean(key, a, b) for a, b in WINDOWS
+         for name, key in (("energy", "energy"), ("zeta", "zeta_deg"))}
 
 
-def write(path, command, header, rows):
+def write(path, command, header, rows, notes=()):
     with open(path, "w", newline="") as f:
         f.write("# command: " + command + "\n")
+        for note in notes:
+            f.write("# " + note + "\n")
         w = csv.DictWriter(f, fieldnames=header, lineterminator="\n")
         w.writeheader()
         w.writerows(rows)
@@ -102,7 +114,7 @@ def timed(args):
     if rc != 0:
         sys.exit("command failed with exit status %d" % rc)
     samples = samples or [before]
-    row = run_row(args.run_dir, args.window)
+    row = run_row(args.run_dir)
     row.update({"elapsed_s": round(elapsed, 1), "cpu_user_s": round(usage.ru_utime, 1),
                 "cpu_sys_s": round(usage.ru_stime, 1), "load_before": before, "load_min": min(samples),
                 "load_mean": round(sum(samples) / len(samples), 2), "load_max": max(samples), "load_after": loadavg()})
@@ -116,15 +128,14 @@ def main():
     c.add_argument("run_dirs", nargs="+")
     c.add_argument("--csv", required=True)
     c.add_argument("--command", required=True, help="the command that made the runs (the CSV's first line)")
-    c.add_argument("--window", type=float, default=100.0)
+    c.add_argument("--note", action="append", default=[], help="a further comment line (repeatable)")
     t = sub.add_parser("timed")
-    t.add_argument("run_dir")
     t.add_argument("--csv", required=True)
-    t.add_argument("--window", type=float, default=100.0)
+    t.add_argument("run_dir", help="the command's --out (options before it: the rest is the command)")
     t.add_argument("command", nargs=argparse.REMAINDER)
     args = p.parse_args()
     if args.what == "collect":
-        write(args.csv, args.command, FIELDS, [run_row(d, args.window) for d in args.run_dirs])
+        write(args.csv, args.command, FIELDS, [run_row(d) for d in args.run_dirs], args.note)
     else:
         if args.command and args.command[0] == "--":
             args.command = args.command[1:]

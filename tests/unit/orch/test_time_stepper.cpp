@@ -1,5 +1,5 @@
-// Verify that the TimeStepper clips steps to land exactly on an event time (an adaptive step
-// within event_stretch of it stretched to it), that its adaptive
+// Verify that the TimeStepper clips steps to land exactly on an event time (adaptive steps too:
+// never stretched to it), that its adaptive
 // error test rejects exactly the steps whose estimate exceeds the tolerance and retries them
 // with the first stage reused, that a numerical failure restores the state before the step and
 // halves dt (or stops), that a fixed step doubles back after StepperOptions::regrow_after good
@@ -100,24 +100,20 @@ TEST(TimeStepper, AdaptiveErrorTestRejectsExactlyTheStepsAboveTheToleranceAndReu
   EXPECT_NEAR(st.X(0, 0), 1 - h + h * h / 2, 1e-15);
 }
 
-TEST(TimeStepper, AdaptiveStepWithinTheStretchOfAnEventGoesToItInOneStep) {
-  // An event 1.05 dt ahead is reached in one step of 1.05 dt (no sliver of 0.05 dt left); one
-  // 1.2 dt ahead takes dt first. A fixed step never stretches (its dt may sit at a stability limit).
+TEST(TimeStepper, AdaptiveStepIsClippedAtAnEventNeverStretchedToIt) {
+  // An event 1.05 dt ahead takes dt and then the sliver of 0.05 dt to it. Why not one stretched
+  // step: with RKC2 the short last step before an output lets the stiff membrane modes settle, and
+  // stretching steps by up to 10 % instead moved the equilibrium E of the C2SK run
+  // (bench/coupled/tolerance_mesh.toml, s = 3) by 1.3e-3, the size of the s = 4 mesh error
+  // (docs/performance.md, "Time tolerance tied to the mesh").
   Decay d;
   TimeStepper stepper(scene_of("adaptive-rkc2", 1e-2), d.f());
-  ASSERT_EQ(stepper.options().event_stretch, 0.1);
   RunState st = start(stepper, 0.1);
   ASSERT_TRUE(stepper.step(st, 0.105));
+  EXPECT_EQ(st.t, 0.1);
+  ASSERT_TRUE(stepper.step(st, 0.105));
   EXPECT_EQ(st.t, 0.105);
-  EXPECT_EQ(st.step, 1);
-  const double dt = st.dt, t0 = st.t;
-  ASSERT_TRUE(stepper.step(st, t0 + 1.2 * dt));
-  EXPECT_EQ(st.t, t0 + dt);
-  Decay f;
-  TimeStepper fixed(scene_of("rkc2"), f.f());
-  RunState sf = start(fixed, 0.1);
-  ASSERT_TRUE(fixed.step(sf, 0.105));
-  EXPECT_EQ(sf.t, 0.1);
+  EXPECT_EQ(st.step, 2);
 }
 
 TEST(TimeStepper, AdaptiveStepBelowDtMinIsANumericalFailure) {
