@@ -58,7 +58,7 @@ def run_row(run_dir):
         if t_end < b - 1e-9:
             return ""
         sel = [float(r[key]) for r in rows if a - 1e-9 <= float(r["t"]) <= b + 1e-9]
-        return "%.6g" % (sum(sel) / len(sel))
+        return "%.7g" % (sum(sel) / len(sel))
 
     z20 = [r["zeta_deg"] for r in rows if abs(float(r["t"]) - 20) < 1e-9]
     tolerance = scene_value(run_dir, "time", "tolerance")
