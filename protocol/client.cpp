@@ -1,6 +1,7 @@
 // The DEALER side of the transport: lazy-pirate requests, the link monitor, reconnection.
 #include <algorithm>
 #include <atomic>
+#include <cstdint>
 #include <cstring>
 #include <optional>
 #include <stdexcept>
@@ -146,7 +147,17 @@ std::optional<ClientReply> Client::Impl::read_link_events(bool pending) {
 ClientReply Client::Impl::attempt(const Envelope& request, std::chrono::milliseconds timeout) {
   ClientReply out;
   (void)read_link_events(false);  // whatever happened between requests
-  socket_->send(to_frame(request), zmq::send_flags::none);
+  // A DEALER with no connected peer blocks in send, and one whose key was refused has none
+  // between reconnects: bounded by the request's timeout, so no request can hang the client
+  // (seen: the final Ping of a run refused at its setup, blocked for good).
+  socket_->set(zmq::sockopt::sndtimeo, static_cast<int>(std::max<std::int64_t>(timeout.count(), 1)));
+  if (!socket_->send(to_frame(request), zmq::send_flags::none)) {
+    if (auto failed = read_link_events(true)) return *failed;
+    out.status = ClientStatus::kLinkLost;
+    out.message = "no connection to " + endpoint_ + " within " + std::to_string(timeout.count()) +
+                  " ms (the request could not be sent)" + link_problem_;
+    return out;
+  }
   const auto sent = std::chrono::steady_clock::now();
   const auto deadline = sent + timeout;
   while (true) {
