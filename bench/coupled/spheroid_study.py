@@ -12,6 +12,13 @@ finished `capsim sweep` of scenes/study_*.toml into bench/results/ and docs/figu
   bench/coupled/spheroid_study.py phases RUN_DIR --at 150 350 --name hysteresis
       bench/results/study-hysteresis-phases.csv: `capsim analyze motion RUN_DIR --from T1 --to T2
       --json` of each phase [0, T1], [T1, T2], ..., [Tn, t_end] (a flow.capillary_after schedule)
+  bench/coupled/spheroid_study.py compare deciding-s4 c2sk oblate oblate-viscous --name deciding-s4
+      bench/results/study-deciding-s4-compare.csv: one row per run of every physical point (shape,
+      Ca_s, zeta0, lambda; the volume-drift and hysteresis runs left out) that more than one of the
+      collected studies ran, labelled by its mesh and time tolerance, with the motion fields of
+      each study's CSV; docs/figures/study-deciding-s4-compare.png: zeta(t) and xi(t) of those runs
+      from the studies' series CSVs, one panel per point. A point's keys come from its CSV row,
+      else its spec's [set] (scenes/study_NAME.toml, '-' read as '_'), else the base scene.
 Run with Debian's /usr/bin/python3 (python3-matplotlib), from the repository root.
 """
 import argparse
@@ -144,6 +151,107 @@ def phases(args):
               ["from", "to"] + MOTION + ["zeta_min_deg", "xi_min_deg", "xi_max_deg", "axis_z_min", "axis_z_max"], rows)
 
 
+POINT = ["capsule.aspect_ratio", "flow.capillary", "capsule.orientation_deg", "flow.viscosity_ratio"]
+RUN = ["mesh.element", "mesh.subdivisions", "time.tolerance"]
+COMPARED = ["status", "t", "steps", "wall_time_s", "regime", "period", "zeta_min_deg", "zeta_max_deg",
+            "zeta_mean_deg", "xi_min_deg", "xi_max_deg", "xi_mean_deg", "energy_mean", "tau_zeta", "tau_xi",
+            "axis_z_min", "axis_z_max"]
+
+
+def study_keys(name):
+    """key -> value of the study's spec [set] over its base scene (dotted keys)."""
+    import tomllib
+
+    spec_path = os.path.join(ROOT, "scenes", "study_" + name.replace("-", "_") + ".toml")
+    with open(spec_path, "rb") as f:
+        spec = tomllib.load(f)
+    with open(os.path.join(os.path.dirname(spec_path), spec["scene"]), "rb") as f:
+        base = tomllib.load(f)
+    keys = {f"{sec}.{k}": v for sec, table in base.items() if isinstance(table, dict) for k, v in table.items()}
+    keys.update(spec.get("set", {}))
+    return keys
+
+
+def study_runs(name):
+    """(point, run label, row) of every point of bench/results/study-NAME.csv that is one physical
+    point: the volume-drift (volume_correction = false) and scheduled (capillary_after) runs are not."""
+    defaults = study_keys(name)
+    header, rows = read_csv(os.path.join(ROOT, "bench", "results", f"study-{name}.csv"))
+    out = []
+    for r in rows:
+        cell = dict(zip(header, r))
+
+        def value(k):
+            return cell[k] if cell.get(k, "") != "" else defaults.get(k, "")
+
+        if str(value("time.volume_correction")).lower() == "false" or value("flow.capillary_after") not in ("", []):
+            continue
+        point = tuple(float(value(k) or 1.0) for k in POINT)
+        tol = float(value("time.tolerance"))
+        label = f"{value('mesh.element').upper()} s = {value('mesh.subdivisions')}, tolerance " + \
+            ("7 dx^3" if tol == 0 else f"{tol:g}")
+        out.append((point, label, name, cell))
+    return out
+
+
+def compare(args):
+    runs = [r for name in args.studies for r in study_runs(name)]
+    points = {}
+    for point, label, name, cell in runs:
+        points.setdefault(point, []).append((label, name, cell))
+    shared = {p: v for p, v in sorted(points.items()) if len({label for label, _, _ in v}) > 1}
+    rows = [[*p, label, name, cell["id"]] + [cell.get(k, "") for k in COMPARED]
+            for p, v in shared.items() for label, name, cell in v]
+    write_csv(os.path.join(ROOT, "bench", "results", f"study-{args.name}-compare.csv"),
+              ["aspect_ratio", "capillary", "orientation_deg", "viscosity_ratio", "run", "study", "id"] + COMPARED, rows)
+    series = {}
+    for name in args.studies:
+        header, srows = read_csv(os.path.join(ROOT, "bench", "results", f"study-{name}-series.csv"))
+        for r in srows:
+            series.setdefault((name, r[0]), []).append(r[1:4])
+    plot_compare(shared, series, os.path.join(ROOT, "docs", "figures", f"study-{args.name}-compare"))
+
+
+def plot_compare(shared, series, stem):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = len(shared)
+    if n == 0:
+        print("no point was run by more than one of these studies: no figure")
+        return
+    cols = 2
+    fig = plt.figure(figsize=(11, 2.6 * math.ceil(n / cols)), dpi=90, layout="constrained")
+    axes = fig.subplots(math.ceil(n / cols), cols, squeeze=False).ravel()
+    cells = []
+    for ax, (p, v) in zip(axes, shared.items()):
+        for k, (label, name, cell) in enumerate(v):
+            pts = series.get((name, cell["id"]), [])
+            t = [float(s[0]) for s in pts]
+            colour = f"C{k}"
+            ax.plot(t, [float(s[1]) for s in pts], lw=0.8, color=colour, label=f"ζ, {label}")
+            ax.plot(t, [float(s[2]) for s in pts], lw=0.6, ls="--", color=colour, label=f"ξ, {label}")
+            cells += [[*p, label, *s] for s in pts]
+        shape = "C2SK a/b = 2" if p[0] > 1 else f"oblate a/b = {p[0]:g}"
+        ax.set_title(f"{shape}, Ca_s = {p[1]:g}, ζ0 = {p[2]:g}°" + (f", λ = {p[3]:g}" if p[3] != 1 else ""),
+                     fontsize=9)
+        ax.set_ylim(-3, 93)
+        ax.grid(alpha=0.3)
+        ax.set_ylabel("angle (degrees)", fontsize=8)
+        ax.legend(fontsize=6, ncol=2)
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    for ax in axes[max(0, n - cols):n]:
+        ax.set_xlabel("γ̇t (time, units of 1/γ̇)")
+    fig.savefig(stem + ".png")
+    plt.close(fig)
+    write_csv(stem + ".csv", ["aspect_ratio", "capillary", "orientation_deg", "viscosity_ratio", "run", "t",
+                              "zeta_deg", "xi_deg"], cells)
+    print(stem + ".png")
+
+
 def main(argv):
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="cmd", required=True)
@@ -156,8 +264,11 @@ def main(argv):
     h.add_argument("run")
     h.add_argument("--at", type=float, nargs="+", required=True)
     h.add_argument("--name", required=True)
+    m = sub.add_parser("compare")
+    m.add_argument("studies", nargs="+", help="names of collected studies (bench/results/study-NAME.csv)")
+    m.add_argument("--name", required=True)
     args = p.parse_args(argv)
-    (collect if args.cmd == "collect" else phases)(args)
+    {"collect": collect, "phases": phases, "compare": compare}[args.cmd](args)
     return 0
 
 

@@ -5,6 +5,8 @@
 //  - Lambda5, Lambda02 /s/method/threads: one λ = 5 (0.2) evaluation at s = 4, method 0 GMRES,
 //    1 relaxation (iterations reported);
 //  - Adaptive/s/threads, Lambda5Adaptive: the distance-adaptive quadrature mode;
+//  - AdaptiveSpheroid/s/threads: the same on the C2SK rest shape (prolate a/b = 2, equal-volume
+//    radius 1: the icosphere stretched by 4^(1/3) along x, 2^(-1/3) across), the studies' shape;
 //  - FlatLambda1: flat facets instead of the default curved single layer;
 //  - NearField/s/dl: the singular and nearly singular corrections alone (build_near_field) on
 //    the curved lift of the icosphere, single layer (dl 0) or single + double layer (dl 1);
@@ -135,6 +137,32 @@ void Adaptive(benchmark::State& state) {
 }
 BENCHMARK(Adaptive)
     ->ArgsProduct({{3, 4, 5}, {1, 2}})
+    ->ArgNames({"s", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+const geo::Mesh& spheroid(int s) {
+  static std::vector<geo::Mesh> cache(8);
+  if (cache[s].num_nodes() == 0) {
+    cache[s] = sphere(s);
+    cache[s].X.col(0) *= std::cbrt(4.0);
+    cache[s].X.rightCols(2) /= std::cbrt(2.0);
+  }
+  return cache[s];
+}
+
+void AdaptiveSpheroid(benchmark::State& state) {
+  fluid::BimOptions o;
+  o.quadrature = fluid::QuadratureMode::kAdaptive;
+  o.threads = int(state.range(1));
+  const geo::Mesh& m = spheroid(int(state.range(0)));
+  fluid::BoundaryIntegralSolver solver(m, geo::BackgroundFlow{}, o);
+  const geo::Points q = strain_load(m);
+  for (auto _ : state) benchmark::DoNotOptimize(solver.evaluate(0.0, m.X, q).velocity.data());
+  state.counters["nodes"] = m.num_nodes();
+}
+BENCHMARK(AdaptiveSpheroid)
+    ->ArgsProduct({{3, 4}, {1, 2}})
     ->ArgNames({"s", "threads"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();

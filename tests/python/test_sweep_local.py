@@ -202,7 +202,8 @@ class LocalSweep(unittest.TestCase):
 
     def test_the_example_specs_expand(self):
         for name, n in (("sweep_c2sk_zeta_max.toml", 30), ("sweep_c2sk_zeta_max_rehearsal.toml", 8),
-                        ("study_c2sk.toml", 9), ("study_oblate.toml", 4), ("study_oblate_viscous.toml", 1), ("study_c2sk_hysteresis.toml", 1)):
+                        ("study_c2sk.toml", 9), ("study_oblate.toml", 4), ("study_oblate_viscous.toml", 1), ("study_c2sk_hysteresis.toml", 1),
+                        ("study_deciding_s4.toml", 12), ("study_deciding_s4_long.toml", 2)):
             rc, log = su.sweep(os.path.join(su.SOURCE, "scenes", name), os.path.join(self.tmp, name), "--dry-run")
             self.assertEqual(rc, 0, log)
             self.assertIn(f"{n} points, 0 done, {n} to run", log)
@@ -210,6 +211,14 @@ class LocalSweep(unittest.TestCase):
         # an array key in [set] (flow.capillary_after, the hysteresis schedule) reaches the point's scene
         scene = read(os.path.join(self.tmp, "study_c2sk_hysteresis.toml", "scenes", "capillary=1.5.toml"))
         self.assertIn("capillary_after = [150, 0.9, 350, 0.1]", scene)
+        # the committed s = 3 study ran at c2sk.toml's 1e-3 (its step counts: 1569 to γ̇t = 200 at
+        # Ca_s = 0.2, between tolerance-equilibrium.csv's 1774 at 5.7e-4 and 1189 at 3e-3); the
+        # spec keeps that, and the s = 4 rerun takes the mesh-tied default (0)
+        scene = read(os.path.join(self.tmp, "study_c2sk.toml", "scenes", "capillary=0.2_orientation_deg=45.0_t_end=200.0.toml"))
+        self.assertRegex(scene, r"\ntolerance = 0\.001\b")
+        scene = read(os.path.join(self.tmp, "study_deciding_s4.toml", "scenes", "capillary=2.0_orientation_deg=45.0_t_end=300.0.toml"))
+        self.assertRegex(scene, r"\ntolerance = 0\.0\b")
+        self.assertRegex(scene, r"\nsubdivisions = 4\b")
 
     def test_bad_spec_is_refused_naming_the_key(self):
         spec = su.write_spec(self.tmp, '[grid]\n"flow.capilary" = [0.1]\n')
