@@ -117,7 +117,9 @@ Envelope FluidService::setup(const Envelope& request) {
     o.method = kernel_method(opt.method(), o.method);
     o.quadrature = kernel_quadrature(opt.quadrature(), o.quadrature);
     o.geometry = kernel_geometry(opt.geometry(), o.geometry);
-    if (opt.tolerance() != 0.0) o.tolerance = opt.tolerance();
+    // One stopping tolerance on the wire, read by the method that runs: GMRES' relative residual,
+    // or the relaxation's max |Δv| / ω per sweep (Eq. 3.25).
+    if (opt.tolerance() != 0.0) o.tolerance = o.relaxation_tolerance = opt.tolerance();
     if (opt.max_iterations() != 0) o.max_iterations = static_cast<int>(opt.max_iterations());
     try {
       o.validate();

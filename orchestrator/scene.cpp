@@ -211,7 +211,8 @@ const std::vector<KeySpec>& schema() {
        0.0,
        1.0,
        false,
-       "relative residual for lambda != 1 (0 = server default)"},
+       "stopping tolerance for lambda != 1: the GMRES relative residual, or the relaxation's largest velocity "
+       "change per sweep over omega (0 = server default: 1e-8, 1e-6)"},
       {"solvers.threads", Type::kInteger, 0.0, {}, 0, 1024, false, "threads per spawned server (0 = all cores)"},
       {"solvers.timeout_s", Type::kNumber, 120.0, {}, 0.0, INFINITY, true, "seconds to wait for one reply"},
       {"solvers.retries",

@@ -212,7 +212,7 @@ struct FluidMeaning {
   fluid::IterativeMethod method = fluid::IterativeMethod::kGmres;
   fluid::QuadratureMode quadrature = fluid::QuadratureMode::kAdaptive;  // the scene's default
   fluid::WallGeometry geometry = fluid::WallGeometry::kCurved;
-  double tolerance = 1e-8;  // the kernel's default (scene 0 = server default)
+  double tolerance = 0.0;  // 0: the kernel's defaults (GMRES 1e-8, relaxation 1e-6), as scene 0
   geo::BackgroundFlow flow;
 };
 
@@ -227,7 +227,7 @@ FluidAnswer library_fluid(const geo::Mesh& mesh, const FluidMeaning& m, const ge
   o.method = m.method;
   o.quadrature = m.quadrature;
   o.geometry = m.geometry;
-  o.tolerance = m.tolerance;
+  if (m.tolerance != 0.0) o.tolerance = o.relaxation_tolerance = m.tolerance;
   o.threads = 1;
   const fluid::BimResult r = fluid::BoundaryIntegralSolver(mesh, m.flow, o).evaluate(0.7, x, q);
   EXPECT_EQ(r.status, fluid::BimStatus::kOk) << r.message;
@@ -261,10 +261,8 @@ std::vector<std::pair<std::string, FluidMeaning>> wrong_fluids(const FluidMeanin
       v.method = v.method == IterativeMethod::kGmres ? IterativeMethod::kRelaxation : IterativeMethod::kGmres;
     });
   }
-  // The relaxation of Eq. 3.23–3.25 stops on its own criterion (BimOptions::relaxation_tolerance),
-  // so solvers.fluid_tolerance reaches, and matters to, GMRES only.
-  if (m.lambda != 1.0 && m.method == IterativeMethod::kGmres)
-    add("tolerance 1e-4", [](FluidMeaning& v) { v.tolerance = v.tolerance == 1e-4 ? 1e-8 : 1e-4; });
+  // solvers.fluid_tolerance stops either method: GMRES' residual, the relaxation's Eq. 3.25 increment.
+  if (m.lambda != 1.0) add("tolerance 1e-4", [](FluidMeaning& v) { v.tolerance = v.tolerance == 1e-4 ? 0.0 : 1e-4; });
   add("the other quadrature", [](FluidMeaning& v) {
     v.quadrature = v.quadrature == QuadratureMode::kFull ? QuadratureMode::kAdaptive : QuadratureMode::kFull;
   });
@@ -337,6 +335,13 @@ TEST(ParameterRoundTrip, DefaultsToleranceGeometryAndFlowsReachTheKernel) {
   server_default.tolerance = 1e-4;
   check_fluid_round_trip(
       {"solvers.fluid_quadrature=default", "flow.viscosity_ratio=0.5", "solvers.fluid_tolerance=1e-4"}, server_default);
+  // the same key stops the relaxation (it was dropped there until wave 2 session 6)
+  FluidMeaning relaxed = defaults;
+  relaxed.lambda = 0.5;
+  relaxed.method = fluid::IterativeMethod::kRelaxation;
+  relaxed.tolerance = 1e-4;
+  check_fluid_round_trip(
+      {"flow.viscosity_ratio=0.5", "solvers.fluid_method=relaxation", "solvers.fluid_tolerance=1e-4"}, relaxed);
   FluidMeaning pois = defaults;
   pois.flow.kind = geo::FlowKind::kPoiseuille;
   pois.flow.centerline_velocity = 2.5;
