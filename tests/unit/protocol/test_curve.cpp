@@ -161,10 +161,14 @@ TEST(Curve, OnlyListedClientKeysGetService) {
 
   ClientOptions unknown = good;
   unknown.curve_secret_key = stranger.secret_key;
+  // Told, not timed out: the refusal must arrive well before this client's timeouts, both 20 s,
+  // so that a loaded machine's slow handshake (3.1 s seen at load 12 against the former 3 s
+  // limit) passes, and a client that only timed out would take 20 s.
+  unknown.link_timeout = unknown.timeout = milliseconds(20000);
   const auto t0 = std::chrono::steady_clock::now();
   const ClientReply u = Client(ctx, s.endpoint, unknown).request(ping());
   EXPECT_EQ(u.status, ClientStatus::kUnauthorized) << u.message;
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, milliseconds(2900));  // told, before the 3 s link timeout
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, milliseconds(10000));
 
   const ClientReply anon = Client(ctx, s.endpoint, quick()).request(ping());
   EXPECT_NE(anon.status, ClientStatus::kOk);
