@@ -49,6 +49,29 @@ void ShellWallOptions::validate() const {
   if (max_iterations < 1) bad("max_iterations", max_iterations, ">= 1");
 }
 
+// How an evaluation failed: the status and message of its ShellWallResult.
+struct Failure {
+  WallStatus status = WallStatus::kNumericalFailure;
+  std::string message;
+};
+
+// The rotation Newton's state between iterations (Eq. 3.19–3.22).
+struct RotationNewton {
+  double last_increment = INFINITY;  // the last full step's ‖Δθ‖∞ (INFINITY after a partial one)
+  double energy_prev = INFINITY;     // W_bs before the last step
+  double step = 1.0;                 // fraction of dth taken
+  std::vector<DirectorFrame> frames_prev;
+  Eigen::MatrixXd dth;  // the last increment, 2 per node about v1, v2
+  int halvings = 0;
+  bool backtrack_allowed = false;
+  // frames = frames_prev turned by step · dth
+  void turn(std::vector<DirectorFrame>& frames) const {
+    for (size_t i = 0; i < frames.size(); ++i)
+      frames[i] = rotate_frame(frames_prev[i],
+                               step * (dth(2 * i, 0) * frames_prev[i].v1 + dth(2 * i + 1, 0) * frames_prev[i].v2));
+  }
+};
+
 struct ShellWallSolver::Impl {
   ShellWallOptions options;
   geo::Triangles T;
@@ -62,6 +85,15 @@ struct ShellWallSolver::Impl {
   mutable std::optional<LoadSolver> load;  // M q = R_s, under `mutex`
   mutable std::optional<RotationTangent> rotations;
   mutable std::vector<Mitc3RotationResponse> responses;  // per element, reused by every call
+
+  // The methods below run under `mutex`.
+  std::string assemble(const geo::Points& x, const std::vector<DirectorFrame>& frames, bool with_tangent) const;
+  double bending_energy() const;
+  std::optional<Failure> solve_rotations(const geo::Points& x, std::vector<DirectorFrame>& frames,
+                                         const geo::Deadline& deadline, ShellWallResult& r) const;
+  std::optional<Failure> newton_step(const Eigen::VectorXd& R, double energy, std::vector<DirectorFrame>& frames,
+                                     RotationNewton& s, ShellWallResult& r) const;
+  std::string finish(const geo::Points& x, const std::vector<DirectorFrame>& frames, ShellWallResult& r) const;
 };
 
 ShellWallSolver::ShellWallSolver(const geo::Mesh& reference, const ShellWallOptions& options)
@@ -112,6 +144,26 @@ const geo::Points& ShellWallSolver::reference_directors() const { return impl_->
 const ShellWallOptions& ShellWallSolver::options() const { return impl_->options; }
 int ShellWallSolver::num_nodes() const { return impl_->n; }
 
+namespace {
+
+// The director frames an evaluation starts from: the given directors, else the current vertex
+// normals (the thin-shell equilibrium directors are close to the normals, the Kirchhoff limit,
+// far closer than the reference ones). Empty on success, else why not.
+std::string initial_frames(const geo::Points& x, const geo::Points& directors, const geo::Triangles& T,
+                           std::vector<DirectorFrame>& frames) {
+  const geo::Points d0 = directors.size() == 0 ? geo::vertex_normals(x, T) : directors;
+  if (!d0.allFinite()) return "non-finite directors";
+  frames.resize(x.rows());
+  for (int i = 0; i < x.rows(); ++i) {
+    const Eigen::Vector3d d = d0.row(i).transpose();
+    if (!(d.norm() > 0.5)) return "director of node " + std::to_string(i) + " is not a unit vector";
+    frames[i] = make_director_frame(d);
+  }
+  return {};
+}
+
+}  // namespace
+
 ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Points& directors,
                                           const geo::Deadline& deadline) const {
   const Impl& m = *impl_;
@@ -122,127 +174,137 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
     throw std::invalid_argument("ShellWallSolver::evaluate: directors have " + std::to_string(directors.rows()) +
                                 " rows, the mesh " + std::to_string(m.n) + " nodes");
   ShellWallResult r;
-  auto fail = [&r](std::string message) {
-    r.status = WallStatus::kNumericalFailure;
-    r.message = std::move(message);
+  auto fail = [&r](Failure f) {
+    r.status = f.status;
+    r.message = std::move(f.message);
     return r;
   };
-  if (!x.allFinite()) return fail("non-finite node positions");
-  // Without a previous state, start from the current vertex normals: the thin-shell equilibrium
-  // directors are close to the normals (Kirchhoff limit), far closer than the reference ones.
-  const geo::Points d0 = directors.size() == 0 ? geo::vertex_normals(x, m.T) : directors;
-  if (!d0.allFinite()) return fail("non-finite directors");
-  std::vector<DirectorFrame> frames(m.n);
-  for (int i = 0; i < m.n; ++i) {
-    const Eigen::Vector3d d = d0.row(i).transpose();
-    if (!(d.norm() > 0.5)) return fail("director of node " + std::to_string(i) + " is not a unit vector");
-    frames[i] = make_director_frame(d);
-  }
-
-  const int ne = static_cast<int>(m.T.rows());
-  std::vector<Mitc3RotationResponse>& el = m.responses;  // used under the lock below only
-  auto assemble = [&](bool with_tangent) -> std::string {
-#pragma omp parallel for schedule(static) if (ne >= kParallelMin)
-    for (int e = 0; e < ne; ++e) {
-      Mitc3Geometry g;
-      for (int a = 0; a < 3; ++a) {
-        g.X[a] = x.row(m.T(e, a)).transpose();
-        g.frame[a] = frames[m.T(e, a)];
-      }
-      mitc3_rotation_response(m.ref[e], g, m.material, with_tangent, el[e]);  // throws nothing
-    }
-    for (int e = 0; e < ne; ++e)
-      if (!std::isfinite(el[e].energy) || !el[e].gradient.allFinite() || (with_tangent && !el[e].hessian.allFinite()))
-        return "degenerate or non-finite shell element " + std::to_string(e);
-    return {};
-  };
-
-  // Newton on the rotations (Eq. 3.19–3.22): 2 DOFs per node, increments about the current v1,
-  // v2. Globalised for poor first guesses (θ ↦ W_bs is not convex far from equilibrium): an
-  // indefinite tangent is shifted until positive definite (a descent direction), and a step
-  // that raises W_bs is halved. Near equilibrium the tangent is positive definite and full
-  // steps are taken: plain Newton, quadratic convergence.
-  Eigen::VectorXd R(2 * m.n);
+  if (!x.allFinite()) return fail({WallStatus::kNumericalFailure, "non-finite node positions"});
+  std::vector<DirectorFrame> frames;
+  if (std::string err = initial_frames(x, directors, m.T, frames); !err.empty())
+    return fail({WallStatus::kNumericalFailure, std::move(err)});
   std::lock_guard<std::mutex> lock(m.mutex);
-  double last_increment = INFINITY, energy_prev = INFINITY, step = 1.0;
-  std::vector<DirectorFrame> frames_prev;
-  Eigen::MatrixXd dth;
-  int halvings = 0;
-  bool backtrack_allowed = false;
-  for (int it = 0;; ++it) {
-    if (deadline.expired()) {
-      fail("rotation Newton stopped by the deadline after " + std::to_string(r.newton_increments.size()) +
-           " iterations");
-      r.status = WallStatus::kDeadlineExceeded;
-      return r;
+  if (std::optional<Failure> f = m.solve_rotations(x, frames, deadline, r)) return fail(std::move(*f));
+  if (std::string err = m.finish(x, frames, r); !err.empty())
+    return fail({WallStatus::kNumericalFailure, std::move(err)});
+  return r;
+}
+
+std::string ShellWallSolver::Impl::assemble(const geo::Points& x, const std::vector<DirectorFrame>& frames,
+                                            bool with_tangent) const {
+  const int ne = static_cast<int>(T.rows());
+  std::vector<Mitc3RotationResponse>& el = responses;
+#pragma omp parallel for schedule(static) if (ne >= kParallelMin)
+  for (int e = 0; e < ne; ++e) {
+    Mitc3Geometry g;
+    for (int a = 0; a < 3; ++a) {
+      g.X[a] = x.row(T(e, a)).transpose();
+      g.frame[a] = frames[T(e, a)];
     }
+    mitc3_rotation_response(ref[e], g, material, with_tangent, el[e]);  // throws nothing
+  }
+  for (int e = 0; e < ne; ++e)
+    if (!std::isfinite(el[e].energy) || !el[e].gradient.allFinite() || (with_tangent && !el[e].hessian.allFinite()))
+      return "degenerate or non-finite shell element " + std::to_string(e);
+  return {};
+}
+
+double ShellWallSolver::Impl::bending_energy() const {
+  double energy = 0.0;
+  for (const Mitc3RotationResponse& e : responses) energy += e.energy;
+  return energy;
+}
+
+// Newton on the rotations (Eq. 3.19–3.22): 2 DOFs per node, increments about the current v1,
+// v2. Globalised for poor first guesses (θ ↦ W_bs is not convex far from equilibrium): an
+// indefinite tangent is shifted until positive definite (a descent direction), and a step
+// that raises W_bs is halved. Near equilibrium the tangent is positive definite and full
+// steps are taken: plain Newton, quadratic convergence. On return the responses hold the
+// converged frames' energy and gradient.
+std::optional<Failure> ShellWallSolver::Impl::solve_rotations(const geo::Points& x, std::vector<DirectorFrame>& frames,
+                                                              const geo::Deadline& deadline, ShellWallResult& r) const {
+  Eigen::VectorXd R(2 * n);
+  RotationNewton s;
+  for (;;) {
+    if (deadline.expired())
+      return Failure{WallStatus::kDeadlineExceeded, "rotation Newton stopped by the deadline after " +
+                                                        std::to_string(r.newton_increments.size()) + " iterations"};
     // After a full step below the tolerance the loop ends here: that last assembly needs the
     // energy and gradient only (bitwise those of a tangent assembly).
-    const bool converged = last_increment <= m.options.tolerance;
+    const bool converged = s.last_increment <= options.tolerance;
     // After a full step of at most kProbeStep (deep in the quadratic regime) the new state is
     // most likely at round-off: probe it without the tangent, which is added only if the
     // residual test below fails.
-    const bool probe = !converged && last_increment <= kProbeStep;
-    if (const std::string err = assemble(!converged && !probe); !err.empty()) return fail(err);
-    double energy = 0.0;
-    for (int e = 0; e < ne; ++e) energy += el[e].energy;
+    const bool probe = !converged && s.last_increment <= kProbeStep;
+    if (std::string err = assemble(x, frames, !converged && !probe); !err.empty()) return Failure{.message = err};
+    const double energy = bending_energy();
     // The energy test guards large steps only: near the solution (‖Δθ‖∞ ≤ 1e-3, the quadratic
     // regime) the energy change is at round-off and says nothing.
-    if (backtrack_allowed && energy > energy_prev + 1e-12 * std::abs(energy_prev) && halvings < 30) {
+    if (s.backtrack_allowed && energy > s.energy_prev + 1e-12 * std::abs(s.energy_prev) && s.halvings < 30) {
       // Backtrack: retry the last increment at half the step from the previous frames.
-      step *= 0.5;
-      ++halvings;
-      last_increment = INFINITY;
-      for (int i = 0; i < m.n; ++i)
-        frames[i] = rotate_frame(frames_prev[i],
-                                 step * (dth(2 * i, 0) * frames_prev[i].v1 + dth(2 * i + 1, 0) * frames_prev[i].v2));
+      s.step *= 0.5;
+      ++s.halvings;
+      s.last_increment = INFINITY;
+      s.turn(frames);
       continue;
     }
-    RotationTangent& tangent = *m.rotations;
-    tangent.assemble(el, R, !converged && !probe);
+    RotationTangent& tangent = *rotations;
+    tangent.assemble(responses, R, !converged && !probe);
     r.rotation_residual = R.lpNorm<Eigen::Infinity>();
     r.newton_iterations = static_cast<int>(r.newton_increments.size());
     // Converged: the last full Newton step was below the tolerance (Eq. 3.22), or the residual
     // is at round-off (an increment of 1e-13 rad would cancel it; e.g. a wall at rest). A
     // probe measures against the previous tangent's diagonal, then against its own.
-    if (converged || r.rotation_residual <= 1e-13 * tangent.max_diagonal()) break;
+    if (converged || r.rotation_residual <= 1e-13 * tangent.max_diagonal()) return std::nullopt;
     if (probe) {
-      if (const std::string err = assemble(true); !err.empty()) return fail(err);
-      tangent.assemble(el, R, true);  // R bitwise as before
-      if (r.rotation_residual <= 1e-13 * tangent.max_diagonal()) break;
+      if (std::string err = assemble(x, frames, true); !err.empty()) return Failure{.message = err};
+      tangent.assemble(responses, R, true);  // R bitwise as before
+      if (r.rotation_residual <= 1e-13 * tangent.max_diagonal()) return std::nullopt;
     }
-    if (r.newton_iterations >= m.options.max_iterations) {
+    if (r.newton_iterations >= options.max_iterations) {
       std::ostringstream os;
       os << "rotation Newton did not converge in " << r.newton_iterations
-         << " iterations (last |dtheta| = " << last_increment << ", |R_theta| = " << r.rotation_residual << ")";
-      return fail(os.str());
+         << " iterations (last |dtheta| = " << s.last_increment << ", |R_theta| = " << r.rotation_residual << ")";
+      return Failure{.message = os.str()};
     }
-    double shift = 0.0;
-    if (const std::string err = tangent.solve(R, m.options.direct_rotation_solve, dth, shift); !err.empty())
-      return fail(err);
-    r.cg_iterations += tangent.cg_iterations();
-    if (!dth.allFinite()) return fail("non-finite rotation increment");
-    const double size = dth.lpNorm<Eigen::Infinity>();
-    r.newton_increments.push_back(size);
-    step = size > kMaxStep ? kMaxStep / size : 1.0;
-    last_increment = step == 1.0 && shift == 0.0 ? size : INFINITY;  // only a full Newton step tests convergence
-    backtrack_allowed = step * size > 1e-3;
-    frames_prev = frames;
-    energy_prev = energy;
-    halvings = 0;
-    for (int i = 0; i < m.n; ++i)
-      frames[i] = rotate_frame(frames_prev[i],
-                               step * (dth(2 * i, 0) * frames_prev[i].v1 + dth(2 * i + 1, 0) * frames_prev[i].v2));
+    if (std::optional<Failure> f = newton_step(R, energy, frames, s, r)) return f;
   }
+}
 
-  // R_s = ∂W_m/∂x + ∂W_bs/∂x at R_θ = 0 (Eq. 3.18a).
-  const MembraneResult mem = m.membrane->evaluate(x);
-  if (mem.status != WallStatus::kOk) return fail("membrane part: " + mem.message);
+// One Newton increment from the tangent of the last assembly (shifted if indefinite), capped at
+// kMaxStep radians.
+std::optional<Failure> ShellWallSolver::Impl::newton_step(const Eigen::VectorXd& R, double energy,
+                                                          std::vector<DirectorFrame>& frames, RotationNewton& s,
+                                                          ShellWallResult& r) const {
+  RotationTangent& tangent = *rotations;
+  double shift = 0.0;
+  if (std::string err = tangent.solve(R, options.direct_rotation_solve, s.dth, shift); !err.empty())
+    return Failure{.message = err};
+  r.cg_iterations += tangent.cg_iterations();
+  if (!s.dth.allFinite()) return Failure{.message = "non-finite rotation increment"};
+  const double size = s.dth.lpNorm<Eigen::Infinity>();
+  r.newton_increments.push_back(size);
+  s.step = size > kMaxStep ? kMaxStep / size : 1.0;
+  s.last_increment = s.step == 1.0 && shift == 0.0 ? size : INFINITY;  // only a full Newton step tests convergence
+  s.backtrack_allowed = s.step * size > 1e-3;
+  s.frames_prev = frames;
+  s.energy_prev = energy;
+  s.halvings = 0;
+  s.turn(frames);
+  return std::nullopt;
+}
+
+// R_s = ∂W_m/∂x + ∂W_bs/∂x at R_θ = 0 (Eq. 3.18a), the energies and tensions, the directors,
+// then the load M q = R_s.
+std::string ShellWallSolver::Impl::finish(const geo::Points& x, const std::vector<DirectorFrame>& frames,
+                                          ShellWallResult& r) const {
+  const MembraneResult mem = membrane->evaluate(x);
+  if (mem.status != WallStatus::kOk) return "membrane part: " + mem.message;
   r.internal_force = mem.internal_force;
   r.bending_energy = 0.0;
-  for (int e = 0; e < ne; ++e) {
-    r.bending_energy += el[e].energy;
-    for (int a = 0; a < 3; ++a) r.internal_force.row(m.T(e, a)) += el[e].gradient.segment<3>(5 * a).transpose();
+  for (int e = 0; e < T.rows(); ++e) {
+    r.bending_energy += responses[e].energy;
+    for (int a = 0; a < 3; ++a) r.internal_force.row(T(e, a)) += responses[e].gradient.segment<3>(5 * a).transpose();
   }
   r.membrane_energy = mem.energy;
   r.energy = mem.energy + r.bending_energy;
@@ -250,11 +312,9 @@ ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Point
   r.tension_max = mem.tension_max;
   r.node_tension_min = mem.node_tension_min;
   r.node_tension_max = mem.node_tension_max;
-  r.directors.resize(m.n, 3);
-  for (int i = 0; i < m.n; ++i) r.directors.row(i) = frames[i].vn.transpose();
-
-  if (const std::string err = m.load->solve(x, r.internal_force, r.load); !err.empty()) return fail(err);
-  return r;
+  r.directors.resize(n, 3);
+  for (int i = 0; i < n; ++i) r.directors.row(i) = frames[i].vn.transpose();
+  return load->solve(x, r.internal_force, r.load);
 }
 
 }  // namespace capsim::wall
