@@ -11,7 +11,8 @@ finished `capsim sweep` of scenes/study_*.toml into bench/results/ and docs/figu
       docs/figures/study-c2sk-angles.png    zeta(t) and xi(t) of every point (+ .csv: the cells drawn)
   bench/coupled/spheroid_study.py phases RUN_DIR --at 150 350 --name hysteresis
       bench/results/study-hysteresis-phases.csv: `capsim analyze motion RUN_DIR --from T1 --to T2
-      --json` of each phase [0, T1], [T1, T2], ..., [Tn, t_end] (a flow.capillary_after schedule)
+      --json` of each phase [0, T1], [T1, T2], ..., [Tn, t_end] (a flow.capillary_after schedule);
+      with --series also bench/results/study-hysteresis-series.csv and its angles figure, as collect
   bench/coupled/spheroid_study.py compare deciding-s4 c2sk oblate oblate-viscous --name deciding-s4
       bench/results/study-deciding-s4-compare.csv: one row per run of every physical point (shape,
       Ca_s, zeta0, lambda; the volume-drift and hysteresis runs left out) that more than one of the
@@ -130,7 +131,8 @@ def plot_angles(series, stem, title):
     for ax in (ax_z, ax_x):
         ax.set_ylim(-3, 93)
         ax.grid(alpha=0.3)
-    ax_z.legend(fontsize=7, ncol=2)
+    if any(point_label(pid) for pid in ids):
+        ax_z.legend(fontsize=7, ncol=2)
     fig.suptitle(title, fontsize=10)
     fig.savefig(stem + ".png")
     plt.close(fig)
@@ -149,6 +151,10 @@ def phases(args):
                                                              m["axis_z_min"], m["axis_z_max"]])
     write_csv(os.path.join(ROOT, "bench", "results", f"study-{args.name}-phases.csv"),
               ["from", "to"] + MOTION + ["zeta_min_deg", "xi_min_deg", "xi_max_deg", "axis_z_min", "axis_z_max"], rows)
+    if args.series:
+        series = [[os.path.basename(os.path.normpath(args.run))] + r for r in thinned_series(args.run, args.every)]
+        write_csv(os.path.join(ROOT, "bench", "results", f"study-{args.name}-series.csv"), ["id"] + SERIES, series)
+        plot_angles(series, os.path.join(ROOT, "docs", "figures", f"study-{args.name}-angles"), args.title or args.name)
 
 
 POINT = ["capsule.aspect_ratio", "flow.capillary", "capsule.orientation_deg", "flow.viscosity_ratio"]
@@ -264,6 +270,9 @@ def main(argv):
     h.add_argument("run")
     h.add_argument("--at", type=float, nargs="+", required=True)
     h.add_argument("--name", required=True)
+    h.add_argument("--series", action="store_true", help="also the run's series CSV and angles figure, as collect")
+    h.add_argument("--title")
+    h.add_argument("--every", type=float, default=1.0, help="series row interval (gamma_dot t)")
     m = sub.add_parser("compare")
     m.add_argument("studies", nargs="+", help="names of collected studies (bench/results/study-NAME.csv)")
     m.add_argument("--name", required=True)

@@ -203,7 +203,8 @@ class LocalSweep(unittest.TestCase):
     def test_the_example_specs_expand(self):
         for name, n in (("sweep_c2sk_zeta_max.toml", 30), ("sweep_c2sk_zeta_max_rehearsal.toml", 8),
                         ("study_c2sk.toml", 9), ("study_oblate.toml", 4), ("study_oblate_viscous.toml", 1), ("study_c2sk_hysteresis.toml", 1),
-                        ("study_deciding_s4.toml", 12), ("study_deciding_s4_long.toml", 1)):
+                        ("study_deciding_s4.toml", 12), ("study_deciding_s4_long.toml", 1),
+                        ("study_deciding_p2.toml", 2)):
             rc, log = su.sweep(os.path.join(su.SOURCE, "scenes", name), os.path.join(self.tmp, name), "--dry-run")
             self.assertEqual(rc, 0, log)
             self.assertIn(f"{n} points, 0 done, {n} to run", log)
