@@ -79,8 +79,7 @@ void Kernel(benchmark::State& state) {
 BENCHMARK(Kernel<true>)->Name("Kernel/batch")->Unit(benchmark::kMillisecond);
 BENCHMARK(Kernel<false>)->Name("Kernel/plain")->Unit(benchmark::kMillisecond);
 
-void evaluate(benchmark::State& state, int s, int threads, fluid::BimOptions o) {
-  const geo::Mesh& m = sphere(s);
+void evaluate_on(benchmark::State& state, const geo::Mesh& m, int threads, fluid::BimOptions o) {
   o.threads = threads;
   geo::BackgroundFlow flow;  // shear
   fluid::BoundaryIntegralSolver solver(m, flow, o);
@@ -95,6 +94,10 @@ void evaluate(benchmark::State& state, int s, int threads, fluid::BimOptions o) 
   state.counters["iterations"] = it;
   state.counters["interactions_per_s_per_core"] = benchmark::Counter(
       double(m.num_nodes()) * 12.0 * m.num_elements() / threads, benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void evaluate(benchmark::State& state, int s, int threads, fluid::BimOptions o) {
+  evaluate_on(state, sphere(s), threads, o);
 }
 
 void Lambda1(benchmark::State& state) { evaluate(state, int(state.range(0)), int(state.range(1)), {}); }
@@ -154,12 +157,7 @@ const geo::Mesh& spheroid(int s) {
 void AdaptiveSpheroid(benchmark::State& state) {
   fluid::BimOptions o;
   o.quadrature = fluid::QuadratureMode::kAdaptive;
-  o.threads = int(state.range(1));
-  const geo::Mesh& m = spheroid(int(state.range(0)));
-  fluid::BoundaryIntegralSolver solver(m, geo::BackgroundFlow{}, o);
-  const geo::Points q = strain_load(m);
-  for (auto _ : state) benchmark::DoNotOptimize(solver.evaluate(0.0, m.X, q).velocity.data());
-  state.counters["nodes"] = m.num_nodes();
+  evaluate_on(state, spheroid(int(state.range(0))), int(state.range(1)), o);
 }
 BENCHMARK(AdaptiveSpheroid)
     ->ArgsProduct({{3, 4}, {1, 2}})
