@@ -100,7 +100,7 @@ def collect(args):
     plot_angles(series, os.path.join(ROOT, "docs", "figures", f"study-{args.name}-angles"), args.title or args.name)
 
 
-LABELS = {"capillary": "Ca_s", "orientation_deg": "ζ0", "viscosity_ratio": "λ", "volume_correction": "volume correction",
+LABELS = {"capillary": "Ca_s", "orientation_deg": "ζ0", "aspect_ratio": "a/b", "viscosity_ratio": "λ", "volume_correction": "volume correction",
           "element": "", "subdivisions": "s"}
 
 
