@@ -52,10 +52,15 @@ PatchLayout::PatchLayout(const geo::Points& X, const geo::Triangles& T) {
   num_patches = (ne + kPatchSize - 1) / kPatchSize;
 }
 
-AdaptiveQuadrature::AdaptiveQuadrature(const Discretization& d, const PatchLayout& layout, double tolerance)
+AdaptiveQuadrature::AdaptiveQuadrature(const Discretization& d, const PatchLayout& layout, double tolerance,
+                                       bool single_far)
     : layout_(layout), num_elements_(d.num_elements()) {
   levels_.reserve(3);
   for (int degree : {6, 4, 2}) levels_.emplace_back(d, geo::dunavant(degree), &layout.element_order);
+  // Far levels only: their sources are ≥ t6 element radii beyond the patch's bounding sphere,
+  // so float positions keep ~1e-6 of r; the 12-point level holds the near and singular elements.
+  if (single_far)
+    for (int l = 1; l < 3; ++l) levels_[l].keep_single(d);
   t6_ = std::max(2.5, 4.0 * std::pow(1.3e-5 / tolerance, 1.0 / 4.5));
   t2_ = std::max(t6_, 8.0 * std::pow(8e-5 / tolerance, 1.0 / 2.26));
   update_patches(d);
@@ -101,6 +106,10 @@ void AdaptiveQuadrature::arrays(SourceArrays out[3]) const {
     const PointArrays& p = levels_[l].points();
     out[l] = {p.x.data(),  p.y.data(),  p.z.data(),  p.ax.data(), p.ay.data(),
               p.az.data(), p.bx.data(), p.by.data(), p.bz.data()};
+    if (!levels_[l].single()) continue;
+    out[l].sx = p.sx.data(), out[l].sy = p.sy.data(), out[l].sz = p.sz.data();
+    out[l].sax = p.sax.data(), out[l].say = p.say.data(), out[l].saz = p.saz.data();
+    for (int c = 0; c < 3; ++c) out[l].origin[c] = p.origin[c];
   }
 }
 

@@ -37,7 +37,9 @@ struct PatchLayout {
 class AdaptiveQuadrature {
  public:
   /// Builds the three levels (12, 6, 3 points per element) for the current wall d.
-  AdaptiveQuadrature(const Discretization& d, const PatchLayout& layout, double tolerance);
+  /// single_far: the 6- and 3-point levels also keep single-precision copies, which the
+  /// single layer then sums in float (BimOptions::single_precision_far).
+  AdaptiveQuadrature(const Discretization& d, const PatchLayout& layout, double tolerance, bool single_far = false);
 
   /// Recompute for new positions of the same wall, reusing the arrays.
   void update(const Discretization& d);

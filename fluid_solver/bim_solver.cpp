@@ -202,11 +202,12 @@ BimResult BoundaryIntegralSolver::evaluate(double /*t: the flows are steady*/, c
   };
   geo::Points S;
   if (tree) {
-    prepare(m.tq, d, m.patches, o.adaptive_tolerance, ProxyOptions{o.tree_degree, o.tree_theta}, m.target_order);
+    prepare(m.tq, d, m.patches, o.adaptive_tolerance, ProxyOptions{o.tree_degree, o.tree_theta}, m.target_order,
+            o.single_precision_far);
     if (double_layer && !separate_dl) m.tq->adaptive().cache_runs(X);
     S = apply_single_layer(*m.tq, nf, X, q);
   } else if (adaptive) {
-    prepare(m.aq, d, m.patches, o.adaptive_tolerance);
+    prepare(m.aq, d, m.patches, o.adaptive_tolerance, o.single_precision_far);
     // λ ≠ 1: the double layer's runs serve every iteration; computed once per evaluation.
     if (double_layer && !separate_dl) m.aq->cache_runs(X);
     S = apply_single_layer(*m.aq, nf, X, q);

@@ -43,6 +43,10 @@ struct BimOptions {
   int max_subdivision = 6;    ///< levels of 4-way subdivision of nearly singular elements
   /// kAdaptive: per-element relative error allowed to the far-field rules (12/6/3 points).
   double adaptive_tolerance = 1e-4;
+  /// kAdaptive, kTree: the single layer sums its 6- and 3-point levels (sources beyond
+  /// adaptive_quadrature.hpp's t6 element radii) in single precision: ~2x faster per
+  /// interaction on AVX2, ~1e-7 relative off the double sums (docs/performance.md).
+  bool single_precision_far = true;
   /// kTree: largest Chebyshev degree per axis of the proxy grids, in [1, 16]; the
   /// interpolation error falls as ρ^−degree (ρ ≥ 3.7 at θ = 0.5).
   int tree_degree = 7;

@@ -54,6 +54,24 @@ void SurfaceQuadrature::update(const Discretization& d) {
   }
   if (degenerate)
     throw std::invalid_argument("degenerate element " + std::to_string(bad) + " (zero or non-finite area)");
+  if (single_) update_single_positions(d);
+}
+
+void SurfaceQuadrature::keep_single(const Discretization& d) {
+  single_ = true;
+  const std::ptrdiff_t np = pts_.size();
+  for (auto* a : {&pts_.sx, &pts_.sy, &pts_.sz, &pts_.sax, &pts_.say, &pts_.saz}) a->assign(np, 0.0f);
+  update_single_positions(d);
+}
+
+void SurfaceQuadrature::update_single_positions(const Discretization& d) {
+  const Eigen::RowVector3d o = d.Xg.colwise().mean();
+  for (int c = 0; c < 3; ++c) pts_.origin[c] = o(c);
+  for (std::ptrdiff_t k = 0; k < pts_.size(); ++k) {
+    pts_.sx[k] = static_cast<float>(pts_.x[k] - o(0));
+    pts_.sy[k] = static_cast<float>(pts_.y[k] - o(1));
+    pts_.sz[k] = static_cast<float>(pts_.z[k] - o(2));
+  }
 }
 
 void SurfaceQuadrature::load_single_layer(const geo::Points& q) {
@@ -70,6 +88,11 @@ void SurfaceQuadrature::load_single_layer(const geo::Points& q) {
         f0 += N * q(node, 0), f1 += N * q(node, 1), f2 += N * q(node, 2);
       }
       pts_.ax[k] = w_[k] * f0, pts_.ay[k] = w_[k] * f1, pts_.az[k] = w_[k] * f2;
+      if (single_) {
+        pts_.sax[k] = static_cast<float>(pts_.ax[k]);
+        pts_.say[k] = static_cast<float>(pts_.ay[k]);
+        pts_.saz[k] = static_cast<float>(pts_.az[k]);
+      }
     }
   }
 }

@@ -18,6 +18,9 @@ struct PointArrays {
   std::vector<double> x, y, z;     ///< positions
   std::vector<double> ax, ay, az;  ///< first field (f = w q, or v)
   std::vector<double> bx, by, bz;  ///< second field (m = w n), double layer only
+  /// Single-precision copies (SurfaceQuadrature::keep_single): positions − origin, f = w q.
+  std::vector<float> sx, sy, sz, sax, say, saz;
+  double origin[3] = {0.0, 0.0, 0.0};  ///< the mean of the wall's geometry nodes
   std::ptrdiff_t size() const { return static_cast<std::ptrdiff_t>(x.size()); }
 };
 
@@ -41,6 +44,12 @@ class SurfaceQuadrature {
   /// Area weights w = W·jac (not padded beyond the real points: size #elements·G).
   const std::vector<double>& weights() const { return w_; }
 
+  /// Also keep single-precision copies of the positions (relative to the mean of the wall's
+  /// geometry nodes, so that a wall far from the origin loses no digits) and of f = w q, for
+  /// the far-field single layer (stokeslet_batch.hpp, SourceArrays::single).
+  void keep_single(const Discretization& d);
+  bool single() const { return single_; }
+
   /// Fill f = w q at the points. q: #nodes×3.
   void load_single_layer(const geo::Points& q);
   /// Fill the interpolated velocity at the points. v: #nodes×3.
@@ -54,6 +63,8 @@ class SurfaceQuadrature {
   geo::TriangleRule rule_;
   std::vector<double> w_;
   PointArrays pts_;
+  bool single_ = false;
+  void update_single_positions(const Discretization& d);
 };
 
 }  // namespace capsim::fluid

@@ -20,8 +20,8 @@ double nearest_squared(int i0, int i1, const double* x, const double* y, const d
 }  // namespace
 
 TreeQuadrature::TreeQuadrature(const Discretization& d, const PatchLayout& layout, double adaptive_tolerance,
-                               const ProxyOptions& options, std::vector<int> target_order)
-    : aq_(d, layout, adaptive_tolerance),
+                               const ProxyOptions& options, std::vector<int> target_order, bool single_far)
+    : aq_(d, layout, adaptive_tolerance, single_far),
       tree_(layout.num_patches, PatchLayout::kPatchSize, d.num_elements()),
       proxies_(tree_, aq_.level(kProxyLevel).points_per_element(), options),
       target_order_(std::move(target_order)) {

@@ -34,8 +34,9 @@ class TreeQuadrature {
   static constexpr int kProxyLevel = 2;
   /// target_order: the targets (nodes) in the order the target blocks take them, a Morton
   /// order of the reference nodes (morton_order), so that each block is compact.
+  /// single_far: as AdaptiveQuadrature's (the proxies stay double).
   TreeQuadrature(const Discretization& d, const PatchLayout& layout, double adaptive_tolerance,
-                 const ProxyOptions& options, std::vector<int> target_order);
+                 const ProxyOptions& options, std::vector<int> target_order, bool single_far = false);
   TreeQuadrature(const TreeQuadrature&) = delete;  // proxies_ points into tree_
   TreeQuadrature& operator=(const TreeQuadrature&) = delete;
   /// New positions of the same wall.

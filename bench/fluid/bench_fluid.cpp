@@ -7,6 +7,8 @@
 //  - Adaptive/s/threads, Lambda5Adaptive: the distance-adaptive quadrature mode;
 //  - AdaptiveSpheroid/s/threads: the same on the C2SK rest shape (prolate a/b = 2, equal-volume
 //    radius 1: the icosphere stretched by 4^(1/3) along x, 2^(-1/3) across), the studies' shape;
+//    AdaptiveSpheroidDoubleFar: the same with the far levels summed in double
+//    (BimOptions::single_precision_far = false, the sums before session 7);
 //  - FlatLambda1: flat facets instead of the default curved single layer;
 //  - NearField/s/dl: the singular and nearly singular corrections alone (build_near_field) on
 //    the curved lift of the icosphere, single layer (dl 0) or single + double layer (dl 1);
@@ -160,6 +162,18 @@ void AdaptiveSpheroid(benchmark::State& state) {
   evaluate_on(state, spheroid(int(state.range(0))), int(state.range(1)), o);
 }
 BENCHMARK(AdaptiveSpheroid)
+    ->ArgsProduct({{3, 4}, {1, 2}})
+    ->ArgNames({"s", "threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+void AdaptiveSpheroidDoubleFar(benchmark::State& state) {
+  fluid::BimOptions o;
+  o.quadrature = fluid::QuadratureMode::kAdaptive;
+  o.single_precision_far = false;
+  evaluate_on(state, spheroid(int(state.range(0))), int(state.range(1)), o);
+}
+BENCHMARK(AdaptiveSpheroidDoubleFar)
     ->ArgsProduct({{3, 4}, {1, 2}})
     ->ArgNames({"s", "threads"})
     ->Unit(benchmark::kMillisecond)

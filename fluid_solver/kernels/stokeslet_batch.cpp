@@ -44,6 +44,39 @@ using namespace simd;
   out[0] += s0, out[1] += s1, out[2] += s2;
 }
 
+// Float partial sums are widened to double at every multiple of this source index (and at
+// the end of a segment): at most 32 float terms per lane, and the same partial sums whether a
+// run is swept whole or in tiles (tiles are multiples of it), so both stay bitwise equal.
+constexpr std::ptrdiff_t kFloatChunk = 256;
+
+// The single-precision form (SourceArrays::single): t relative to the level's origin.
+[[maybe_unused]] void single_layer_scalar_f(const float t[3], std::ptrdiff_t b, std::ptrdiff_t n, const float* x,
+                                            const float* y, const float* z, const float* fx, const float* fy,
+                                            const float* fz, double* out) {
+  while (b < n) {  // float partial sums per chunk, as the vector form (kFloatChunk)
+    const std::ptrdiff_t ce = std::min(n, (b / kFloatChunk + 1) * kFloatChunk);
+    float s0 = 0, s1 = 0, s2 = 0;
+    for (std::ptrdiff_t p = b; p < ce; ++p) {
+      const float rx = x[p] - t[0], ry = y[p] - t[1], rz = z[p] - t[2];
+      const float ri = 1.0f / std::sqrt(rx * rx + ry * ry + rz * rz);
+      const float c = (rx * fx[p] + ry * fy[p] + rz * fz[p]) * ri * ri;
+      s0 += ri * (fx[p] + rx * c);
+      s1 += ri * (fy[p] + ry * c);
+      s2 += ri * (fz[p] + rz * c);
+    }
+    out[0] += s0, out[1] += s1, out[2] += s2;
+    b = ce;
+  }
+}
+
+// One run of a level for one target: the single-precision copies where the level has them.
+[[maybe_unused]] void single_layer_scalar_run(const double t[3], const SourceArrays& a, const SourceRun& r,
+                                              double* out) {
+  if (!a.single()) return single_layer_scalar(t, r.begin, r.end, a.x, a.y, a.z, a.ax, a.ay, a.az, out);
+  const float tf[3] = {float(t[0] - a.origin[0]), float(t[1] - a.origin[1]), float(t[2] - a.origin[2])};
+  single_layer_scalar_f(tf, r.begin, r.end, a.sx, a.sy, a.sz, a.sax, a.say, a.saz, out);
+}
+
 [[maybe_unused]] void double_layer_scalar(const double t[3], const double vt[3], std::ptrdiff_t b, std::ptrdiff_t n,
                                           const double* x, const double* y, const double* z, const double* vx,
                                           const double* vy, const double* vz, const double* mx, const double* my,
@@ -86,6 +119,55 @@ inline void sl_block(const Vd (&t)[NT][3], Vd (&acc)[NT][3], std::ptrdiff_t b, s
       acc[i][2] = vfma(qz, ri, vfma(rz, c, acc[i][2]));
     }
   }
+}
+
+// The single layer of NT targets (float coordinates relative to the level's origin) over the
+// single-precision sources [b, e), as (f + r (r·f)/r²)/r, summed in float per chunk and added
+// to the double accumulators. 19 multiply-pipe operations per 8 interactions against
+// sl_block's 22 per 4 (AVX2).
+template <int NT>
+inline void sl_block_f(const Vf (&t)[NT][3], Vd (&acc)[NT][3], std::ptrdiff_t b, std::ptrdiff_t e, const float* x,
+                       const float* y, const float* z, const float* fx, const float* fy, const float* fz) {
+  while (b < e) {
+    const std::ptrdiff_t ce = std::min(e, (b / kFloatChunk + 1) * kFloatChunk);
+    Vf s[NT][3];
+    for (int i = 0; i < NT; ++i) s[i][0] = s[i][1] = s[i][2] = fzero();
+    for (std::ptrdiff_t p = b; p < ce; p += kWf) {
+      const Vf px = fload(x + p), py = fload(y + p), pz = fload(z + p);
+      const Vf qx = fload(fx + p), qy = fload(fy + p), qz = fload(fz + p);
+      for (int i = 0; i < NT; ++i) {
+        const Vf rx = fsub(px, t[i][0]), ry = fsub(py, t[i][1]), rz = fsub(pz, t[i][2]);
+        const Vf ri = frsqrt(ffma(rx, rx, ffma(ry, ry, fmul(rz, rz))));
+        const Vf c = fmul(ffma(rx, qx, ffma(ry, qy, fmul(rz, qz))), fmul(ri, ri));
+        s[i][0] = ffma(ri, ffma(rx, c, qx), s[i][0]);
+        s[i][1] = ffma(ri, ffma(ry, c, qy), s[i][1]);
+        s[i][2] = ffma(ri, ffma(rz, c, qz), s[i][2]);
+      }
+    }
+    for (int i = 0; i < NT; ++i)
+      for (int k = 0; k < 3; ++k) acc[i][k] = vadd_widened(acc[i][k], s[i][k]);
+    b = ce;
+  }
+}
+
+// The n targets relative to the origin of level a as float vectors (zero for a double level).
+inline void float_targets(int n, const double* tx, const double* ty, const double* tz, const SourceArrays& a,
+                          Vf (*tf)[3]) {
+  for (int i = 0; i < n; ++i) {
+    tf[i][0] = a.single() ? fset(float(tx[i] - a.origin[0])) : fzero();
+    tf[i][1] = a.single() ? fset(float(ty[i] - a.origin[1])) : fzero();
+    tf[i][2] = a.single() ? fset(float(tz[i] - a.origin[2])) : fzero();
+  }
+}
+
+// The single layer of NT targets over [b, e) of level a, in the level's precision.
+template <int NT>
+inline void sl_level_block(const Vd (&t)[NT][3], const Vf (&tf)[NT][3], Vd (&acc)[NT][3], std::ptrdiff_t b,
+                           std::ptrdiff_t e, const SourceArrays& a) {
+  if (a.single())
+    sl_block_f<NT>(tf, acc, b, e, a.sx, a.sy, a.sz, a.sax, a.say, a.saz);
+  else
+    sl_block<NT>(t, acc, b, e, a.x, a.y, a.z, a.ax, a.ay, a.az);
 }
 
 // Accumulate the subtracted double layer of NT targets (velocities u) over sources [b, e).
@@ -216,10 +298,12 @@ void sum_single_layer_runs(int nt, const double* tx, const double* ty, const dou
   auto go = [&](auto NTc) {
     constexpr int NT = decltype(NTc)::value;
     Vd t[NT][3], acc[NT][3];
+    Vf tf[3][NT][3];
     load_targets<NT>(0, tx, ty, tz, t, acc);
+    for (int l = 0; l < 3; ++l) float_targets(NT, tx, ty, tz, L[l], tf[l]);
     for (int r = 0; r < nr; ++r) {
-      const SourceArrays& a = L[runs[r].level];
-      sl_block<NT>(t, acc, runs[r].begin, runs[r].end, a.x, a.y, a.z, a.ax, a.ay, a.az);
+      const int l = runs[r].level;
+      sl_level_block<NT>(t, tf[l], acc, runs[r].begin, runs[r].end, L[l]);
     }
     store<NT>(0, acc, out);
   };
@@ -230,10 +314,7 @@ void sum_single_layer_runs(int nt, const double* tx, const double* ty, const dou
 #else
   for (int i = 0; i < nt; ++i) {
     const double t[3] = {tx[i], ty[i], tz[i]};
-    for (int r = 0; r < nr; ++r) {
-      const SourceArrays& a = L[runs[r].level];
-      single_layer_scalar(t, runs[r].begin, runs[r].end, a.x, a.y, a.z, a.ax, a.ay, a.az, out + 3 * i);
-    }
+    for (int r = 0; r < nr; ++r) single_layer_scalar_run(t, L[runs[r].level], runs[r], out + 3 * i);
   }
 #endif
 }
@@ -281,10 +362,12 @@ void runs_tiled(int nt, const double* tx, const double* ty, const double* tz, co
   const int np = (nt + 1) / 2;
   assert(np <= kMaxPairs);
   Vd t[kGroup][3], acc[kGroup][3], u[kGroup][3];
+  Vf tf[3][kGroup][3];
   for (int i = 0; i < nt; ++i) {
     t[i][0] = vset(tx[i]), t[i][1] = vset(ty[i]), t[i][2] = vset(tz[i]);
     for (int k = 0; k < 3; ++k) acc[i][k] = vzero(), u[i][k] = kDl ? vset(vt[3 * i + k]) : vzero();
   }
+  for (int l = 0; l < 3; ++l) float_targets(nt, tx, ty, tz, L[l], tf[l]);
   std::size_t cursor[kMaxPairs] = {};
   for (std::ptrdiff_t j = 0;; ++j) {
     bool more = false;
@@ -301,12 +384,15 @@ void runs_tiled(int nt, const double* tx, const double* ty, const double* tz, co
         auto go = [&](auto NTc) {
           constexpr int NT = decltype(NTc)::value;
           Vd tt[NT][3], aa[NT][3], uu[NT][3];
+          Vf ff[NT][3];
           for (int q = 0; q < NT; ++q)
-            for (int c = 0; c < 3; ++c) tt[q][c] = t[i + q][c], aa[q][c] = acc[i + q][c], uu[q][c] = u[i + q][c];
+            for (int c = 0; c < 3; ++c)
+              tt[q][c] = t[i + q][c], aa[q][c] = acc[i + q][c], uu[q][c] = u[i + q][c],
+              ff[q][c] = tf[run.level][i + q][c];
           if constexpr (kDl)
             dl_block<NT>(tt, uu, aa, b, e, a.x, a.y, a.z, a.ax, a.ay, a.az, a.bx, a.by, a.bz);
           else
-            sl_block<NT>(tt, aa, b, e, a.x, a.y, a.z, a.ax, a.ay, a.az);
+            sl_level_block<NT>(tt, ff, aa, b, e, a);
           for (int q = 0; q < NT; ++q)
             for (int c = 0; c < 3; ++c) acc[i + q][c] = aa[q][c];
         };

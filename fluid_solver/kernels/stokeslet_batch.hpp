@@ -32,9 +32,15 @@ void sum_double_layer(int nt, const double* tx, const double* ty, const double* 
                       const double* x, const double* y, const double* z, const double* vx, const double* vy,
                       const double* vz, const double* mx, const double* my, const double* mz, double* out);
 
-/// Source arrays of one quadrature level (SoA; b* only used by the double layer).
+/// Source arrays of one quadrature level (SoA; b* only used by the double layer). A level may
+/// also carry single-precision copies of its positions (relative to `origin`) and single-layer
+/// loads: the single-layer run sums then use those (8 float lanes, ~1e-6 relative per term
+/// against ~1e-16), the double layer never does.
 struct SourceArrays {
   const double *x, *y, *z, *ax, *ay, *az, *bx, *by, *bz;
+  const float *sx = nullptr, *sy = nullptr, *sz = nullptr, *sax = nullptr, *say = nullptr, *saz = nullptr;
+  double origin[3] = {0.0, 0.0, 0.0};
+  bool single() const { return sx != nullptr; }
 };
 
 /// A contiguous run [begin, end) of the sources of level `level` (length a multiple of

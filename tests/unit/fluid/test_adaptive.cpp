@@ -3,7 +3,8 @@
 // solutions: its difference to the full rule stays below 5% of the discretisation error at
 // s = 2, 3, 4 for λ = 1 and λ = 5, with far fewer kernel evaluations. The runs cached for the
 // iterations of one evaluation give bitwise the results of runs computed per application, and
-// the tiled sweep of a target block gives bitwise the sums of each pair alone.
+// the tiled sweep of a target block gives bitwise the sums of each pair alone. The far levels
+// summed in single precision stay ~1e-7 off the double sums.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -63,6 +64,36 @@ TEST(AdaptiveQuadrature, ThreadCountIndependentAndTighterToleranceConverges) {
   }
 }
 
+// The far levels summed in single precision (BimOptions::single_precision_far, the default)
+// against the same rule in double: far below the adaptive rule's own difference to the full
+// rule (≤ 1.1e-6, test above) and the discretisation error (≥ 7e-4 at s = 4), whatever the
+// wall's position — a wall 1000 away from the origin loses no digits, since the float copies
+// are taken relative to the wall's centre.
+TEST(AdaptiveQuadrature, SinglePrecisionFarFieldStaysFarBelowTheRuleError) {
+  const Eigen::Matrix3d A = strain_matrix();
+  const Eigen::Vector3d W(0.2, 0.7, -0.4);
+  for (int s = 2; s <= 4; ++s) {
+    const geo::Mesh& m = sphere(s);
+    const geo::Points q = apply(A, normals(m.X)) + cross(-3.0 * W, normals(m.X));
+    for (double shift : {0.0, 1000.0}) {
+      geo::Mesh moved = m;
+      moved.X.col(0).array() += shift;
+      moved.X.col(2).array() -= 0.5 * shift;
+      BimOptions o;
+      o.quadrature = QuadratureMode::kAdaptive;
+      o.single_precision_far = false;
+      const BimResult twice = solve(moved, quiescent(), q, o);
+      o.single_precision_far = true;
+      const BimResult single = solve(moved, quiescent(), q, o);
+      ASSERT_EQ(single.status, BimStatus::kOk) << single.message;
+      const double diff = max_rel_error(single.velocity, twice.velocity);
+      std::printf("s=%d shift %g: single-precision far field − double %.2e\n", s, shift, diff);
+      EXPECT_LT(diff, 1e-7);
+      EXPECT_GT(diff, 0.0);  // the option reaches the sums
+    }
+  }
+}
+
 // λ ≠ 1 applies the double layer once per iteration with runs cached by cache_runs; they must
 // be exactly the per-application ones, and an update() to new positions must drop them.
 TEST(AdaptiveQuadrature, CachedRunsGiveBitwiseTheSameLayers) {
@@ -98,6 +129,29 @@ TEST(AdaptiveQuadrature, CachedRunsGiveBitwiseTheSameLayers) {
       for (int k = 0; k < nt; ++k) Dp.row(i + k) << o[3 * k], o[3 * k + 1], o[3 * k + 2];
     }
     EXPECT_EQ((Dt - Dp).cwiseAbs().maxCoeff(), 0.0);
+  }
+  // The same for the single layer with single-precision far levels (float partial sums per
+  // kFloatChunk sources, so a tile boundary does not change them).
+  {
+    AdaptiveQuadrature aqs(d, layout, 1e-4, true);
+    NearField none;
+    none.target.resize(m.num_nodes());
+    const geo::Points St = apply_single_layer(aqs, none, m.X, q);  // loads q into the levels
+    SourceArrays L[3];
+    aqs.arrays(L);
+    ASSERT_TRUE(!L[0].single() && L[1].single() && L[2].single());
+    geo::Points Sp = geo::Points::Zero(m.num_nodes(), 3);
+    std::vector<SourceRun> runs;
+    for (int i = 0; i < m.num_nodes(); i += 2) {
+      const int nt = std::min(2, m.num_nodes() - i);
+      const double tx[2] = {m.X(i, 0), m.X(i + nt - 1, 0)}, ty[2] = {m.X(i, 1), m.X(i + nt - 1, 1)},
+                   tz[2] = {m.X(i, 2), m.X(i + nt - 1, 2)};
+      aqs.runs_for(nt, tx, ty, tz, runs);
+      double o[6] = {0, 0, 0, 0, 0, 0};
+      sum_single_layer_runs(nt, tx, ty, tz, L, runs.data(), static_cast<int>(runs.size()), o);
+      for (int k = 0; k < nt; ++k) Sp.row(i + k) << o[3 * k], o[3 * k + 1], o[3 * k + 2];
+    }
+    EXPECT_EQ((St - Sp).cwiseAbs().maxCoeff(), 0.0);
   }
   aq.cache_runs(m.X);
   ASSERT_NE(aq.cached_runs(0), nullptr);
