@@ -58,3 +58,36 @@ TEST(SpheroidRegimes, OffPlaneC2skAtLowCapillaryNumberHeadsForRolling) {
   EXPECT_LT(energy[static_cast<size_t>(last)], 0.95 * energy[static_cast<size_t>(first)]);
   EXPECT_LT(std::abs(t.rows.back()[t.col("volume_error")]), 1e-10);
 }
+
+// CI-sized version of the relaxation test of seed Fig. 7.6b (docs/validation.md, "The relaxation
+// test of Fig. 7.6b"; scenes/relaxation_oblate.toml): the oblate capsule at Ca_s = 2 rolls with its
+// short axis in the shear plane (ζ ≈ 90°) and its apex near the vorticity axis; when the far flow
+// stops (flow.stop_at) the relaxing shape's revolution axis swings back to the apex: ζ falls
+// towards ξ, which stays put. 162 nodes (s = 2), the flow stopped at γ̇t = 20, to 50: about 2 s.
+// Measured: ζ 88.97° at the stop, falling at every row to 11.87° at 50; ξ 9.84° → 8.48° (at most
+// 1.97° off its value at the stop); E at 50 is 0.23 % of its value at the stop.
+TEST(SpheroidRegimes, RollingOblateRelaxesToItsApexWhenTheFlowStops) {
+  const std::string d = proc::temp_dir("oblate-relaxation");
+  const std::string scene = std::string(std::getenv("CAPSIM_SOURCE_DIR")) + "/scenes/relaxation_oblate.toml";
+  ASSERT_EQ(proc::run_capsim(
+                {"run", scene, "--out", d, "--quiet", "--set", "mesh.subdivisions=2", "--set", "solvers.threads=1",
+                 "--set", "flow.stop_at=20", "--set", "time.t_end=50", "--set", "output.checkpoint_every=0"},
+                std::chrono::seconds(300)),
+            0);
+  const orch::Table t = orch::read_csv(d + "/timeseries.csv");
+  const size_t tc = t.col("t"), zc = t.col("zeta_deg"), xc = t.col("xi_deg"), ec = t.col("energy");
+  size_t stop = 0;
+  while (stop < t.rows.size() && t.rows[stop][tc] < 20.0 - 1e-9) ++stop;
+  ASSERT_LT(stop + 10, t.rows.size());
+  const auto& at_stop = t.rows[stop];
+  const auto& end = t.rows.back();
+  EXPECT_NEAR(end[tc], 50.0, 1e-9);
+  EXPECT_GT(at_stop[zc], 85.0);  // rolling: the short axis in the shear plane
+  for (size_t i = stop + 1; i < t.rows.size(); ++i) {
+    EXPECT_LT(t.rows[i][zc], t.rows[i - 1][zc]) << "t = " << t.rows[i][tc];
+    EXPECT_LT(std::abs(t.rows[i][xc] - at_stop[xc]), 2.5) << "t = " << t.rows[i][tc];
+  }
+  EXPECT_LT(end[zc], 15.0);
+  EXPECT_LT(end[zc] - end[xc], 5.0);
+  EXPECT_LT(end[ec], 0.01 * at_stop[ec]);
+}
