@@ -109,50 +109,45 @@ TEST(AdaptiveQuadrature, CachedRunsGiveBitwiseTheSameLayers) {
   const geo::Points D0 = apply_double_layer(aq, nf, m.X, v);
   const geo::Points S0 = apply_single_layer(aq, nf, m.X, q);
   // The tiled run sums (all pairs of a target block sweep the sources tile by tile) against
-  // the plain run sums pair by pair, without near field: bitwise equal.
-  {
-    NearField none;
-    none.target.resize(m.num_nodes());
-    const geo::Points Dt = apply_double_layer(aq, none, m.X, v);  // loads v into the levels
+  // the plain run sums pair by pair, without near field: bitwise equal. pair_sum(a, nt, i, tx,
+  // ty, tz, runs, L, o) adds the plain sums of targets i, i + nt − 1 to o.
+  NearField none;
+  none.target.resize(m.num_nodes());
+  auto pairwise = [&](const AdaptiveQuadrature& a, auto&& pair_sum) {
     SourceArrays L[3];
-    aq.arrays(L);
-    geo::Points Dp = geo::Points::Zero(m.num_nodes(), 3);
+    a.arrays(L);
+    geo::Points P = geo::Points::Zero(m.num_nodes(), 3);
     std::vector<SourceRun> runs;
     for (int i = 0; i < m.num_nodes(); i += 2) {
       const int nt = std::min(2, m.num_nodes() - i);
       const double tx[2] = {m.X(i, 0), m.X(i + nt - 1, 0)}, ty[2] = {m.X(i, 1), m.X(i + nt - 1, 1)},
                    tz[2] = {m.X(i, 2), m.X(i + nt - 1, 2)};
-      const double vt[6] = {v(i, 0), v(i, 1), v(i, 2), v(i + nt - 1, 0), v(i + nt - 1, 1), v(i + nt - 1, 2)};
-      aq.runs_for(nt, tx, ty, tz, runs);
+      a.runs_for(nt, tx, ty, tz, runs);
       double o[6] = {0, 0, 0, 0, 0, 0};
-      sum_double_layer_runs(nt, tx, ty, tz, vt, L, runs.data(), static_cast<int>(runs.size()), o);
-      for (int k = 0; k < nt; ++k) Dp.row(i + k) << o[3 * k], o[3 * k + 1], o[3 * k + 2];
+      pair_sum(nt, i, tx, ty, tz, runs, L, o);
+      for (int k = 0; k < nt; ++k) P.row(i + k) << o[3 * k], o[3 * k + 1], o[3 * k + 2];
     }
-    EXPECT_EQ((Dt - Dp).cwiseAbs().maxCoeff(), 0.0);
-  }
+    return P;
+  };
+  const geo::Points Dt = apply_double_layer(aq, none, m.X, v);  // loads v into the levels
+  const geo::Points Dp = pairwise(aq, [&](int nt, int i, const double* tx, const double* ty, const double* tz,
+                                          const std::vector<SourceRun>& runs, const SourceArrays* L, double* o) {
+    const double vt[6] = {v(i, 0), v(i, 1), v(i, 2), v(i + nt - 1, 0), v(i + nt - 1, 1), v(i + nt - 1, 2)};
+    sum_double_layer_runs(nt, tx, ty, tz, vt, L, runs.data(), static_cast<int>(runs.size()), o);
+  });
+  EXPECT_EQ((Dt - Dp).cwiseAbs().maxCoeff(), 0.0);
   // The same for the single layer with single-precision far levels (float partial sums per
   // kFloatChunk sources, so a tile boundary does not change them).
-  {
-    AdaptiveQuadrature aqs(d, layout, 1e-4, true);
-    NearField none;
-    none.target.resize(m.num_nodes());
-    const geo::Points St = apply_single_layer(aqs, none, m.X, q);  // loads q into the levels
-    SourceArrays L[3];
-    aqs.arrays(L);
-    ASSERT_TRUE(!L[0].single() && L[1].single() && L[2].single());
-    geo::Points Sp = geo::Points::Zero(m.num_nodes(), 3);
-    std::vector<SourceRun> runs;
-    for (int i = 0; i < m.num_nodes(); i += 2) {
-      const int nt = std::min(2, m.num_nodes() - i);
-      const double tx[2] = {m.X(i, 0), m.X(i + nt - 1, 0)}, ty[2] = {m.X(i, 1), m.X(i + nt - 1, 1)},
-                   tz[2] = {m.X(i, 2), m.X(i + nt - 1, 2)};
-      aqs.runs_for(nt, tx, ty, tz, runs);
-      double o[6] = {0, 0, 0, 0, 0, 0};
-      sum_single_layer_runs(nt, tx, ty, tz, L, runs.data(), static_cast<int>(runs.size()), o);
-      for (int k = 0; k < nt; ++k) Sp.row(i + k) << o[3 * k], o[3 * k + 1], o[3 * k + 2];
-    }
-    EXPECT_EQ((St - Sp).cwiseAbs().maxCoeff(), 0.0);
-  }
+  AdaptiveQuadrature aqs(d, layout, 1e-4, true);
+  SourceArrays Ls[3];
+  aqs.arrays(Ls);
+  ASSERT_TRUE(!Ls[0].single() && Ls[1].single() && Ls[2].single());
+  const geo::Points St = apply_single_layer(aqs, none, m.X, q);  // loads q into the levels
+  const geo::Points Sp = pairwise(aqs, [&](int nt, int, const double* tx, const double* ty, const double* tz,
+                                           const std::vector<SourceRun>& runs, const SourceArrays* L, double* o) {
+    sum_single_layer_runs(nt, tx, ty, tz, L, runs.data(), static_cast<int>(runs.size()), o);
+  });
+  EXPECT_EQ((St - Sp).cwiseAbs().maxCoeff(), 0.0);
   aq.cache_runs(m.X);
   ASSERT_NE(aq.cached_runs(0), nullptr);
   EXPECT_EQ((apply_double_layer(aq, nf, m.X, v) - D0).cwiseAbs().maxCoeff(), 0.0);
