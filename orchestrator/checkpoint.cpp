@@ -101,7 +101,7 @@ std::string encode_checkpoint(const RunState& s, uint64_t scene_hash) {
   return w.bytes;
 }
 
-RunState decode_checkpoint(const std::string& bytes, uint64_t scene_hash) {
+RunState decode_checkpoint(const std::string& bytes, const SceneIdentity& scene) {
   if (bytes.size() < 8 + 4 + 8 + 8 || std::memcmp(bytes.data(), kMagic, 8) != 0)
     throw std::runtime_error("not a capsim checkpoint (bad magic or truncated)");
   if (bytes.size() < 16) throw std::runtime_error("truncated");
@@ -119,7 +119,7 @@ RunState decode_checkpoint(const std::string& bytes, uint64_t scene_hash) {
   if (format != kFormat)
     throw std::runtime_error("format version " + std::to_string(format) + " (expected " + std::to_string(kFormat) +
                              ")");
-  if (r.get<uint64_t>() != scene_hash) throw std::runtime_error("written for a different scene");
+  if (!scene.matches(r.get<uint64_t>())) throw std::runtime_error("written for a different scene");
   RunState s;
   s.t = r.get<double>();
   s.step = static_cast<long>(r.get<int64_t>());
@@ -160,7 +160,7 @@ std::string write_checkpoint(const std::string& dir, const RunState& s, uint64_t
   return path;
 }
 
-std::optional<RunState> latest_checkpoint(const std::string& dir, uint64_t scene_hash,
+std::optional<RunState> latest_checkpoint(const std::string& dir, const SceneIdentity& scene,
                                           std::vector<std::string>* skipped, long max_rows) {
   namespace fs = std::filesystem;
   if (!fs::is_directory(dir)) return std::nullopt;
@@ -170,7 +170,7 @@ std::optional<RunState> latest_checkpoint(const std::string& dir, uint64_t scene
   std::sort(all.rbegin(), all.rend());
   for (const auto& p : all) {
     try {
-      RunState s = decode_checkpoint(read_file(p.string()), scene_hash);
+      RunState s = decode_checkpoint(read_file(p.string()), scene);
       if (max_rows < 0 || s.rows_written <= max_rows) return s;
       if (skipped)
         skipped->push_back(p.string() + ": counts " + std::to_string(s.rows_written) +

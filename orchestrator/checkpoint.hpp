@@ -39,9 +39,18 @@ struct RunState {
 
 uint64_t fnv1a64(const void* data, size_t size, uint64_t seed = 1469598103934665603ull);
 
+/// The scene hashes a checkpoint of a run may carry: `hash`, which is written, and `legacy`, an
+/// older form of the same identity that is still read (0: none).
+struct SceneIdentity {
+  uint64_t hash = 0;
+  uint64_t legacy = 0;
+  SceneIdentity(uint64_t h, uint64_t old = 0) : hash(h), legacy(old) {}  // NOLINT: a hash is an identity
+  bool matches(uint64_t h) const { return h == hash || (legacy != 0 && h == legacy); }
+};
+
 std::string encode_checkpoint(const RunState& s, uint64_t scene_hash);
 /// Throws std::runtime_error describing what is wrong (truncated, checksum, version, scene).
-RunState decode_checkpoint(const std::string& bytes, uint64_t scene_hash);
+RunState decode_checkpoint(const std::string& bytes, const SceneIdentity& scene);
 
 /// "step_XXXXXXXXXX.ckpt": the file name of the checkpoint at `step`.
 std::string checkpoint_name(long step);
@@ -50,7 +59,7 @@ std::string checkpoint_name(long step);
 std::string write_checkpoint(const std::string& dir, const RunState& s, uint64_t scene_hash, int keep = 3);
 /// Newest checkpoint in `dir` that decodes and counts at most `max_rows` timeseries rows (the
 /// rows the CSV still holds); `skipped` gets one line per rejected file.
-std::optional<RunState> latest_checkpoint(const std::string& dir, uint64_t scene_hash,
+std::optional<RunState> latest_checkpoint(const std::string& dir, const SceneIdentity& scene,
                                           std::vector<std::string>* skipped, long max_rows = -1);
 
 }  // namespace capsim::orch

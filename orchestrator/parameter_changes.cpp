@@ -57,9 +57,22 @@ std::vector<ParameterChange> scheduled_changes(const Scene& a, const Scene& b, d
   return out;
 }
 
+bool may_change_on_resume(const std::string& key) { return key.rfind("flow.", 0) == 0 || key.rfind("time.", 0) == 0; }
+
+std::string run_identity_text(const SceneConfig& config, bool with_defaults) {
+  static const SceneConfig defaults;
+  std::string text;
+  for (const std::string& k : config.keys()) {
+    if (may_change_on_resume(k)) continue;
+    const std::string v = config.value_text(k);
+    if (with_defaults || v != defaults.value_text(k)) text += k + " = " + v + "\n";
+  }
+  return text;
+}
+
 void check_resume_assignment(const std::string& assignment) {
   const std::string key = assignment.substr(0, assignment.find('='));
-  if (key.rfind("flow.", 0) != 0 && key.rfind("time.", 0) != 0)
+  if (!may_change_on_resume(key))
     throw SceneError("capsim resume --set " + key +
                      ": only flow.* and time.* keys may change when a run is resumed; '" + key +
                      "' is part of the run's identity (start a new run with capsim run --set " + key + "=...)");

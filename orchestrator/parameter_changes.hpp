@@ -28,8 +28,17 @@ double next_change_time(const Scene& scene, double t, double eps);
 /// What differs (flow.kind, flow.capillary) from phase `a` to phase `b`, by the schedule.
 std::vector<ParameterChange> scheduled_changes(const Scene& a, const Scene& b, double t, long step);
 
-/// `resume --set KEY=VALUE` is allowed only for flow.* and time.* keys (the rest is the run's
-/// identity, orchestrator/run.cpp scene_hash); throws SceneError naming the key otherwise.
+/// The keys that may change when a run is resumed: flow.* and time.*. Every other key is the
+/// run's identity.
+bool may_change_on_resume(const std::string& key);
+/// The run's identity as text (the checkpoints carry its hash, orchestrator/checkpoint.hpp):
+/// one "key = value" line per identity key whose value is not the schema's default. A key at its
+/// default is left out, so that a key a later build adds (at a default that keeps the earlier
+/// behaviour) does not orphan the runs of the earlier build. with_defaults: every identity key,
+/// the form checkpoints carried before session 7 (still accepted, SceneIdentity::legacy).
+std::string run_identity_text(const SceneConfig& config, bool with_defaults = false);
+/// `resume --set KEY=VALUE` is allowed only for keys that may_change_on_resume; throws
+/// SceneError naming the key otherwise.
 void check_resume_assignment(const std::string& assignment);
 /// Every key whose value differs from `before` to `after`, by a resume at (t, step).
 std::vector<ParameterChange> resume_changes(const SceneConfig& before, const SceneConfig& after, double t, long step);

@@ -46,13 +46,12 @@ std::string random_session_id() {
   return "run-" + o.str();
 }
 
-uint64_t scene_hash(const SceneConfig& c) {
-  // The flow.* and time.* keys may change on resume (capsim resume --t-end / --set, recorded in
-  // changes.csv): the identity of the run is every other key's value.
-  std::string kept;
-  for (const std::string& k : c.keys())
-    if (k.rfind("flow.", 0) != 0 && k.rfind("time.", 0) != 0) kept += k + " = " + c.value_text(k) + "\n";
-  return fnv1a64(kept.data(), kept.size());
+// The checkpoints' scene hash: the run's identity (parameter_changes.hpp run_identity_text; the
+// flow.* and time.* keys may change on resume, recorded in changes.csv), and the form of the
+// builds before session 7, which hashed every identity key with its default.
+SceneIdentity scene_identity(const SceneConfig& c) {
+  const std::string now = run_identity_text(c), before = run_identity_text(c, true);
+  return {fnv1a64(now.data(), now.size()), fnv1a64(before.data(), before.size())};
 }
 
 geo::BackgroundFlow flow_of(const Scene& s) {
@@ -169,7 +168,7 @@ void record_outputs(RunFolder& folder, const Scene& s) {
 /// Resume: the newest valid checkpoint whose rows timeseries.csv still holds. A CSV shorter
 /// than the newest checkpoint (rows lost by a crash or a full disk) falls back to an older one,
 /// and the rows after it are recomputed. Throws SceneError when none is usable.
-RunState resume_state(const std::string& dir, uint64_t hash, const geo::Mesh& mesh) {
+RunState resume_state(const std::string& dir, const SceneIdentity& hash, const geo::Mesh& mesh) {
   const std::string ckdir = (fs::path(dir) / "checkpoints").string();
   const long rows = count_complete_rows((fs::path(dir) / "timeseries.csv").string());
   std::vector<std::string> skipped;
@@ -257,7 +256,7 @@ class Session {
         dir_(folder.dir()),
         ckdir_((fs::path(dir_) / "checkpoints").string()),
         resume_(opt.resume),
-        hash_(scene_hash(config)),
+        hash_(scene_identity(config)),
         capsule_(build_capsule(scene)),
         active_(scene),
         volume_(capsule_.reference.T, capsule_.obs.volume0, scene.time.volume_correction, scene.time.max_volume_error),
@@ -304,7 +303,7 @@ class Session {
   const std::string dir_, ckdir_;
   const bool resume_;
   const Clock::time_point session_start_ = Clock::now();
-  const uint64_t hash_;
+  const SceneIdentity hash_;
   const Capsule capsule_;
   RunState st_;
   Scene active_;  ///< the phase of the schedule in effect (flow.stop_at, flow.capillary_after)
@@ -483,7 +482,7 @@ void Session::save_checkpoint() {
   st_.wall_time_s = wall_time();
   if (ts_) ts_->sync();  // the rows it counts are on disk before the checkpoint is
   folder_.record("checkpoints/" + checkpoint_name(st_.step));
-  const std::string p = write_checkpoint(ckdir_, st_, hash_);
+  const std::string p = write_checkpoint(ckdir_, st_, hash_.hash);
   spdlog::debug("checkpoint {}", p);
 }
 

@@ -8,6 +8,7 @@
 
 #include "orchestrator/atomic_file.hpp"
 #include "orchestrator/checkpoint.hpp"
+#include "orchestrator/parameter_changes.hpp"
 
 using namespace capsim;
 using namespace capsim::orch;
@@ -103,4 +104,48 @@ TEST(Checkpoint, OnlyTheNewestFewAreKept) {
   for (const auto& e : fs::directory_iterator(d)) n += e.path().extension() == ".ckpt";
   EXPECT_EQ(n, 3);
   EXPECT_EQ(latest_checkpoint(d, 5, nullptr)->step, 6);
+}
+
+// A checkpoint carrying the identity's older form (SceneIdentity::legacy: every identity key with
+// its default, as written before session 7) still belongs to the run; any other hash does not.
+TEST(Checkpoint, TheLegacyFormOfTheIdentityIsStillAccepted) {
+  const std::string bytes = encode_checkpoint(sample(4), 7);
+  EXPECT_EQ(decode_checkpoint(bytes, SceneIdentity(5, 7)).step, 4);
+  EXPECT_EQ(decode_checkpoint(bytes, SceneIdentity(7)).step, 4);
+  try {
+    decode_checkpoint(bytes, SceneIdentity(5, 6));
+    FAIL() << "a foreign hash was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("written for a different scene"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(decode_checkpoint(bytes, SceneIdentity(5)), std::runtime_error);
+}
+
+// The run's identity leaves out the keys that may change on resume and every key at its default,
+// so a key added later at its default does not change the identity of an existing run (the s = 3
+// oblate run of session 5 could not resume in session 7 because two file-shape keys had been added
+// since); the legacy form lists every identity key.
+TEST(RunIdentity, LeavesOutFlowAndTimeKeysAndKeysAtTheirDefaults) {
+  SceneConfig c;
+  EXPECT_EQ(run_identity_text(c), "");
+  const std::string s_default = SceneConfig().value_text("mesh.subdivisions");
+  const std::string s_other = s_default == "4" ? "5" : "4";
+  c.set("mesh.subdivisions=" + s_other);
+  c.set("wall.law=\"skalak\"");
+  const std::string expected = "mesh.subdivisions = " + s_other + "\nwall.law = \"skalak\"\n";
+  EXPECT_EQ(run_identity_text(c), expected);
+  c.set("flow.capillary=0.37");
+  c.set("time.t_end=9.5");
+  c.set("capsule.mesh_file=\"\"");  // explicitly at its default
+  EXPECT_EQ(run_identity_text(c), expected);
+  c.set("mesh.subdivisions=" + s_default);
+  EXPECT_EQ(run_identity_text(c), "wall.law = \"skalak\"\n");
+  const std::string all = run_identity_text(c, true);
+  long lines = 0, identity_keys = 0;
+  for (char ch : all) lines += ch == '\n';
+  for (const std::string& k : c.keys()) identity_keys += !may_change_on_resume(k);
+  EXPECT_EQ(lines, identity_keys);
+  EXPECT_NE(all.find("mesh.subdivisions = " + s_default + "\n"), std::string::npos);
+  EXPECT_EQ(all.find("flow."), std::string::npos);
+  EXPECT_EQ(all.find("time."), std::string::npos);
 }
