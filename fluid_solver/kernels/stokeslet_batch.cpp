@@ -123,8 +123,8 @@ inline void sl_block(const Vd (&t)[NT][3], Vd (&acc)[NT][3], std::ptrdiff_t b, s
 
 // The single layer of NT targets (float coordinates relative to the level's origin) over the
 // single-precision sources [b, e), as (f + r (r·f)/r²)/r, summed in float per chunk and added
-// to the double accumulators. 19 multiply-pipe operations per 8 interactions against
-// sl_block's 22 per 4 (AVX2).
+// to the double accumulators. 18 multiply-pipe operations and one rsqrt per 8 interactions,
+// against sl_block's 22 per 4 (AVX2).
 template <int NT>
 inline void sl_block_f(const Vf (&t)[NT][3], Vd (&acc)[NT][3], std::ptrdiff_t b, std::ptrdiff_t e, const float* x,
                        const float* y, const float* z, const float* fx, const float* fy, const float* fz) {
