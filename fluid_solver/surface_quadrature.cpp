@@ -54,11 +54,10 @@ void SurfaceQuadrature::update(const Discretization& d) {
   }
   if (degenerate)
     throw std::invalid_argument("degenerate element " + std::to_string(bad) + " (zero or non-finite area)");
-  if (single_) update_single_positions(d);
+  if (single()) update_single_positions(d);
 }
 
 void SurfaceQuadrature::keep_single(const Discretization& d) {
-  single_ = true;
   const std::ptrdiff_t np = pts_.size();
   for (auto* a : {&pts_.sx, &pts_.sy, &pts_.sz, &pts_.sax, &pts_.say, &pts_.saz}) a->assign(np, 0.0f);
   update_single_positions(d);
@@ -76,6 +75,7 @@ void SurfaceQuadrature::update_single_positions(const Discretization& d) {
 
 void SurfaceQuadrature::load_single_layer(const geo::Points& q) {
   const int ne = static_cast<int>(T_.rows());
+  const bool single = this->single();
 #pragma omp parallel for schedule(static)
   for (int slot = 0; slot < ne; ++slot) {
     const int e = perm_.empty() ? slot : perm_[slot];
@@ -88,7 +88,7 @@ void SurfaceQuadrature::load_single_layer(const geo::Points& q) {
         f0 += N * q(node, 0), f1 += N * q(node, 1), f2 += N * q(node, 2);
       }
       pts_.ax[k] = w_[k] * f0, pts_.ay[k] = w_[k] * f1, pts_.az[k] = w_[k] * f2;
-      if (single_) {
+      if (single) {
         pts_.sax[k] = static_cast<float>(pts_.ax[k]);
         pts_.say[k] = static_cast<float>(pts_.ay[k]);
         pts_.saz[k] = static_cast<float>(pts_.az[k]);

@@ -48,7 +48,7 @@ class SurfaceQuadrature {
   /// geometry nodes, so that a wall far from the origin loses no digits) and of f = w q, for
   /// the far-field single layer (stokeslet_batch.hpp, SourceArrays::single).
   void keep_single(const Discretization& d);
-  bool single() const { return single_; }
+  bool single() const { return !pts_.sx.empty(); }
 
   /// Fill f = w q at the points. q: #nodes×3.
   void load_single_layer(const geo::Points& q);
@@ -63,7 +63,6 @@ class SurfaceQuadrature {
   geo::TriangleRule rule_;
   std::vector<double> w_;
   PointArrays pts_;
-  bool single_ = false;
   void update_single_positions(const Discretization& d);
 };
 

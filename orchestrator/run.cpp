@@ -168,11 +168,11 @@ void record_outputs(RunFolder& folder, const Scene& s) {
 /// Resume: the newest valid checkpoint whose rows timeseries.csv still holds. A CSV shorter
 /// than the newest checkpoint (rows lost by a crash or a full disk) falls back to an older one,
 /// and the rows after it are recomputed. Throws SceneError when none is usable.
-RunState resume_state(const std::string& dir, const SceneIdentity& hash, const geo::Mesh& mesh) {
+RunState resume_state(const std::string& dir, const SceneIdentity& identity, const geo::Mesh& mesh) {
   const std::string ckdir = (fs::path(dir) / "checkpoints").string();
   const long rows = count_complete_rows((fs::path(dir) / "timeseries.csv").string());
   std::vector<std::string> skipped;
-  auto ck = latest_checkpoint(ckdir, hash, &skipped, rows);
+  auto ck = latest_checkpoint(ckdir, identity, &skipped, rows);
   for (const auto& s : skipped) spdlog::warn("skipping checkpoint {}", s);
   if (!ck)
     throw SceneError("cannot resume " + dir + ": no valid checkpoint in " + ckdir +
@@ -256,7 +256,7 @@ class Session {
         dir_(folder.dir()),
         ckdir_((fs::path(dir_) / "checkpoints").string()),
         resume_(opt.resume),
-        hash_(scene_identity(config)),
+        identity_(scene_identity(config)),
         capsule_(build_capsule(scene)),
         active_(scene),
         volume_(capsule_.reference.T, capsule_.obs.volume0, scene.time.volume_correction, scene.time.max_volume_error),
@@ -303,7 +303,7 @@ class Session {
   const std::string dir_, ckdir_;
   const bool resume_;
   const Clock::time_point session_start_ = Clock::now();
-  const SceneIdentity hash_;
+  const SceneIdentity identity_;
   const Capsule capsule_;
   RunState st_;
   Scene active_;  ///< the phase of the schedule in effect (flow.stop_at, flow.capillary_after)
@@ -368,7 +368,7 @@ void Session::start(const SceneConfig& config_in) {
 
 void Session::resume_from_checkpoint(const SceneConfig& config_in) {
   try {
-    st_ = resume_state(dir_, hash_, capsule_.reference);
+    st_ = resume_state(dir_, identity_, capsule_.reference);
   } catch (const SceneError& e) {
     spdlog::error("{}", e.what());
     if (const std::string err = mark_summary(dir_, "failed", e.what()); !err.empty())
@@ -482,7 +482,7 @@ void Session::save_checkpoint() {
   st_.wall_time_s = wall_time();
   if (ts_) ts_->sync();  // the rows it counts are on disk before the checkpoint is
   folder_.record("checkpoints/" + checkpoint_name(st_.step));
-  const std::string p = write_checkpoint(ckdir_, st_, hash_.hash);
+  const std::string p = write_checkpoint(ckdir_, st_, identity_.hash);
   spdlog::debug("checkpoint {}", p);
 }
 

@@ -367,7 +367,8 @@ void runs_tiled(int nt, const double* tx, const double* ty, const double* tz, co
     t[i][0] = vset(tx[i]), t[i][1] = vset(ty[i]), t[i][2] = vset(tz[i]);
     for (int k = 0; k < 3; ++k) acc[i][k] = vzero(), u[i][k] = kDl ? vset(vt[3 * i + k]) : vzero();
   }
-  for (int l = 0; l < 3; ++l) float_targets(nt, tx, ty, tz, L[l], tf[l]);
+  if constexpr (!kDl)
+    for (int l = 0; l < 3; ++l) float_targets(nt, tx, ty, tz, L[l], tf[l]);
   std::size_t cursor[kMaxPairs] = {};
   for (std::ptrdiff_t j = 0;; ++j) {
     bool more = false;
@@ -383,16 +384,20 @@ void runs_tiled(int nt, const double* tx, const double* ty, const double* tz, co
         const SourceArrays& a = L[run.level];
         auto go = [&](auto NTc) {
           constexpr int NT = decltype(NTc)::value;
-          Vd tt[NT][3], aa[NT][3], uu[NT][3];
-          Vf ff[NT][3];
+          Vd tt[NT][3], aa[NT][3];
           for (int q = 0; q < NT; ++q)
-            for (int c = 0; c < 3; ++c)
-              tt[q][c] = t[i + q][c], aa[q][c] = acc[i + q][c], uu[q][c] = u[i + q][c],
-              ff[q][c] = tf[run.level][i + q][c];
-          if constexpr (kDl)
+            for (int c = 0; c < 3; ++c) tt[q][c] = t[i + q][c], aa[q][c] = acc[i + q][c];
+          if constexpr (kDl) {
+            Vd uu[NT][3];
+            for (int q = 0; q < NT; ++q)
+              for (int c = 0; c < 3; ++c) uu[q][c] = u[i + q][c];
             dl_block<NT>(tt, uu, aa, b, e, a.x, a.y, a.z, a.ax, a.ay, a.az, a.bx, a.by, a.bz);
-          else
+          } else {
+            Vf ff[NT][3];
+            for (int q = 0; q < NT; ++q)
+              for (int c = 0; c < 3; ++c) ff[q][c] = tf[run.level][i + q][c];
             sl_level_block<NT>(tt, ff, aa, b, e, a);
+          }
           for (int q = 0; q < NT; ++q)
             for (int c = 0; c < 3; ++c) acc[i + q][c] = aa[q][c];
         };
