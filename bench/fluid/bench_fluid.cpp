@@ -9,6 +9,8 @@
 //    radius 1: the icosphere stretched by 4^(1/3) along x, 2^(-1/3) across), the studies' shape;
 //    AdaptiveSpheroidDoubleFar: the same with the far levels summed in double
 //    (BimOptions::single_precision_far = false, the sums before session 7);
+//  - AdaptiveRuns/s: the adaptive rule's runs of every target pair on that shape, with the
+//    far-field points per target of each level as counters;
 //  - FlatLambda1: flat facets instead of the default curved single layer;
 //  - NearField/s/dl: the singular and nearly singular corrections alone (build_near_field) on
 //    the curved lift of the icosphere, single layer (dl 0) or single + double layer (dl 1);
@@ -17,9 +19,11 @@
 #include <benchmark/benchmark.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
+#include "fluid_solver/adaptive_quadrature.hpp"
 #include "fluid_solver/bim_solver.hpp"
 #include "fluid_solver/kernels/stokeslet_batch.hpp"
 #include "fluid_solver/near_field.hpp"
@@ -156,28 +160,51 @@ const geo::Mesh& spheroid(int s) {
   return cache[s];
 }
 
-void AdaptiveSpheroid(benchmark::State& state) {
+// One adaptive evaluation on the C2SK rest shape, the far levels summed in single or double.
+void adaptive_spheroid(benchmark::State& state, bool single_far) {
   fluid::BimOptions o;
   o.quadrature = fluid::QuadratureMode::kAdaptive;
+  o.single_precision_far = single_far;
   evaluate_on(state, spheroid(int(state.range(0))), int(state.range(1)), o);
 }
+void AdaptiveSpheroid(benchmark::State& state) { adaptive_spheroid(state, true); }
+void AdaptiveSpheroidDoubleFar(benchmark::State& state) { adaptive_spheroid(state, false); }
 BENCHMARK(AdaptiveSpheroid)
     ->ArgsProduct({{3, 4}, {1, 2}})
     ->ArgNames({"s", "threads"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
-
-void AdaptiveSpheroidDoubleFar(benchmark::State& state) {
-  fluid::BimOptions o;
-  o.quadrature = fluid::QuadratureMode::kAdaptive;
-  o.single_precision_far = false;
-  evaluate_on(state, spheroid(int(state.range(0))), int(state.range(1)), o);
-}
 BENCHMARK(AdaptiveSpheroidDoubleFar)
     ->ArgsProduct({{3, 4}, {1, 2}})
     ->ArgNames({"s", "threads"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// The adaptive rule's runs of every target pair on the C2SK rest shape (runs_for, the
+// bookkeeping of an evaluation), 1 thread; counters: far-field points per target in the 12-,
+// 6- and 3-point levels (docs/performance.md, "Single-precision far field").
+void AdaptiveRuns(benchmark::State& state) {
+  const geo::Mesh& m = spheroid(int(state.range(0)));
+  const fluid::Discretization d{m.X, m.T, 1, m.T, 1};
+  const fluid::PatchLayout layout(m.X, m.T);
+  const fluid::AdaptiveQuadrature aq(d, layout, fluid::BimOptions{}.adaptive_tolerance);
+  std::vector<fluid::SourceRun> runs;
+  double points[3] = {0, 0, 0};
+  for (auto _ : state) {
+    for (int l = 0; l < 3; ++l) points[l] = 0;
+    for (int i = 0; i < m.num_nodes(); i += 2) {
+      const int nt = std::min(2, m.num_nodes() - i), j = i + nt - 1;
+      const double tx[2] = {m.X(i, 0), m.X(j, 0)}, ty[2] = {m.X(i, 1), m.X(j, 1)}, tz[2] = {m.X(i, 2), m.X(j, 2)};
+      aq.runs_for(nt, tx, ty, tz, runs);
+      for (const fluid::SourceRun& r : runs) points[r.level] += double(nt) * double(r.end - r.begin);
+    }
+    benchmark::DoNotOptimize(points);
+  }
+  const char* names[3] = {"points_12", "points_6", "points_3"};
+  for (int l = 0; l < 3; ++l) state.counters[names[l]] = points[l] / m.num_nodes();
+  state.counters["nodes"] = m.num_nodes();
+}
+BENCHMARK(AdaptiveRuns)->Arg(3)->Arg(4)->ArgName("s")->Unit(benchmark::kMillisecond);
 
 void Lambda5Adaptive(benchmark::State& state) {
   fluid::BimOptions o;
