@@ -46,6 +46,20 @@ BimResult finished(BimResult res) {
 
 }  // namespace
 
+void QuadratureOptions::validate(const std::string& owner) const {
+  const auto check = [&owner](bool ok, const std::string& what) {
+    if (!ok) throw std::invalid_argument(owner + ": " + what);
+  };
+  check(singular_radial >= 1 && singular_radial <= 64, "singular_radial must be in [1, 64]");
+  check(singular_angular >= 1 && singular_angular <= 64, "singular_angular must be in [1, 64]");
+  check(near_ratio >= 0.0, "near_ratio must be >= 0");
+  check(max_subdivision >= 0 && max_subdivision <= 10, "max_subdivision must be in [0, 10]");
+  check(adaptive_tolerance > 0.0 && adaptive_tolerance < 1.0, "adaptive_tolerance must be in (0, 1)");
+  check(tree_degree >= 1 && tree_degree <= 16, "tree_degree must be in [1, 16]");
+  check(tree_theta > 0.0 && tree_theta < 1.0, "tree_theta must be in (0, 1)");
+  check(tree_min_nodes >= 0, "tree_min_nodes must be >= 0 (0 = never)");
+}
+
 void BimOptions::validate() const {
   require(std::isfinite(viscosity_ratio) && viscosity_ratio > 0.0,
           "viscosity_ratio must be finite and > 0 (got " + std::to_string(viscosity_ratio) + ")");
@@ -54,14 +68,7 @@ void BimOptions::validate() const {
   require(gmres_restart >= 1, "gmres_restart must be >= 1");
   require(relaxation_factor >= 0.0 && relaxation_factor < 2.0, "relaxation_factor must be in [0, 2) (0 = 1.8/(1+λ))");
   require(relaxation_tolerance > 0.0, "relaxation_tolerance must be > 0");
-  require(singular_radial >= 1 && singular_radial <= 64, "singular_radial must be in [1, 64]");
-  require(singular_angular >= 1 && singular_angular <= 64, "singular_angular must be in [1, 64]");
-  require(near_ratio >= 0.0, "near_ratio must be >= 0");
-  require(max_subdivision >= 0 && max_subdivision <= 10, "max_subdivision must be in [0, 10]");
-  require(adaptive_tolerance > 0.0 && adaptive_tolerance < 1.0, "adaptive_tolerance must be in (0, 1)");
-  require(tree_degree >= 1 && tree_degree <= 16, "tree_degree must be in [1, 16]");
-  require(tree_theta > 0.0 && tree_theta < 1.0, "tree_theta must be in (0, 1)");
-  require(tree_min_nodes >= 0, "tree_min_nodes must be >= 0 (0 = never)");
+  QuadratureOptions::validate("BimOptions");
 }
 
 struct BoundaryIntegralSolver::Impl {
@@ -121,9 +128,7 @@ BoundaryIntegralSolver::BoundaryIntegralSolver(const geo::Mesh& reference, const
   m.num_nodes = reference.num_nodes();
   m.flow = flow;
   m.options = options;
-  if (options.quadrature == QuadratureMode::kAdaptive && options.tree_min_nodes > 0 &&
-      reference.num_nodes() >= options.tree_min_nodes)
-    m.options.quadrature = QuadratureMode::kTree;
+  m.options.quadrature = options.resolved(reference.num_nodes());
   m.incidence = geo::NodeIncidence(reference.T, reference.num_nodes());
   if (m.lifted()) m.edges = geo::EdgeTopology(reference.T);
   m.far = make_far_field(m.options, reference);

@@ -21,22 +21,13 @@ using choices::IterativeMethod;
 using choices::QuadratureMode;
 using choices::WallGeometry;
 
-/// Options of the boundary integral solver; defaults are the production choice but for quadrature.
-/// The thread count is not one of them: evaluate() runs on the calling thread's OpenMP team size,
-/// which the server sets once from --threads (results are bitwise the same for any count).
-struct BimOptions {
-  double viscosity_ratio = 1.0;                      ///< λ; the double layer is skipped entirely when λ = 1
-  IterativeMethod method = IterativeMethod::kGmres;  ///< for λ ≠ 1
-  double tolerance = 1e-8;                           ///< relative residual of the second-kind equation (λ ≠ 1)
-  int max_iterations = 200;                          ///< λ ≠ 1
+/// The quadrature of a boundary integral, one set for every surface that is integrated: the
+/// capsule's (BimOptions) and the rigid walls' (walls/rigid_wall_solver.hpp) hold it.
+struct QuadratureOptions {
   /// kFull, the seed's scheme, stays the reference that a request without options gets; scenes ask for
   /// kAdaptive (protocol/choices.hpp): ≤ 1.1e-6 relative off it for 1.2-2.2x less (docs/performance.md).
   QuadratureMode quadrature = QuadratureMode::kFull;
   WallGeometry geometry = WallGeometry::kCurved;
-  int gmres_restart = 30;          ///< Krylov dimension of restarted GMRES
-  double relaxation_factor = 0.0;  ///< ω of Eq. 3.23; 0 = the seed's 1.8/(1+λ)
-  /// Eq. 3.25: relaxation stops when max |v^{n+1} − v^n| < ω·relaxation_tolerance.
-  double relaxation_tolerance = 1e-6;
   int singular_radial = 2;    ///< Duffy Gauss points along the radius (exact for P1, P2)
   int singular_angular = 10;  ///< Duffy Gauss points along the angle (the seed: 6 × 6)
   double near_ratio = 0.5;    ///< subdivide elements closer than near_ratio × their size
@@ -55,6 +46,28 @@ struct BimOptions {
   /// kAdaptive on walls of at least this many nodes runs as kTree (the measured crossover,
   /// docs/performance.md "Treecode far field"); 0 = never.
   int tree_min_nodes = 5000;
+  /// The far rule that runs on a surface of `num_nodes` nodes: `quadrature`, but kTree for
+  /// kAdaptive from tree_min_nodes on.
+  QuadratureMode resolved(int num_nodes) const {
+    const bool tree = quadrature == QuadratureMode::kAdaptive && tree_min_nodes > 0 && num_nodes >= tree_min_nodes;
+    return tree ? QuadratureMode::kTree : quadrature;
+  }
+  /// Throws std::invalid_argument "`owner`: <the bad field> ...".
+  void validate(const std::string& owner) const;
+};
+
+/// Options of the boundary integral solver; defaults are the production choice but for quadrature.
+/// The thread count is not one of them: evaluate() runs on the calling thread's OpenMP team size,
+/// which the server sets once from --threads (results are bitwise the same for any count).
+struct BimOptions : QuadratureOptions {
+  double viscosity_ratio = 1.0;                      ///< λ; the double layer is skipped entirely when λ = 1
+  IterativeMethod method = IterativeMethod::kGmres;  ///< for λ ≠ 1
+  double tolerance = 1e-8;                           ///< relative residual of the second-kind equation (λ ≠ 1)
+  int max_iterations = 200;                          ///< λ ≠ 1
+  int gmres_restart = 30;                            ///< Krylov dimension of restarted GMRES
+  double relaxation_factor = 0.0;                    ///< ω of Eq. 3.23; 0 = the seed's 1.8/(1+λ)
+  /// Eq. 3.25: relaxation stops when max |v^{n+1} − v^n| < ω·relaxation_tolerance.
+  double relaxation_tolerance = 1e-6;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };

@@ -101,7 +101,7 @@ class AdaptiveRule final : public FarField {
 
 }  // namespace
 
-NearFieldOptions near_field_options(const BimOptions& o) {
+NearFieldOptions near_field_options(const QuadratureOptions& o) {
   NearFieldOptions nfo;
   nfo.near_ratio = o.near_ratio;
   nfo.max_depth = o.max_subdivision;
@@ -110,7 +110,7 @@ NearFieldOptions near_field_options(const BimOptions& o) {
   return nfo;
 }
 
-std::unique_ptr<FarField> make_far_field(const BimOptions& o, const geo::Mesh& reference) {
+std::unique_ptr<FarField> make_far_field(const QuadratureOptions& o, const geo::Mesh& reference) {
   if (o.quadrature == QuadratureMode::kFull) return std::make_unique<FullRule>();
   AdaptiveSetup a{PatchLayout(reference.X, reference.T),
                   o.adaptive_tolerance,

@@ -48,10 +48,10 @@ class FarField {
 };
 
 /// The near-field settings of `options` (subdivision, Duffy points); both layers, all surfaces.
-NearFieldOptions near_field_options(const BimOptions& options);
+NearFieldOptions near_field_options(const QuadratureOptions& options);
 
-/// The rule `options.quadrature` names (as resolved: kAdaptive on large walls already kTree),
+/// The rule `options.quadrature` names (as resolved: QuadratureOptions::resolved),
 /// set up for the topology and reference positions of `reference` (P1 vertices or P2 nodes).
-std::unique_ptr<FarField> make_far_field(const BimOptions& options, const geo::Mesh& reference);
+std::unique_ptr<FarField> make_far_field(const QuadratureOptions& options, const geo::Mesh& reference);
 
 }  // namespace capsim::fluid

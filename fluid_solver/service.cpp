@@ -71,8 +71,7 @@ std::shared_ptr<const RigidWallSolver> walls_of(const capsim::v1::FluidSetup& s,
   if (o.viscosity_ratio != 1.0)
     throw RequestError(E::BAD_ARGUMENT, "walls: rigid walls need flow.viscosity_ratio 1 (lambda != 1 is not built)");
   RigidWallOptions wo;
-  wo.quadrature = o.quadrature;
-  wo.geometry = o.geometry;
+  static_cast<QuadratureOptions&>(wo) = o;
   wo.tolerance = kCoupledWallTolerance;
   return std::make_shared<const RigidWallSolver>(protocol::from_wire(s.walls()), wo);
 }

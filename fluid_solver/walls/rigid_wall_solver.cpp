@@ -101,31 +101,10 @@ void flatten_sharp_edges(const geo::Points& X, const geo::Triangles& T, const ge
 
 }  // namespace
 
-BimOptions RigidWallOptions::quadrature_options() const {
-  BimOptions bo;
-  bo.quadrature = quadrature;
-  bo.geometry = geometry;
-  bo.gmres_restart = gmres_restart;
-  bo.tolerance = tolerance;
-  bo.singular_radial = singular_radial;
-  bo.singular_angular = singular_angular;
-  bo.near_ratio = near_ratio;
-  bo.max_subdivision = max_subdivision;
-  bo.adaptive_tolerance = adaptive_tolerance;
-  bo.single_precision_far = single_precision_far;
-  bo.tree_degree = tree_degree;
-  bo.tree_theta = tree_theta;
-  bo.tree_min_nodes = tree_min_nodes;
-  return bo;
-}
-
 void RigidWallOptions::validate() const {
-  try {
-    quadrature_options().validate();  // the quadrature checks are the capsule's
-  } catch (const std::invalid_argument& e) {
-    const std::string what = e.what();
-    throw std::invalid_argument("RigidWallOptions: " + what.substr(what.find(": ") + 2));
-  }
+  require(tolerance > 0.0 && tolerance < 1.0, "tolerance must be in (0, 1)");
+  require(gmres_restart >= 1, "gmres_restart must be >= 1");
+  QuadratureOptions::validate("RigidWallOptions");
   require(max_iterations >= 1, "max_iterations must be >= 1");
 }
 
@@ -175,12 +154,11 @@ void RigidWallSolver::Impl::build_quadrature() {
   } else {
     d.emplace(Discretization{mesh.X, mesh.T, 1, mesh.T, 1});
   }
-  build_near_field(*d, mesh.X, incidence, regular, near_field_options(o.quadrature_options()), nf);
+  build_near_field(*d, mesh.X, incidence, regular, near_field_options(o), nf);
   // The far rule as the capsule's solver resolves it: kAdaptive on large walls runs as kTree.
-  BimOptions bo = o.quadrature_options();
-  if (o.quadrature == QuadratureMode::kAdaptive && o.tree_min_nodes > 0 && mesh.num_nodes() >= o.tree_min_nodes)
-    bo.quadrature = QuadratureMode::kTree;
-  far = make_far_field(bo, mesh);
+  QuadratureOptions q = o;
+  q.quadrature = o.resolved(mesh.num_nodes());
+  far = make_far_field(q, mesh);
   far->update(LayerSurfaces{*d, *d, mesh.X, nf, nf, false, false});  // the wall is fixed: once
 }
 
@@ -311,7 +289,7 @@ geo::Points RigidWallSolver::velocity_at(const geo::Points& targets, const geo::
   if (f.rows() != m.mesh.num_nodes()) throw std::invalid_argument("RigidWallSolver: traction must be #nodes×3");
   if (targets.cols() != 3 || !targets.allFinite()) throw std::invalid_argument("RigidWallSolver: non-finite target");
   std::lock_guard<std::mutex> lock(m.mutex);
-  build_near_field_at(*m.d, targets, m.regular, near_field_options(m.o.quadrature_options()), m.nf_targets);
+  build_near_field_at(*m.d, targets, m.regular, near_field_options(m.o), m.nf_targets);
   return -m.far->single_layer_at(targets, m.nf_targets, f) / k8Pi;
 }
 
@@ -324,7 +302,7 @@ geo::Points RigidWallSolver::boundary_velocity_term(const geo::Points& u) const 
   std::lock_guard<std::mutex> lock(m.mutex);
   if (!m.sq_dl) {  // the facets: a P1 rigid motion is exactly rigid there (README "Curved single layer")
     m.dflat.emplace(Discretization{m.mesh.X, m.mesh.T, 1, m.mesh.T, 1});
-    NearFieldOptions nfo = near_field_options(m.o.quadrature_options());
+    NearFieldOptions nfo = near_field_options(m.o);
     nfo.single_layer = false;
     nfo.double_layer = true;
     build_near_field(*m.dflat, m.mesh.X, m.incidence, m.regular, nfo, m.nf_dl);

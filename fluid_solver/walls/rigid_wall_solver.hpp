@@ -30,29 +30,20 @@ enum class WallPreconditioner {
   kNearField,
 };
 
-struct RigidWallOptions {
-  QuadratureMode quadrature = QuadratureMode::kFull;  ///< far rule (kAdaptive: ≤ 1e-6 off kFull)
-  /// kCurved: P2 triangles through the nodes and normal-lifted mid-edge points (as the capsule's,
-  /// curved_geometry.hpp) wherever the wall is smooth; edges touching a sharp feature (a face
-  /// more than 20° off its vertex normal: duct corners, a tube's rim, steps) stay straight.
-  /// kFlat: the facets everywhere (exact for ducts, steps, planes).
-  WallGeometry geometry = WallGeometry::kCurved;
+/// The quadrature (QuadratureOptions, as the capsule's: far rule, Duffy points, subdivision, tree)
+/// and the wall's own solve.
+///   geometry kCurved: P2 triangles through the nodes and normal-lifted mid-edge points (as the
+///   capsule's, curved_geometry.hpp) wherever the wall is smooth; edges touching a sharp feature
+///   (a face more than 20° off its vertex normal: duct corners, a tube's rim, steps) stay
+///   straight. kFlat: the facets everywhere (exact for ducts, steps, planes).
+///   quadrature kAdaptive: ≤ 1e-6 off kFull.
+struct RigidWallOptions : QuadratureOptions {
   WallPreconditioner preconditioner = WallPreconditioner::kNearField;
   double tolerance = 1e-8;  ///< relative residual ‖g − A f‖/‖g‖
   int gmres_restart = 60;
   int max_iterations = 600;
-  int singular_radial = 2, singular_angular = 10;
-  double near_ratio = 0.5;
-  int max_subdivision = 6;
-  double adaptive_tolerance = 1e-4;
-  bool single_precision_far = true;
-  int tree_degree = 7;
-  double tree_theta = 0.5;
-  int tree_min_nodes = 5000;  ///< kAdaptive on walls of at least this many nodes runs as kTree (BimOptions')
-  /// Throws std::invalid_argument naming the bad field (the quadrature fields by BimOptions' checks).
+  /// Throws std::invalid_argument naming the bad field.
   void validate() const;
-  /// The quadrature fields as the capsule's options (one set of checks, one far-rule choice).
-  BimOptions quadrature_options() const;
 };
 
 struct RigidWallResult {
