@@ -25,27 +25,39 @@ double element_tension_min(const geo::Triangles& T, int e, const Eigen::VectorXd
   return m;
 }
 
-/// What a user can change, for this scene, with the evidence for each (docs/validation.md).
+/// What a user can change, for this scene, with the evidence for each (docs/validation.md). Not
+/// offered: a thicker shell, which did not avoid a fold that follows the capsule's own squeeze
+/// (C3SK Ca_s = 1.3: alpha = 0.02 and 0.05 fold within 2.2 gamma_dot t of alpha = 0.01).
 std::vector<std::string> remedies(const Scene& s) {
   std::vector<std::string> r;
   const bool membrane = s.wall.model == protocol::WallModel::kMembrane;
-  if (membrane && s.mesh.element == MeshElement::kP1)
+  const bool relaxed = s.wall.wrinkling == protocol::WallWrinkling::kTensionField;
+  if (membrane && !relaxed)
+    r.push_back(
+        "wall.wrinkling = \"tension-field\" (a membrane that carries no compression, so no wrinkle grows; it "
+        "avoided most of the phase-diagram folds it was tried on, not all, and changes the answer where the "
+        "plain wall is compressed: docs/validation.md \"Folds on the phase diagrams\")");
+  if (membrane && !relaxed && s.mesh.element == MeshElement::kP1)  // not measured with the tension field
     r.push_back(
         "mesh.element = \"p2\" (curved elements on the same mesh fold less often, not never: docs/validation.md "
         "\"Folds on the phase diagrams\")");
   if (s.mesh.element == MeshElement::kP1 && s.mesh.subdivisions > 2)
     r.push_back(fmt::format("a coarser flat mesh, mesh.subdivisions = {} (it admits no wrinkles as short)",
                             s.mesh.subdivisions - 1));
-  if (membrane)
+  if (membrane && !relaxed)
     r.push_back(
         "wall.model = \"shell\" with a small wall.thickness (bending stiffness gives the wrinkles a length; a "
         "different wall, docs/validation.md \"Capsule with a bending wall\")");
-  else
-    r.push_back(
-        fmt::format("a thicker shell than wall.thickness = {:g} (longer wrinkles, seed Eq. 5.28; a different "
-                    "wall)",
-                    s.wall.thickness));
   return r;
+}
+
+void append_remedies(std::string& out, const std::vector<std::string>& r) {
+  if (r.empty()) {
+    out += " No remedy of docs/errors.md applies to this scene.";
+    return;
+  }
+  out += " Remedies:";
+  for (size_t i = 0; i < r.size(); ++i) out += fmt::format(" ({}) {}{}", i + 1, r[i], i + 1 < r.size() ? ";" : ".");
 }
 
 std::string compression_text(const geo::Triangles& T, int e, const WallCompression& c) {
@@ -69,12 +81,22 @@ std::string explain_fold(const std::string& cause, const Scene& scene, const geo
       "smallest step tried); {}.",
       cause, *e, t, dt, compression_text(T, *e, c));
   const std::vector<std::string> r = remedies(scene);
-  if (c.known && c.tension_min < 0) {
+  const bool relaxed = scene.wall.model == protocol::WallModel::kMembrane &&
+                       scene.wall.wrinkling == protocol::WallWrinkling::kTensionField;
+  if (relaxed) {
+    // Measured (C3SK Ca_s = 1.3): the folding element is fully wrinkled and flattens across its
+    // tension; a 10x smaller step tolerance folds the same element at the same time.
+    out +=
+        " A tension-field membrane carries no compression, but where it is wrinkled or slack nothing resists "
+        "squeezing an element across its tension, so the flow can flatten one until it turns over; a smaller "
+        "time step does not prevent it.";
+    append_remedies(out, r);
+  } else if (c.known && c.tension_min < 0) {
     out += scene.wall.model == protocol::WallModel::kMembrane
                ? " A membrane without bending stiffness wrinkles at the mesh scale under compression until an element "
-                 "turns over. Remedies:"
-               : " A compressed wall wrinkles; wrinkles shorter than the mesh resolves end in a fold. Remedies:";
-    for (size_t i = 0; i < r.size(); ++i) out += fmt::format(" ({}) {}{}", i + 1, r[i], i + 1 < r.size() ? ";" : ".");
+                 "turns over."
+               : " A compressed wall wrinkles; wrinkles shorter than the mesh resolves end in a fold.";
+    append_remedies(out, r);
   } else {
     out += " Remedies: a smaller time.tolerance (or time.dt), or the remedies of docs/errors.md.";
   }

@@ -49,6 +49,7 @@ TEST(FoldReport, NamesElementTimeTensionsAndTheRemediesOfAFlatMembrane) {
   EXPECT_TRUE(has(m, "at the element's nodes was -0.2332")) << m;  // the min over nodes 1, 3, 2
   EXPECT_TRUE(has(m, "over the wall -0.5598")) << m;
   EXPECT_TRUE(has(m, "the wall was under compression")) << m;
+  EXPECT_TRUE(has(m, "Remedies: (1) wall.wrinkling = \"tension-field\"")) << m;  // the one measured to work most
   EXPECT_TRUE(has(m, "mesh.element = \"p2\"")) << m;
   EXPECT_TRUE(has(m, "mesh.subdivisions = 2")) << m;
   EXPECT_TRUE(has(m, "wall.model = \"shell\"")) << m;
@@ -65,15 +66,21 @@ TEST(FoldReport, OffersOnlyTheRemediesThatChangeSomething) {
   Scene coarse;
   coarse.mesh.subdivisions = 2;
   EXPECT_FALSE(has(explain_fold(kFold, coarse, two_elements(), compressed(), 1.0, 0.1), "mesh.subdivisions"));
-  // A compressed shell: a thicker one, or a coarser mesh (measured: C3SK Ca_s = 1.3 folds as a
-  // shell of alpha = 0.01 on P1 s = 3 too, docs/validation.md "Folds on the phase diagrams").
+  // A compressed shell: the coarser mesh, not a thicker shell (measured: C3SK Ca_s = 1.3 folds as
+  // a shell of alpha = 0.01, 0.02 and 0.05 on P1 s = 3 alike, docs/validation.md "Folds on the
+  // phase diagrams"), and no membrane remedy.
   Scene shell;
   shell.wall.model = protocol::WallModel::kShell;
   const std::string b = explain_fold(kFold, shell, two_elements(), compressed(), 1.0, 0.1);
   EXPECT_FALSE(has(b, "wall.model = \"shell\"")) << b;
   EXPECT_FALSE(has(b, "mesh.element = \"p2\"")) << b;
-  EXPECT_TRUE(has(b, "thicker shell than wall.thickness = 0.01")) << b;
-  EXPECT_TRUE(has(b, "mesh.subdivisions = 2")) << b;
+  EXPECT_FALSE(has(b, "wall.wrinkling")) << b;
+  EXPECT_FALSE(has(b, "thicker")) << b;
+  EXPECT_TRUE(has(b, "Remedies: (1) a coarser flat mesh, mesh.subdivisions = 2")) << b;
+  // Where nothing applies (a shell on P1 s = 2) the message says so rather than listing nothing.
+  Scene coarse_shell = shell;
+  coarse_shell.mesh.subdivisions = 2;
+  EXPECT_TRUE(has(explain_fold(kFold, coarse_shell, two_elements(), compressed(), 1.0, 0.1), "No remedy"));
   // A wall that was not compressed: the fold is not a wrinkle, the step is suspect.
   WallCompression taut = compressed();
   taut.tension_min = 0.2;
@@ -89,6 +96,25 @@ TEST(FoldReport, OffersOnlyTheRemediesThatChangeSomething) {
   EXPECT_FALSE(has(d, "element's nodes")) << d;
   EXPECT_TRUE(has(d, "over the wall -0.5598")) << d;
   EXPECT_TRUE(has(explain_fold(kFold, Scene{}, two_elements(), WallCompression{}, 1.0, 0.1), "not known"));
+}
+
+TEST(FoldReport, ATensionFieldMembraneIsNotSentToTheTimeStepOrToItself) {
+  // Its tension_min is 0 at the fold (it carries no compression), which for a plain wall would
+  // point at the step; measured on C3SK Ca_s = 1.3, a 10x smaller tolerance folds the same
+  // element at the same time, so the message names the wrinkled element's flattening instead.
+  Scene tf;
+  tf.wall.wrinkling = protocol::WallWrinkling::kTensionField;
+  WallCompression relaxed = compressed();
+  relaxed.tension_min = 0.0;
+  relaxed.node_tension_min.setZero();
+  const std::string m = explain_fold(kFold, tf, two_elements(), relaxed, 54.4, 1e-5);
+  EXPECT_TRUE(has(m, "folded at element 1 in the step from t = 54.4")) << m;
+  EXPECT_TRUE(has(m, "not under compression")) << m;
+  EXPECT_TRUE(has(m, "tension-field membrane carries no compression")) << m;
+  EXPECT_FALSE(has(m, "time.tolerance")) << m;
+  EXPECT_FALSE(has(m, "wall.wrinkling")) << m;
+  EXPECT_FALSE(has(m, "mesh.element = \"p2\"")) << m;  // measured on plain membranes only
+  EXPECT_TRUE(has(m, "Remedies: (1) a coarser flat mesh, mesh.subdivisions = 2")) << m;
 }
 
 TEST(FoldReport, PassesEveryOtherFailureOnUnchanged) {
