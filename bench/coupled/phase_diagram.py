@@ -17,7 +17,7 @@ it beside what the seed's text states.
       docs/figures/phase-OUT-tau.png (+ .csv): Fig. 7.10, tau_zeta and tau_xi (Eq. 7.8) of every
       settled point against Ca_s
   bench/coupled/phase_diagram.py folds RUN_DIR [RUN_DIR ...] --name folds-c3sk-ca1.3
-      bench/results/phase-NAME.csv: per run its mesh, wall, end, folded element, last tension_min,
+      bench/results/phase-NAME.csv: per run its mesh, wall (model, wrinkling), end, folded element, last tension_min,
       the least L1 over the last 5 gamma_dot t (and when) and the last L1
   bench/coupled/phase_diagram.py envelope fig610-c2sk-zeta45 --fit 0.65 0.75
       bench/results/phase-NAME-envelope.csv: per point the largest ζ in each window of --window
@@ -179,6 +179,11 @@ SOURCES = {
     **{f"fig78-oblate-lambda{lam:g}": ("sweep_fig78_oblate.toml", "fig78-oblate", {"flow.viscosity_ratio": lam})
        for lam in (1.0, 2.0, 4.0, 8.5)},
 }
+
+
+# Studies collected like a diagram but with no seed statements of their own (docs/validation.md,
+# "Folds on the phase diagrams"): the collected CSV's name and its spec.
+STUDIES = {"folds-tension-field": "study_folds_tension_field.toml"}
 
 
 def results(name):
@@ -361,7 +366,8 @@ def tau(args):
 
 
 def folds(args):
-    """One row per run folder: its mesh and wall, how it ended, the folded element and the last
+    """One row per run folder: its mesh and wall (a scene written before wall.wrinkling existed
+    is a plain membrane's, "none"), how it ended, the folded element and the last
     row's tension_min (the configurations tried against a fold, docs/validation.md)."""
     import json
     import re
@@ -376,11 +382,12 @@ def folds(args):
         message = s.get("message", "")
         m = re.search(r"element (\d+) is folded over its neighbours", message)
         rows.append([os.path.basename(os.path.normpath(run)), scene["mesh"]["element"], scene["mesh"]["subdivisions"],
-                     scene["wall"]["model"], scene["wall"]["thickness"] if scene["wall"]["model"] == "shell" else "",
+                     scene["wall"]["model"], scene["wall"].get("wrinkling", "none"),
+                     scene["wall"]["thickness"] if scene["wall"]["model"] == "shell" else "",
                      scene["output"]["shape_measure"], s["status"], s["t"], s["steps"], s["wall_time_s"],
                      m.group(1) if m else "", study.last_cell(run, "tension_min"), *_l1_before_end(run),
                      re.sub(r"^spawned \S+ on \S+: ", "", message.split(". The wall")[0])])
-    study.write_csv(results(args.name), ["run", "element", "subdivisions", "wall", "thickness", "shape_measure",
+    study.write_csv(results(args.name), ["run", "element", "subdivisions", "wall", "wrinkling", "thickness", "shape_measure",
                                          "status", "t", "steps", "wall_time_s", "folded_element",
                                          "tension_min_last_row", "L1_min_last_5", "t_of_L1_min", "L1_last_row",
                                          "cause"], rows)
@@ -453,7 +460,7 @@ def main(argv):
     c = sub.add_parser("collect")
     c.add_argument("sweep")
     c.add_argument("--spec", required=True, help="the committed spec: its points are the CSV's rows")
-    c.add_argument("--name", required=True, choices=sorted({v[1] for v in SOURCES.values()}))
+    c.add_argument("--name", required=True, choices=sorted({v[1] for v in SOURCES.values()} | set(STUDIES)))
     c.add_argument("--every", type=float, default=1.0, help="series row interval (gamma_dot t)")
     for cmd in ("figure", "table", "tau"):
         f = sub.add_parser(cmd)
