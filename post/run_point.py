@@ -25,25 +25,50 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from run_folder import has_checkpoint, read_summary  # noqa: E402
 
 
-def _same_scene(scene, run_dir):
+def _run_scene(run_dir, capsim=None):
+    """The run's scene.toml parsed, as `capsim check` of this build resolves it when capsim is
+    given: a run written before a scene key existed then reads that key at its default, as
+    `capsim resume` reads its checkpoint (orchestrator/scene/parameter_changes.cpp), so a build
+    that only added keys does not rerun finished points. None when unreadable or refused."""
+    path = os.path.join(run_dir, "scene.toml")
+    try:
+        if capsim is None:
+            with open(path, "rb") as f:
+                return tomllib.load(f)
+        out = subprocess.run([capsim, "check", path], capture_output=True, text=True, timeout=120)
+        return tomllib.loads(out.stdout) if out.returncode == 0 else None
+    except (OSError, subprocess.SubprocessError, tomllib.TOMLDecodeError):
+        return None
+
+
+def _point_scene(scene):
+    try:
+        with open(scene, "rb") as f:
+            return tomllib.load(f)
+    except (OSError, tomllib.TOMLDecodeError):
+        return None
+
+
+def _same_scene(scene, run_dir, capsim=None):
     try:
         with open(scene) as a, open(os.path.join(run_dir, "scene.toml")) as b:
-            return a.read() == b.read()
+            if a.read() == b.read():
+                return True
     except OSError:
         return False
+    new = _point_scene(scene)
+    return capsim is not None and new is not None and new == _run_scene(run_dir, capsim)
 
 
 def _t_end(table):
     return table.get("time", {}).get("t_end")
 
 
-def longer_t_end(scene, run_dir):
+def longer_t_end(scene, run_dir, capsim=None):
     """The new t_end when the point's scene differs from the run's only by a larger time.t_end
-    (what `capsim resume --t-end` may change), else None."""
-    try:
-        with open(scene, "rb") as a, open(os.path.join(run_dir, "scene.toml"), "rb") as b:
-            new, old = tomllib.load(a), tomllib.load(b)
-    except (OSError, tomllib.TOMLDecodeError):
+    (what `capsim resume --t-end` may change), else None. capsim: as in _run_scene."""
+    new, old = _point_scene(scene), _run_scene(run_dir, capsim)
+    if new is None or old is None:
         return None
     t_new, t_old = _t_end(new), _t_end(old)
     if not isinstance(t_new, (int, float)) or not isinstance(t_old, (int, float)) or t_new <= t_old:
@@ -52,16 +77,17 @@ def longer_t_end(scene, run_dir):
     return t_new if new == old else None
 
 
-def plan(scene, run_dir):
-    """(action, reason): action is "none", "run", "resume", "extend" or "force"."""
+def plan(scene, run_dir, capsim=None):
+    """(action, reason): action is "none", "run", "resume", "extend" or "force". With capsim,
+    the run's scene is compared as this build resolves it (_run_scene)."""
     if not os.path.exists(run_dir):
         return "run", "new point"
     summary = read_summary(run_dir)
     if summary is None:
         return "force", "no summary.json"
     status = summary.get("status")
-    if not _same_scene(scene, run_dir):
-        t_end = longer_t_end(scene, run_dir)
+    if not _same_scene(scene, run_dir, capsim):
+        t_end = longer_t_end(scene, run_dir, capsim)
         if t_end is not None and status != "failed" and has_checkpoint(run_dir):
             return "extend", f"{status}, t_end now {t_end}: resuming from its checkpoint"
         return "force", "the spec changed this point's scene"
@@ -113,7 +139,7 @@ def main():
     ap.add_argument("--run", required=True)
     ap.add_argument("--marker", required=True)
     a = ap.parse_args()
-    action, reason = plan(a.scene, a.run)
+    action, reason = plan(a.scene, a.run, a.capsim)
     print(f"capsim sweep: {os.path.basename(a.run)}: {reason}", flush=True)
     if action != "none":
         rc = run_forwarding_signals(command(a.capsim, action, a.scene, a.run))

@@ -88,7 +88,7 @@ def _same_text(path, text):
         return False
 
 
-def pending(spec, sweep_dir, scenes, dry_run=False):
+def pending(spec, sweep_dir, scenes, dry_run=False, capsim=None):
     """[(id, action, reason)] of the points not done. Done: a done-marker no older than the
     point's scene file and a completed run of that scene; a stale marker is removed so that
     Snakemake and this plan agree (with dry_run nothing is removed or written: the resolved
@@ -103,7 +103,7 @@ def pending(spec, sweep_dir, scenes, dry_run=False):
                 scene = os.path.join(tmp, p.id + ".toml")
                 with open(scene, "w") as f:
                     f.write(scenes[p.id])
-            action, reason = plan(scene, os.path.join(sweep_dir, "runs", p.id))
+            action, reason = plan(scene, os.path.join(sweep_dir, "runs", p.id), capsim)
             if os.path.exists(marker):
                 if action == "none" and not rewritten and os.path.getmtime(marker) >= os.path.getmtime(scene):
                     continue
@@ -253,7 +253,7 @@ def main():
     capsim = os.path.abspath(a.capsim)
     scenes = resolve_all(spec, capsim)  # a refused point stops the sweep before anything is written
     if a.dry_run:
-        todo = pending(spec, sweep_dir, scenes, dry_run=True)
+        todo = pending(spec, sweep_dir, scenes, dry_run=True, capsim=capsim)
         print(f"capsim sweep: {len(spec.points)} points, {len(spec.points) - len(todo)} done, {len(todo)} to run "
               "(dry run: nothing written)")
         for pid, action, reason in todo:
@@ -262,7 +262,7 @@ def main():
     os.makedirs(sweep_dir, exist_ok=True)
     lock = lock_folder(sweep_dir)  # held until exit (and by Snakemake while it runs)
     prepare(spec, sweep_dir, capsim, scenes)
-    todo = pending(spec, sweep_dir, scenes)
+    todo = pending(spec, sweep_dir, scenes, capsim=capsim)
     print(f"capsim sweep: {len(spec.points)} points, {len(spec.points) - len(todo)} done, {len(todo)} to run"
           f"{'' if a.verbose else '; Snakemake log: ' + os.path.join(sweep_dir, 'snakemake.log')}", flush=True)
     for pid, action, reason in todo:

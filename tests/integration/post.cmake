@@ -12,6 +12,13 @@ add_test(NAME sweep_local
 set_tests_properties(sweep_local PROPERTIES
   LABELS "integration;no-asan" TIMEOUT 300 SKIP_RETURN_CODE 77 ENVIRONMENT "${_capsim_py_env}")
 
+# A point's plan from its run folder as this build reads it: a run written before a newer scene key
+# is not rerun (post/run_point.py; a few capsim check calls, 3 s).
+add_test(NAME sweep_plan
+  COMMAND ${CAPSIM_TEST_PYTHON} ${_capsim_py_dir}/test_sweep_plan.py)
+set_tests_properties(sweep_plan PROPERTIES
+  LABELS "integration;no-asan" TIMEOUT 120 SKIP_RETURN_CODE 77 ENVIRONMENT "${_capsim_py_env}")
+
 # 2-point sweeps on a one-node Slurm cluster the test starts (root; slurm-wlm, munge): one point
 # failing; SIGTERM cancelling the jobs, then resumed (60 s at load 12).
 add_test(NAME sweep_slurm

@@ -17,7 +17,9 @@ keep their regimes and transitions.
       it is what capsim measured, named as such, so that a change of the answer is seen. Points
       the committed CSV has not run to t_end are run, and only reported.
 
-Environment: CAPSIM_BIN_DIR (required), CAPSIM_SOURCE_DIR, CAPSIM_PHASE_DIR (optional).
+Environment: CAPSIM_BIN_DIR (required), CAPSIM_SOURCE_DIR, CAPSIM_PHASE_DIR (optional),
+CAPSIM_PHASE_ONLY (optional: comma-separated diagram names of phase_diagram.py SOURCES, the slow
+test's subset, e.g. "fig610-c2sk-zeta90,fig610-c2sk-zeta0", whose specs run to their t_end).
 """
 import os
 import sys
@@ -90,8 +92,11 @@ class CommittedDiagrams(unittest.TestCase):
         su.require_snakemake()
         cls.dir = work_dir()
         cls.rerun = {}
+        only = [n for n in os.environ.get("CAPSIM_PHASE_ONLY", "").split(",") if n]
+        unknown = set(only) - set(pd.SOURCES)
+        assert not unknown, f"CAPSIM_PHASE_ONLY: no such diagram {sorted(unknown)} (known: {sorted(pd.SOURCES)})"
         for name, (spec, csv_name, where) in pd.SOURCES.items():
-            if os.path.isfile(pd.results(csv_name)):
+            if os.path.isfile(pd.results(csv_name)) and (not only or name in only):
                 cls.rerun[name] = swept_points(spec, os.path.join(cls.dir, csv_name), where,
                                                timeout=48 * 3600, jobs="2")
 
