@@ -93,6 +93,7 @@ Envelope FluidService::setup(const Envelope& request) {
   session->model = s.model();
   if (s.has_walls() && session->model != capsim::v1::BOUNDARY_INTEGRAL)
     throw RequestError(E::BAD_ARGUMENT, "walls: rigid walls need model BOUNDARY_INTEGRAL");
+  size_t wall_bytes = 0;  // a dense wall factorisation, beyond the per-setup-byte estimate
   if (session->model == capsim::v1::BOUNDARY_INTEGRAL) {
     BimOptions o;
     o.viscosity_ratio = lambda;
@@ -108,13 +109,15 @@ Envelope FluidService::setup(const Envelope& request) {
     if (opt.max_iterations() != 0) o.max_iterations = static_cast<int>(opt.max_iterations());
     try {
       o.validate();
-      session->bim = std::make_unique<BoundaryIntegralSolver>(session->mesh, session->flow, o, walls_of(s, o));
+      const std::shared_ptr<const RigidWallSolver> walls = walls_of(s, o);
+      if (walls) wall_bytes = walls->dense_bytes();
+      session->bim = std::make_unique<BoundaryIntegralSolver>(session->mesh, session->flow, o, walls);
       session->near = std::make_unique<NearFieldOperator>(session->mesh, o);
     } catch (const std::invalid_argument& e) {
       throw RequestError(E::BAD_ARGUMENT, e.what());
     }
   }
-  sessions_.put(request.session_id(), std::move(session), session_bytes(s));
+  sessions_.put(request.session_id(), std::move(session), session_bytes(s) + wall_bytes);
   Envelope r = protocol::reply_to(request);
   r.mutable_ack();
   return r;

@@ -19,4 +19,5 @@ set(CAPSIM_FLUID_SOURCES
   kernels/correction_entries.cpp
   quadrature/singular.cpp
   walls/rigid_wall_solver.cpp
+  walls/dense_wall_operator.cpp
 )

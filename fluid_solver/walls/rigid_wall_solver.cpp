@@ -3,6 +3,7 @@
 #include "fluid_solver/walls/rigid_wall_solver.hpp"
 
 #include <Eigen/Geometry>
+#include <Eigen/LU>
 #include <Eigen/SparseCore>
 #include <Eigen/SparseLU>
 #include <algorithm>
@@ -20,6 +21,7 @@
 #include "fluid_solver/near_field.hpp"
 #include "fluid_solver/single_layer.hpp"
 #include "fluid_solver/surface_quadrature.hpp"
+#include "fluid_solver/walls/dense_wall_operator.hpp"
 #include "geometry/curved_geometry.hpp"
 #include "geometry/quadrature/dunavant.hpp"
 
@@ -106,6 +108,7 @@ void RigidWallOptions::validate() const {
   require(gmres_restart >= 1, "gmres_restart must be >= 1");
   QuadratureOptions::validate("RigidWallOptions");
   require(max_iterations >= 1, "max_iterations must be >= 1");
+  require(dense_max_nodes >= 0, "dense_max_nodes must be >= 0");
 }
 
 /// One rank-one completion term per closed component: c = ∫ n φ_a dS per node (3N), n̂ = c/W.
@@ -129,6 +132,8 @@ struct RigidWallSolver::Impl {
   std::vector<int> closed_of_node;  ///< node → index into completions, −1 (open component)
   Eigen::SparseLU<Eigen::SparseMatrix<double>> lu;
   bool preconditioned = false;
+  Eigen::MatrixXd dense;  ///< the completed operator, then its LU factors (in place)
+  std::optional<Eigen::PartialPivLU<Eigen::Ref<Eigen::MatrixXd>>> dense_lu;
   mutable std::optional<Discretization> dflat;  // the facets, for the double layer
   mutable std::optional<SurfaceQuadrature> sq_dl;
   mutable NearField nf_dl;                // built at the first boundary_velocity_term()
@@ -139,6 +144,8 @@ struct RigidWallSolver::Impl {
   void build_quadrature();
   void build_completions();
   void build_preconditioner();
+  void build_dense();
+  GmresReport solve_dense(const Eigen::VectorXd& b, Eigen::VectorXd& f) const;
   geo::Points single_layer(const geo::Points& f) const;
   void apply(const Eigen::VectorXd& f, Eigen::VectorXd& y) const;
   GmresReport iterate(const Eigen::VectorXd& b, bool warm, GmresOptions go, Eigen::VectorXd& f) const;
@@ -253,6 +260,32 @@ void RigidWallSolver::Impl::build_preconditioner() {
   preconditioned = lu.info() == Eigen::Success;
 }
 
+// The completed operator A = −(1/8π) S + Σ_k κ_k n̂_k c_kᵀ/A_k assembled and factorised once.
+void RigidWallSolver::Impl::build_dense() {
+  const SurfaceQuadrature pts(*d, regular);  // element-major, identity order
+  dense = dense_single_layer(pts, mesh.T, regular, mesh.X, nf);
+  for (const Completion& c : completions) dense.noalias() += (c.scale * c.nhat) * c.c.transpose();
+  // Eigen's blocked LU would split its products over the OpenMP team with thread-count dependent
+  // blocking; serial, every bit of the traction is the same for any --threads (README).
+  Eigen::setNbThreads(1);
+  dense_lu.emplace(dense);
+  Eigen::setNbThreads(-1);  // back to following the OpenMP team (no capsim code sets it)
+}
+
+// f = A⁻¹ b; the residual is that of the factorised system, A f = P⁻¹ L U f (round-off).
+GmresReport RigidWallSolver::Impl::solve_dense(const Eigen::VectorXd& b, Eigen::VectorXd& f) const {
+  f = dense_lu->solve(b);
+  const auto& LU = dense_lu->matrixLU();
+  Eigen::VectorXd t = LU.triangularView<Eigen::Upper>() * f;
+  t = LU.triangularView<Eigen::UnitLower>() * t;
+  const Eigen::VectorXd Af = dense_lu->permutationP().transpose() * t;
+  GmresReport r;
+  r.converged = f.allFinite();
+  r.residual = b.norm() > 0 ? (b - Af).norm() / b.norm() : 0.0;
+  if (!r.converged) r.message = "the dense wall solve gave a non-finite traction";
+  return r;
+}
+
 RigidWallSolver::RigidWallSolver(const geo::RigidWallMesh& wall, const RigidWallOptions& options)
     : impl_(std::make_unique<Impl>()) {
   options.validate();
@@ -263,7 +296,11 @@ RigidWallSolver::RigidWallSolver(const geo::RigidWallMesh& wall, const RigidWall
   m.incidence = geo::NodeIncidence(m.mesh.T, m.mesh.num_nodes());
   m.build_quadrature();
   m.build_completions();
-  if (options.preconditioner == WallPreconditioner::kNearField) {
+  if (m.mesh.num_nodes() <= options.dense_max_nodes) {
+    m.build_dense();
+    if (m.dense_lu->rcond() <= 0.0 || !std::isfinite(m.dense_lu->rcond()))
+      throw std::invalid_argument("RigidWallSolver: the dense wall operator is singular");
+  } else if (options.preconditioner == WallPreconditioner::kNearField) {
     m.build_preconditioner();
     if (!m.preconditioned) throw std::invalid_argument("RigidWallSolver: the near-field preconditioner is singular");
   }
@@ -274,6 +311,8 @@ RigidWallSolver::RigidWallSolver(RigidWallSolver&&) noexcept = default;
 RigidWallSolver& RigidWallSolver::operator=(RigidWallSolver&&) noexcept = default;
 
 int RigidWallSolver::num_nodes() const { return impl_->mesh.num_nodes(); }
+bool RigidWallSolver::dense() const { return impl_->dense_lu.has_value(); }
+size_t RigidWallSolver::dense_bytes() const { return sizeof(double) * static_cast<size_t>(impl_->dense.size()); }
 int RigidWallSolver::closed_components() const { return static_cast<int>(impl_->completions.size()); }
 const Eigen::VectorXd& RigidWallSolver::node_areas() const { return impl_->W; }
 
@@ -364,7 +403,7 @@ RigidWallResult RigidWallSolver::solve(const geo::Points& g, const geo::Points& 
   go.tolerance = m.o.tolerance;
   go.deadline = deadline;
   Eigen::VectorXd f = warm_start.rows() == nn ? Eigen::VectorXd(flat(warm_start)) : Eigen::VectorXd::Zero(3 * nn);
-  const GmresReport r = m.iterate(b, warm_start.rows() == nn, go, f);
+  const GmresReport r = m.dense_lu ? m.solve_dense(b, f) : m.iterate(b, warm_start.rows() == nn, go, f);
   res.iterations = r.iterations;
   res.residual = r.residual;
   if (!r.converged) {

@@ -42,6 +42,11 @@ struct RigidWallOptions : QuadratureOptions {
   double tolerance = 1e-8;  ///< relative residual ‖g − A f‖/‖g‖
   int gmres_restart = 60;
   int max_iterations = 600;
+  /// Walls of at most this many nodes assemble the completed operator as a dense matrix (the
+  /// kFull rule plus the near corrections, dense_wall_operator.hpp) and LU-factorise it once at
+  /// construction (O(N³) time, 72 N² bytes); solve() is then a back-substitution, no GMRES and no
+  /// preconditioner. 0: always GMRES. The 2000-node default bounds the matrix at 288 MB.
+  int dense_max_nodes = 2000;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };
@@ -50,8 +55,8 @@ struct RigidWallResult {
   BimStatus status = BimStatus::kOk;
   std::string message;
   geo::Points traction;   ///< #nodes×3, f (force per area by the fluid on the wall)
-  int iterations = 0;     ///< GMRES operator applications
-  double residual = 0.0;  ///< final relative residual
+  int iterations = 0;     ///< GMRES operator applications (0: the dense direct solve)
+  double residual = 0.0;  ///< final relative residual (dense: of the factorised system, round-off)
   /// Closed components: max over them of |∫ n·g dS| / ∫ |g| dS, the data's departure from the
   /// zero net flux a rigid closed wall requires (0 when g is consistent; open walls: 0).
   double flux_mismatch = 0.0;
@@ -68,6 +73,10 @@ class RigidWallSolver {
   RigidWallSolver& operator=(RigidWallSolver&&) noexcept;
 
   int num_nodes() const;
+  /// Whether solve() is the dense direct solve (RigidWallOptions::dense_max_nodes).
+  bool dense() const;
+  /// Heap bytes of the dense factorisation (0 without one), for the server's session accounting.
+  size_t dense_bytes() const;
   /// Closed (boundary-free) connected components that carry a completion term.
   int closed_components() const;
   /// u_w = −(1/8π) S_w f at the wall's own nodes. f: #nodes×3.

@@ -1,7 +1,9 @@
 // Verify that `[walls] kind = "tube"` reaches the fluid server of a whole run and is written
 // out: the capsule of scenes/tube_capsule.toml (a/R = 0.3, Poiseuille flow, P1 s = 1) runs a few
-// steps with the tube's wall sent over the wire; the server's wall solve answers (its GMRES
-// iterations in the progress lines of capsim.log), the wall is written once as walls.vtp with the
+// steps with the tube's wall sent over the wire; the server builds the wall's solver (the
+// 1640-node tube's dense operator, 194 MB, shows in the fluid server's peak memory in
+// summary.json, and the progress lines report its direct solve: 0 GMRES iterations), the wall is
+// written once as walls.vtp with the
 // tube's nodes, and the capsule moves down the tube at about the free sphere's speed. A capsule
 // that does not fit in the tube, or a tube without its Poiseuille flow, is refused at setup with
 // a message naming the gap or the key.
@@ -59,7 +61,11 @@ TEST(TubeRun, TheWallReachesTheServerAndIsWrittenOnce) {
   EXPECT_NE(log.find("rigid walls: tube R = 3.3333333333333335, x in [-8, 8]"), std::string::npos) << log;
   std::smatch m;
   ASSERT_TRUE(std::regex_search(log, m, std::regex("u_x = ([0-9.]+)  wall GMRES ([0-9]+)"))) << log;
-  EXPECT_GT(std::stoi(m[2]), 0);             // the server solved for the wall's traction
+  EXPECT_EQ(std::stoi(m[2]), 0);  // the dense direct solve (≤ 2000 wall nodes)
+  const std::string summary = read_all(dir + "/summary.json");
+  std::smatch mem;
+  ASSERT_TRUE(std::regex_search(summary, mem, std::regex("\"fluid\": ([0-9.]+)"))) << summary;
+  EXPECT_GT(std::stod(mem[1]), 190.0);       // the wall reached the server: its 4920² operator, 194 MB
   EXPECT_NEAR(std::stod(m[1]), 0.94, 0.01);  // 1 - (2/3)(a/R)^2 at the start (no load yet)
   const std::string vtp = read_all(dir + "/walls.vtp");
   ASSERT_FALSE(vtp.empty());

@@ -23,7 +23,9 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
+#include <tuple>
 
 #include "fluid_solver/walls/rigid_wall_solver.hpp"
 #include "fluid_test_support.hpp"
@@ -36,9 +38,12 @@ double free_sphere_velocity(double l) {  // Haberman & Sayre, U/U_c
   return (1 - (2.0 / 3.0) * l * l - 0.20217 * std::pow(l, 5)) / (1 - 0.75857 * std::pow(l, 5));
 }
 
+// GMRES: these tests solve each wall a few times, fewer than the dense LU's setup repays
+// (RigidWallOptions::dense_max_nodes; the dense path: test_rigid_wall_solver.cpp).
 RigidWallOptions wall_options() {
   RigidWallOptions o;
   o.quadrature = QuadratureMode::kAdaptive;
+  o.dense_max_nodes = 0;
   return o;
 }
 
@@ -63,7 +68,7 @@ struct FreeSphere {
   geo::RigidWallMesh tube;
 };
 
-FreeSphere free_sphere(double lambda, int level, double h0, double L) {
+FreeSphere solve_free_sphere(double lambda, int level, double h0, double L) {
   const double R = 1.0 / lambda;
   geo::RigidWallMesh ball;
   ball.mesh = sphere(level);
@@ -86,6 +91,15 @@ FreeSphere free_sphere(double lambda, int level, double h0, double L) {
   std::printf("lambda %.2f sphere s = %d, tube h0 %.3f L %.1f: %d nodes, U/Uc %.6f (Haberman-Sayre %.6f)\n", lambda,
               level, h0, L, n, out.U, free_sphere_velocity(lambda));
   return out;
+}
+
+// Each configuration solved once per test binary (the CI tests share the s = 2, L = 8.5 one).
+const FreeSphere& free_sphere(double lambda, int level, double h0, double L) {
+  static std::map<std::tuple<double, int, double, double>, FreeSphere> cache;
+  const auto key = std::make_tuple(lambda, level, h0, L);
+  auto it = cache.find(key);
+  if (it == cache.end()) it = cache.emplace(key, solve_free_sphere(lambda, level, h0, L)).first;
+  return it->second;
 }
 
 BimOptions capsule_options() {
@@ -144,24 +158,25 @@ TEST(FreeSphereInTube, ShorterTubeGivesTheSameVelocity) {
 }
 
 // On the tube's axis, a load symmetric about it moves the capsule along the axis only: the
-// transverse velocity of its centroid is a discretisation error that falls with the tube's spacing.
+// transverse velocity of its centroid is the meshes' asymmetry (the tube's rings and the
+// icosphere share no symmetry axis) and the GMRES tolerance, measured 2e-8 to 5e-8 of the axial one.
 TEST(ConfinedCapsule, LoadOnTheAxisMovesTheCapsuleAlongIt) {
   const geo::Mesh& m = sphere(3);
   geo::Points q = geo::Points::Zero(m.num_nodes(), 3);
   q.col(0).setConstant(-1.5);  // a uniform pull along e_x (drag-like)
   q += 0.3 * m.X;              // and an axisymmetric normal load
-  double transverse[2], h[2] = {0.5, 0.35};
-  for (int k = 0; k < 2; ++k) {
-    auto walls = std::make_shared<const RigidWallSolver>(
-        geo::make_tube({1.0 / 0.3, -8.5, 8.5, true, {h[k], 0.0, 0.0, h[k]}}), wall_options());
-    const BoundaryIntegralSolver coupled(m, quiescent(), capsule_options(), walls);
-    const BimResult r = coupled.evaluate(0.0, m.X, q);
-    ASSERT_EQ(r.status, BimStatus::kOk) << r.message;
-    const Eigen::RowVector3d mean = r.velocity.colwise().mean();
-    transverse[k] = std::hypot(mean(1), mean(2)) / std::abs(mean(0));
-    std::printf("h0 %.2f: centroid velocity (%.6f, %.2e, %.2e)\n", h[k], mean(0), mean(1), mean(2));
-  }
-  EXPECT_LT(transverse[1], 1e-4);
+  auto walls = std::make_shared<const RigidWallSolver>(
+      geo::make_tube({1.0 / 0.3, -8.5, 8.5, true, {0.5, 0.0, 0.0, 0.5}}), wall_options());
+  const BoundaryIntegralSolver coupled(m, quiescent(), capsule_options(), walls);
+  const BimResult r = coupled.evaluate(0.0, m.X, q);
+  ASSERT_EQ(r.status, BimStatus::kOk) << r.message;
+  const Eigen::RowVector3d mean = r.velocity.colwise().mean();
+  std::printf("centroid velocity (%.6f, %.2e, %.2e)\n", mean(0), mean(1), mean(2));
+  EXPECT_LT(std::hypot(mean(1), mean(2)), 2e-7 * std::abs(mean(0)));
+  // The tube slows the pull (unbounded: 1) to about a rigid sphere's 1/K under the same force
+  // (K = 2.370 at λ = 0.3, the value): measured 0.4258, 0.9 % above 1/K, since a uniform
+  // traction is not the rigid sphere's in the tube and the node mean is not its velocity.
+  EXPECT_NEAR(mean(0), 1 / 2.370, 0.02 / 2.370);
 }
 
 TEST(ConfinedCapsule, ViscosityContrastWithWallsIsRefused) {

@@ -44,10 +44,13 @@ struct Solve {
   int iterations;
 };
 
-Solve translate(int s, WallGeometry geometry, WallPreconditioner pc = WallPreconditioner::kNearField) {
+// dense: the default dense direct solve on these small walls; false: GMRES (iterations counted).
+Solve translate(int s, WallGeometry geometry, WallPreconditioner pc = WallPreconditioner::kNearField,
+                bool dense = true) {
   RigidWallOptions o;
   o.geometry = geometry;
   o.preconditioner = pc;
+  if (!dense) o.dense_max_nodes = 0;
   const RigidWallSolver solver(sphere_wall(s), o);
   const Eigen::Vector3d U(0.3, -1.0, 0.6);
   const int n = solver.num_nodes();
@@ -104,11 +107,55 @@ TEST(RigidWallSolver, RotatingSphereCarriesTheRotletTraction) {
 TEST(RigidWallSolver, PreconditionerChangesIterationsNotTheSolution) {
   // On this quasi-uniform smooth wall the near-field preconditioner costs iterations (measured
   // 12 against 7 at s = 3); it pays in a tube (test_rigid_wall_tube: 38 against 58).
-  const Solve with = translate(3, WallGeometry::kCurved);
-  const Solve without = translate(3, WallGeometry::kCurved, WallPreconditioner::kNone);
+  const Solve with = translate(3, WallGeometry::kCurved, WallPreconditioner::kNearField, false);
+  const Solve without = translate(3, WallGeometry::kCurved, WallPreconditioner::kNone, false);
+  const Solve direct = translate(3, WallGeometry::kCurved);
+  EXPECT_NEAR(direct.err, with.err, 1e-6);
+  EXPECT_EQ(direct.iterations, 0);
   std::printf("sphere s = 3: GMRES %d preconditioned, %d not\n", with.iterations, without.iterations);
   EXPECT_NEAR(with.err, without.err, 1e-6);
   EXPECT_GT(with.iterations, without.iterations);
+}
+
+// The dense direct solve (RigidWallOptions::dense_max_nodes) factorises the operator GMRES
+// iterates on (the kFull rule plus the near corrections): a sphere translating in a capped tube
+// (two closed components, curved lift, sharp rims) gets the same traction from both to the GMRES
+// tolerance, and its own residual is round-off.
+TEST(RigidWallSolver, DenseSolveIsTheGmresSolveOfTheSameOperator) {
+  geo::RigidWallMesh ball = sphere_wall(2);
+  const geo::RigidWallMesh tube = geo::make_tube({2.0, -4.0, 4.0, true, {0.4, 0.0, 0.0, 0.4}});
+  const geo::RigidWallMesh wall = geo::merge_walls(tube, ball, geo::FluidSide::kInside);
+  RigidWallOptions o;
+  o.tolerance = 1e-12;
+  const ThreadCount one(1);
+  const RigidWallSolver direct(wall, o);
+  o.dense_max_nodes = 0;
+  const RigidWallSolver iterative(wall, o);
+  ASSERT_TRUE(direct.dense());
+  ASSERT_FALSE(iterative.dense());
+  EXPECT_EQ(direct.dense_bytes(), sizeof(double) * 9 * direct.num_nodes() * direct.num_nodes());
+  EXPECT_EQ(iterative.dense_bytes(), 0u);
+  const int nt = tube.mesh.num_nodes(), n = direct.num_nodes();
+  geo::Points g = geo::Points::Zero(n, 3);
+  g.bottomRows(n - nt).col(0).setOnes();
+  g.bottomRows(n - nt).col(2).setConstant(0.3);
+  const RigidWallResult a = direct.solve(g), b = iterative.solve(g);
+  ASSERT_EQ(a.status, BimStatus::kOk) << a.message;
+  ASSERT_EQ(b.status, BimStatus::kOk) << b.message;
+  const double diff = max_rel_error(a.traction, b.traction);
+  std::printf("%d nodes: dense vs GMRES (%d iterations) %.2e, dense residual %.1e\n", n, b.iterations, diff,
+              a.residual);
+  EXPECT_EQ(a.iterations, 0);
+  EXPECT_LT(a.residual, 1e-11);  // measured 2.4e-13
+  EXPECT_LT(diff, 1e-9);
+  // Assembly (one target per thread) and the serial LU: the same bits on 1 and 2 threads.
+  geo::Points two;
+  {
+    const ThreadCount threads(2);
+    o.dense_max_nodes = 2000;
+    two = RigidWallSolver(wall, o).solve(g).traction;
+  }
+  EXPECT_EQ((two - a.traction).cwiseAbs().maxCoeff(), 0.0);
 }
 
 TEST(RigidWallSolver, CompletionFixesThePressureLevelAndFlagsInconsistentData) {

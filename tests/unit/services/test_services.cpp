@@ -159,8 +159,10 @@ TEST(FluidService, RigidWallsSlowAPulledSphere) {
       // sphere to its caps) holds it a little less: a clear slowdown is what this test needs.
       EXPECT_LT(u, 0.5);
       EXPECT_GT(u, 0.3);
-      EXPECT_GT(r.fluid_result().wall_iterations(), 0u);
-      EXPECT_LT(r.fluid_result().wall_residual(), 1e-6);  // the server's coupled tolerance
+      // This small tube is solved by the dense LU factorised at setup: no GMRES, round-off residual.
+      EXPECT_EQ(r.fluid_result().wall_iterations(), 0u);
+      EXPECT_GT(r.fluid_result().wall_residual(), 0.0);
+      EXPECT_LT(r.fluid_result().wall_residual(), 1e-10);
     }
   }
   EXPECT_NE(std::find(svc.capabilities().begin(), svc.capabilities().end(), "rigid-walls"), svc.capabilities().end());
