@@ -109,7 +109,7 @@ SEED = {
         "value": [],
     },
     "s64-c3sk-zeta45": {
-        "label": "C3SK, ζ0 = 45°",
+        "label": "C3SK, ζ0 = 45° (tension-field membrane)",
         "regime": [
             (None, 0.8, {"rolling"}, "§6.4", "the rolling motion is again found to be the stable regime for Ca_s ≤ 0.8"),
             (0.9, 1.7, {"wobbling"}, "§6.4", "followed by a wobbling motion for 0.9 ≤ Ca_s ≤ 1.7"),
