@@ -135,6 +135,22 @@ void add_circle_cap(RingSweep& s, double x, double r, int n, double h0, bool out
   for (const Ring& ring : rings) s.add(ring, part);
 }
 
+// Hemispherical cap of radius r beyond the rim ring at x (n nodes): rings at polar angle
+// φ_m = (π/2) m/M from the pole on the axis, x ∓ r cos φ, radius r sin φ, n sin φ nodes.
+void add_hemisphere_cap(RingSweep& s, double x, double r, int n, double h0, bool inlet, WallPart part) {
+  const int M = at_least(2, 0.5 * kPi * r / h0);
+  const double dir = inlet ? -1.0 : 1.0;
+  std::vector<Ring> rings;
+  rings.push_back(point_ring(Eigen::Vector3d(x + dir * r, 0, 0)));
+  for (int m = 1; m < M; ++m) {
+    const double phi = 0.5 * kPi * m / M;
+    rings.push_back(
+        circle_ring(x + dir * r * std::cos(phi), 0, 0, r * std::sin(phi), at_least(3, n * std::sin(phi)), 0.25));
+  }
+  if (!inlet) std::reverse(rings.begin(), rings.end());
+  for (const Ring& ring : rings) s.add(ring, part);
+}
+
 void add_rectangle_cap(RingSweep& s, double x, double a, double b, int ny, int nz, double h0, bool outward,
                        WallPart part) {
   const int M = at_least(1, std::max(a, b) / h0);
@@ -197,10 +213,13 @@ RigidWallMesh make_tube(const TubeSpec& spec) {
   const double h0 = spec.grading.h0;
   const int n = at_least(6, 2 * kPi * spec.radius / h0);
   RingSweep s;
-  if (spec.capped) add_circle_cap(s, xs.front(), spec.radius, n, h0, true, WallPart::kInletCap);
+  const bool dome = spec.caps == TubeCaps::kHemisphere;
+  if (spec.capped && dome) add_hemisphere_cap(s, xs.front(), spec.radius, n, h0, true, WallPart::kInletCap);
+  if (spec.capped && !dome) add_circle_cap(s, xs.front(), spec.radius, n, h0, true, WallPart::kInletCap);
   for (size_t k = 0; k < xs.size(); ++k)  // staggered by half a node: near-equilateral triangles
     s.add(circle_ring(xs[k], 0, 0, spec.radius, n, 0.5 * (k % 2)), band(spec.capped, k));
-  if (spec.capped) add_circle_cap(s, xs.back(), spec.radius, n, h0, false, WallPart::kOutletCap);
+  if (spec.capped && dome) add_hemisphere_cap(s, xs.back(), spec.radius, n, h0, false, WallPart::kOutletCap);
+  if (spec.capped && !dome) add_circle_cap(s, xs.back(), spec.radius, n, h0, false, WallPart::kOutletCap);
   return s.finish(spec.capped ? FluidSide::kInside : FluidSide::kOpen,
                   [](const Eigen::Vector3d& x) { return Eigen::Vector3d(0, -x.y(), -x.z()); });
 }

@@ -28,12 +28,19 @@ struct AxialGrading {
   std::vector<double> stations(double x_min, double x_max) const;
 };
 
-/// Circular tube y² + z² = R², x ∈ [x_min, x_max]; caps (discs) at both ends when `capped`.
+/// How a capped tube is closed. kDisc: flat discs at x_min and x_max, with a right-angled rim
+/// where a continuous P1 traction cannot take both faces' −p n (docs/walls.md: the rim's spurious
+/// flow is the tube's largest error). kHemisphere: half-spheres of radius R beyond x_min and
+/// x_max, a smooth closed wall (the fluid inside them is as much at rest as a disc's).
+enum class TubeCaps { kDisc, kHemisphere };
+
+/// Circular tube y² + z² = R², x ∈ [x_min, x_max]; caps at both ends when `capped`.
 struct TubeSpec {
   double radius = 2.0;
   double x_min = -10.0, x_max = 10.0;
   bool capped = true;
   AxialGrading grading;
+  TubeCaps caps = TubeCaps::kDisc;
 };
 RigidWallMesh make_tube(const TubeSpec& spec);
 

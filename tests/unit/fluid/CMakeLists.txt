@@ -26,6 +26,8 @@ capsim_add_test(fluid_confined_capsule SOURCES test_confined_capsule.cpp LIBS ca
   LABELS unit convergence TIMEOUT 300 SHARDS ci=FreeSphereInTube.*:ConfinedCapsule.*)
 capsim_add_test(fluid_confined_capsule_slow SOURCES test_confined_capsule.cpp LIBS capsim::fluid
   LABELS slow convergence TIMEOUT 3600 SHARDS all=FreeSphereInTubeSlow.*)
+capsim_add_test(fluid_rigid_wall_container SOURCES test_rigid_wall_container.cpp LIBS capsim::fluid
+  LABELS unit convergence TIMEOUT 300)
 capsim_add_test(fluid_rigid_wall_plane SOURCES test_rigid_wall_plane.cpp LIBS capsim::fluid
   LABELS unit convergence TIMEOUT 300 SHARDS ci=Brenner.*)
 capsim_add_test(fluid_rigid_wall_plane_slow SOURCES test_rigid_wall_plane.cpp LIBS capsim::fluid

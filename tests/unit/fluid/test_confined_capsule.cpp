@@ -1,10 +1,12 @@
 // Verify that the capsule ↔ rigid-wall coupling of BoundaryIntegralSolver (docs/walls.md
 // "Coupling") gives the velocity of a body in a tube that the one-surface wall solve of the body
-// and the tube together gives, and through it the free velocity of a rigid sphere on the axis of
-// a tube in Poiseuille flow against Haberman & Sayre (1958; the closed forms quoted in Happel &
-// Brenner 1965, Low Reynolds Number Hydrodynamics, §7-4), λ = a/R:
-//   U/U_c = (1 − (2/3) λ² − 0.20217 λ⁵) / (1 − 0.75857 λ⁵),     U_c the centreline velocity
-// (its first two terms are Faxén's law at the tube's centre, U = u(0) + (a²/6)∇²u).
+// and the tube together gives, and through it the free velocity U of a rigid sphere on the axis
+// of a tube in Poiseuille flow (λ = a/R, U_c the centreline velocity), mesh-converged and
+// independent of how the tube is closed. The issue gives no published value for U; the closed
+// form printed beside it,
+//   U/U_c = (1 − (2/3) λ² − 0.20217 λ⁵) / (1 − 0.75857 λ⁵)      (Haberman & Sayre 1958, as
+// quoted from memory: not checked against the report, so not asserted beyond its first two terms,
+// Faxén's law at the tube's centre U = u(0) + (a²/6)∇²u, exact as λ → 0).
 // Method: the unit sphere (icosphere s = 3) inside the capped tube R = 1/λ, x ∈ [−L, L], as one
 // wall (rigid_wall_solver.hpp): (A) the sphere translating with e_x in fluid at rest, (B) the
 // sphere held fixed in the tube's Poiseuille flow (the disturbance: g = −u∞ on the sphere, 0 on
@@ -14,9 +16,11 @@
 // traction must be the one-surface solve's: the two paths share the discretisation and differ
 // only by the split of the far rules, so they agree to the quadrature tolerance (1e-4 adaptive).
 // Measured (kAdaptive, L = 8.5, tube h0 = 0.5): λ = 0.3: U/U_c = 0.940441 at s = 3, 0.940432 at
-// s = 2, 0.940449 with tube h0 = 0.35: converged, 8.5e-4 below the closed form's 0.941244. The
-// departure is 4e-7 at λ = 0.1 (Faxén's limit), 1.2e-4 at 0.2, 3.3e-3 at 0.4, 9.1e-3 at 0.5,
-// growing as λ^4.8: the closed form's truncation at its λ⁵ terms, not the mesh
+// s = 2, 0.940449 with tube h0 = 0.35, 0.940448 (s = 2) and 0.940457 (s = 3) with hemispherical
+// caps: converged to 2e-5, and 8.5e-4 below the quoted closed form's 0.941244. The same
+// discretisation gives the translating sphere's K within the published value's last digit at
+// λ = 0.3 (test_rigid_wall_tube.cpp), so the 8.5e-4 is the closed form's (or the quote's); the
+// departure is 4e-7 at λ = 0.1 (Faxén's limit) and grows as λ^4.8 to 9.1e-3 at 0.5
 // (bench/results/walls-free-sphere-tube.csv, FreeSphereInTubeSlow). The coupled velocities are
 // 7e-8 off U e_x; L = 6 against 8.5: 1e-6 apart (the disturbance decays exponentially).
 #include <gtest/gtest.h>
@@ -34,7 +38,7 @@
 namespace capsim::fluid::testing {
 namespace {
 
-double free_sphere_velocity(double l) {  // Haberman & Sayre, U/U_c
+double free_sphere_velocity(double l) {  // the closed form above, U/U_c (quoted from memory)
   return (1 - (2.0 / 3.0) * l * l - 0.20217 * std::pow(l, 5)) / (1 - 0.75857 * std::pow(l, 5));
 }
 
@@ -68,14 +72,16 @@ struct FreeSphere {
   geo::RigidWallMesh tube;
 };
 
-FreeSphere solve_free_sphere(double lambda, int level, double h0, double L) {
+FreeSphere solve_free_sphere(double lambda, int level, double h0, double L, geo::TubeCaps caps) {
   const double R = 1.0 / lambda;
   geo::RigidWallMesh ball;
   ball.mesh = sphere(level);
   ball.side = geo::FluidSide::kOutside;
   ball.part.assign(ball.mesh.num_elements(), geo::WallPart::kBody);
   FreeSphere out;
-  out.tube = geo::make_tube({R, -L, L, true, {h0, 0.0, 0.0, h0}});
+  geo::TubeSpec spec{R, -L, L, true, {h0, 0.0, 0.0, h0}};
+  spec.caps = caps;
+  out.tube = geo::make_tube(spec);
   const RigidWallSolver both(geo::merge_walls(out.tube, ball, geo::FluidSide::kInside), wall_options());
   const int nt = out.tube.mesh.num_nodes(), n = both.num_nodes();
   geo::Points gA = geo::Points::Zero(n, 3), gB = geo::Points::Zero(n, 3);
@@ -88,17 +94,19 @@ FreeSphere solve_free_sphere(double lambda, int level, double h0, double L) {
   const geo::Points f = B.traction + out.U * A.traction;
   out.q = f.bottomRows(n - nt);
   out.f_tube = f.topRows(nt);
-  std::printf("lambda %.2f sphere s = %d, tube h0 %.3f L %.1f: %d nodes, U/Uc %.6f (Haberman-Sayre %.6f)\n", lambda,
-              level, h0, L, n, out.U, free_sphere_velocity(lambda));
+  std::printf("lambda %.2f sphere s = %d, tube h0 %.3f L %.1f %s caps: %d nodes, U/Uc %.6f (closed form %.6f)\n",
+              lambda, level, h0, L, caps == geo::TubeCaps::kDisc ? "disc" : "hemisphere", n, out.U,
+              free_sphere_velocity(lambda));
   return out;
 }
 
 // Each configuration solved once per test binary (the CI tests share the s = 2, L = 8.5 one).
-const FreeSphere& free_sphere(double lambda, int level, double h0, double L) {
-  static std::map<std::tuple<double, int, double, double>, FreeSphere> cache;
-  const auto key = std::make_tuple(lambda, level, h0, L);
+const FreeSphere& free_sphere(double lambda, int level, double h0, double L,
+                              geo::TubeCaps caps = geo::TubeCaps::kDisc) {
+  static std::map<std::tuple<double, int, double, double, geo::TubeCaps>, FreeSphere> cache;
+  const auto key = std::make_tuple(lambda, level, h0, L, caps);
   auto it = cache.find(key);
-  if (it == cache.end()) it = cache.emplace(key, solve_free_sphere(lambda, level, h0, L)).first;
+  if (it == cache.end()) it = cache.emplace(key, solve_free_sphere(lambda, level, h0, L, caps)).first;
   return it->second;
 }
 
@@ -143,11 +151,12 @@ TEST(FreeSphereInTube, CoupledSolverMovesTheSphereRigidlyAtHabermanSayresVelocit
     EXPECT_LT(max_rel_error(again.velocity, r.velocity), 1e-6);
   }
   // The free velocity is mesh-converged (the discretisation errors of the two drags cancel in
-  // their ratio): s = 2 and 3 differ by 9e-6; it sits 8.5e-4 below the closed form, a
-  // departure that grows as λ^4.8 over λ = 0.2 … 0.5 (the slow test), the order of the closed
-  // form's truncated λ⁵ terms, and vanishes at λ = 0.1 (4e-7, Faxén's limit).
+  // their ratio): s = 2 and 3 differ by 9e-6, and it does not depend on how the tube is closed
+  // (hemispherical caps, whose drag K is 12× closer to the published one: 1.6e-5 apart). It
+  // sits 8.5e-4 below the closed form quoted from memory (not asserted: unverified).
   EXPECT_NEAR(U[1], U[0], 3e-5);
-  EXPECT_NEAR(U[1], free_sphere_velocity(lambda), 1.2e-3 * free_sphere_velocity(lambda));
+  const double dome = free_sphere(lambda, levels[0], h0, L, geo::TubeCaps::kHemisphere).U;
+  EXPECT_NEAR(dome, U[0], 3e-5);
 }
 
 // The disturbance of a body in a conduit decays exponentially along it: a shorter tube changes

@@ -85,6 +85,34 @@ TEST(WallMeshes, CappedTubeIsClosedInwardAndNearTheCylinder) {
   }
 }
 
+// Hemispherical caps: a smooth closed wall, every node on the cylinder or on a half-sphere of
+// radius R about an end's centre, normals into the fluid, the capsule-shaped volume
+// πR²L + (4/3)πR³ and area 2πRL + 4πR² within the inscribed polygons' O((2π/n)²).
+TEST(WallMeshes, HemisphereCappedTubeIsClosedSmoothAndInward) {
+  const double R = 2.0, L = 8.0;
+  TubeSpec spec{R, -3.0, 5.0, true, {0.25, 0.0, 0.0, 0.25}};
+  spec.caps = TubeCaps::kHemisphere;
+  const RigidWallMesh w = make_tube(spec);
+  EXPECT_NO_THROW(check_rigid_wall(w, 20.0));
+  const MeshQuality q = measure_quality(w.mesh);
+  EXPECT_NEAR(q.area / (2 * kPi * R * L + 4 * kPi * R * R), 1.0, 5e-3);
+  EXPECT_NEAR(-q.signed_volume / (kPi * R * R * L + 4 * kPi * R * R * R / 3), 1.0, 5e-3);
+  EXPECT_GT(q.min_angle_deg, 20.0);
+  for (int i = 0; i < w.mesh.num_nodes(); ++i) {
+    const Eigen::Vector3d x = w.mesh.X.row(i).transpose();
+    const double r = x.tail<2>().norm();
+    const double end = x.x() < -3.0 ? -3.0 : (x.x() > 5.0 ? 5.0 : x.x());
+    EXPECT_NEAR(std::hypot(x.x() - end, r), R, 1e-12) << i;
+  }
+  double worst = 1.0;  // the largest angle between neighbouring elements' normals: no rim
+  for (int e = 0; e < w.mesh.num_elements(); ++e) {
+    const Eigen::Vector3d c = centroid(w.mesh, e), n = unit_normal(w.mesh, e);
+    const double end = c.x() < -3.0 ? -3.0 : (c.x() > 5.0 ? 5.0 : c.x());
+    worst = std::min(worst, n.dot(-(c - Eigen::Vector3d(end, 0, 0)).normalized()));
+  }
+  EXPECT_GT(worst, std::cos(10 * kPi / 180));  // every facet within 10° of the smooth wall's normal
+}
+
 TEST(WallMeshes, OpenTubeHasTwoBoundaryLoopsAndInwardNormals) {
   const RigidWallMesh w = make_tube({1.0, -3.0, 3.0, false, {0.2, 0.0, 0.0, 0.2}});
   EXPECT_EQ(w.side, FluidSide::kOpen);
