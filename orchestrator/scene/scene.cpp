@@ -644,6 +644,13 @@ void check_walls(const std::map<std::string, SceneValue>& m) {
     throw SceneError(tube +
                      " needs the boundary-integral fluid server (solvers.fluid not \"stub\", "
                      "solvers.fluid_model = \"boundary-integral\")");
+  // The W-methods' W is the capsule's own linearisation (the wall's tangent and the single
+  // layer's near field): it leaves the walls' traction out, which every stage adds. Not measured
+  // (neither stability nor order with walls), so refused rather than run unchecked.
+  if (const Integrator i = choice(m, kIntegrators); i == Integrator::kRos2 || i == Integrator::kRos34pw2)
+    throw SceneError("scene key 'time.integrator' = \"" + get<std::string>(m, "time.integrator") + "\": " + tube +
+                     " is not supported by the W-methods (their Jacobian leaves the walls out); use "
+                     "\"adaptive-rkc2\" (docs/walls.md)");
   const double R = get<double>(m, "flow.tube_radius"), L = get<double>(m, "walls.length"),
                h = get<double>(m, "walls.spacing");
   const double nodes = 2 * std::numbers::pi * R / h * (2 * L / h) + 2 * std::numbers::pi * R * R / (h * h);

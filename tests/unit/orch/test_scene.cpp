@@ -233,7 +233,7 @@ TEST(Scene, TensionFieldIsForMembranes) {
   EXPECT_NE(e.find("membrane"), std::string::npos) << e;
 }
 
-TEST(Scene, TubeWallsNeedTheirFlowAViscosityRatioOfOneAndAServer) {
+TEST(Scene, TubeWallsNeedTheirFlowAViscosityRatioOfOneAServerAndAnExplicitIntegrator) {
   SceneConfig c;
   c.set("walls.kind=tube");
   std::string e = error_of([&] { c.validate(); });
@@ -251,6 +251,15 @@ TEST(Scene, TubeWallsNeedTheirFlowAViscosityRatioOfOneAndAServer) {
   c.set("walls.spacing=0.02");  // R = 10 (the default), length 8: about 1.4e6 nodes
   e = error_of([&] { c.validate(); });
   EXPECT_NE(e.find("more than the fluid server's 200000"), std::string::npos) << e;
+  c.set("walls.spacing=0.5");
+  for (const char* method : {"ros2", "ros34pw2"}) {  // W leaves the walls out: refused
+    c.set(std::string("time.integrator=") + method);
+    e = error_of([&] { c.validate(); });
+    EXPECT_NE(e.find("not supported by the W-methods"), std::string::npos) << e;
+    EXPECT_NE(e.find(method), std::string::npos) << e;
+  }
+  c.set("time.integrator=adaptive-rkc2");
+  EXPECT_NO_THROW(c.validate());
 }
 
 TEST(Scene, CapillaryScheduleIsPairsOfIncreasingTimes) {
