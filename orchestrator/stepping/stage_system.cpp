@@ -90,12 +90,13 @@ Eigen::VectorXd CondensedStageSystem::solve(const Eigen::VectorXd& r) const {
   return r + gamma_h_ * (A_ * f);
 }
 
-LocalStageSystem::LocalStageSystem(const WallFluidJacobian& jacobian) : H_(jacobian.H), ginv_(3 * jacobian.nodes()) {
+LocalStageSystem::LocalStageSystem(const WallFluidJacobian& jacobian, double scale)
+    : H_(jacobian.H), ginv_(3 * jacobian.nodes()) {
   for (int i = 0; i < jacobian.nodes(); ++i) {
     const double d = jacobian.M.col(i).sum();  // the lumped (row-sum) mass; M is symmetric
     double a = 0.0;
     for (int c = 0; c < 3; ++c) a -= jacobian.A.coeff(3 * i + c, 3 * i + c) / 3.0;
-    ginv_.segment<3>(3 * i).setConstant(a > 0.0 ? d / (kLocalScale * a) : -1.0);
+    ginv_.segment<3>(3 * i).setConstant(a > 0.0 ? d / (scale * a) : -1.0);
   }
   // No self block (a fluid whose velocity does not depend on q, the free-flow stub): W_loc's
   // rows vanish there, to round-off, with a weight 1e16 times the largest of the others.

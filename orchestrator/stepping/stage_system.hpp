@@ -93,7 +93,7 @@ class CondensedStageSystem : public StageSystem {
   SparseLu lu_;
 };
 
-/// The local form's g_i is kLocalScale·(−tr(A_ii)/3)/d_i. Why 1/2: the self block alone
+/// ROS2's local form's g_i is kLocalScale·(−tr(A_ii)/3)/d_i. Why 1/2: the self block alone
 /// over-estimates the single layer on the grid-scale modes (their neighbours' loads, of the
 /// other sign, are left out), and a W that over-estimates a stiff mode by 1/r leaves ROS2 to
 /// damp it by only 1 − 2r/γ + r²/2γ² per step, so that it lags its quasi-equilibrium: with the
@@ -102,11 +102,21 @@ class CondensedStageSystem : public StageSystem {
 /// 0.25 % off), within ROS2's margin for under-estimates (4γ ≈ 6.8; 4 blew up, 0.25 lost
 /// accuracy again at s = 3). docs/performance.md, "W's scale".
 inline constexpr double kLocalScale = 0.5;
+/// ROS34PW2's scale: 1, the full self block. Its γ is small (0.436), so that it is stable only
+/// where W does not under-estimate a stiff mode by more than about 1.6 (R(∞) with W = J/r:
+/// −0.49, 0, 0.29, −0.21, −2.2 at r = 0.75, 1, 1.25, 1.5, 1.75; test_orch_w_method), while an
+/// over-estimate costs it little: it follows a stiff mode's quasi-equilibrium under a W blind
+/// to the slow drift with a lag of 0 at r = 1 and 0.045 h at r = 1/2 (ROS2: 0.71 h and 1.57 h).
+/// Measured on C2SK P1 s = 3 to γ̇t 10 (docs/performance.md, "W's scale for ROS34PW2"): c =
+/// 0.5 / 1 / 1.5 / 2 took 501 / 313 / 290 / 284 evaluations, 27 / 13 / 16 / 12 rejected steps,
+/// with ζ at most 0.32° / 0.11° / 0.34° / 0.80° off the tight reference over the run.
+inline constexpr double kLocalScaleRos34pw2 = 1.0;
 
 /// (I − γh W_loc) k = r, W_loc = −G H (header): H's pattern, a sparse LDLᵀ.
 class LocalStageSystem : public StageSystem {
  public:
-  explicit LocalStageSystem(const WallFluidJacobian& jacobian);
+  /// scale: c of g_i (header; kLocalScale, or the method's WTableau::local_w_scale).
+  explicit LocalStageSystem(const WallFluidJacobian& jacobian, double scale = kLocalScale);
   std::string factor(double gamma_h) override;
   Eigen::VectorXd solve(const Eigen::VectorXd& r) const override;
   /// G⁻¹ (3N: g_i⁻¹ for each component of node i).

@@ -87,7 +87,7 @@ std::unique_ptr<StageSystem> TimeStepper::make_system(const WallFluidJacobian& j
     case StageForm::kLocal:
       break;
   }
-  return std::make_unique<LocalStageSystem>(j);
+  return std::make_unique<LocalStageSystem>(j, tableau().local_w_scale);
 }
 
 void TimeStepper::factor(RunState& st, double h) {

@@ -1,5 +1,7 @@
 #include "orchestrator/stepping/w_method.hpp"
 
+#include "orchestrator/stepping/stage_system.hpp"
+
 #include <array>
 #include <cmath>
 #include <vector>
@@ -8,7 +10,7 @@ namespace capsim::orch {
 
 const WTableau& ros2_tableau() {
   constexpr double g = kRos2Gamma;
-  static const WTableau t{"ros2", 2, 2, g, {{0}, {1.0}}, {{g}, {-2.0 * g, g}}, {0.5, 0.5}, {1.0, 0.0}};
+  static const WTableau t{"ros2", 2, 2, g, {{0}, {1.0}}, {{g}, {-2.0 * g, g}}, {0.5, 0.5}, {1.0, 0.0}, kLocalScale};
   return t;
 }
 
@@ -28,7 +30,8 @@ const WTableau& ros34pw2_tableau() {
        {-9.0338057013044082e-01, 5.4180672388095326e-02, g, 0},
        {2.4212380706095346e-01, -1.2232505839045147e+00, 5.4526025533510214e-01, g}},
       {2.4212380706095346e-01, -1.2232505839045147e+00, 1.5452602553351020e+00, 4.3586652150845900e-01},
-      {3.7810903145819369e-01, -9.6042292212423178e-02, 5.0000000000000000e-01, 2.1793326075422950e-01}};
+      {3.7810903145819369e-01, -9.6042292212423178e-02, 5.0000000000000000e-01, 2.1793326075422950e-01},
+      kLocalScaleRos34pw2};
   return t;
 }
 

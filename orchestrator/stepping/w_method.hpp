@@ -50,14 +50,19 @@ struct WTableau {
   double alpha[4][4];  ///< strictly lower
   double Gamma[4][4];  ///< lower, diagonal γ
   double b[4], bhat[4];
+  /// The scale c of the local W (stage_system.hpp, g_i = c·(−tr(A_ii)/3)/d_i) this method is
+  /// stepped with: where it damps the stiff modes and follows their quasi-equilibrium best.
+  double local_w_scale;
 };
 
-/// ROS2 (header above): γ = 1 + 1/√2, α21 = 1, γ21 = −2γ, b = (1/2, 1/2), b̂ = (1, 0).
+/// ROS2 (header above): γ = 1 + 1/√2, α21 = 1, γ21 = −2γ, b = (1/2, 1/2), b̂ = (1, 0); local W
+/// scale kLocalScale (stage_system.hpp).
 const WTableau& ros2_tableau();
 /// ROS34PW2 (Rang & Angermann 2005, "New Rosenbrock W-methods of order 3 for partial
 /// differential algebraic equations of index 1", BIT 45, Table 4.3; the coefficients as in
 /// PETSc's TSROSWRA34PW2): 4 stages, order 3 for any W, stiffly accurate and L-stable with the
-/// exact Jacobian (R(∞) = 0), embedded order 2. Three new evaluations per step.
+/// exact Jacobian (R(∞) = 0), embedded order 2. Three new evaluations per step. Local W scale
+/// kLocalScaleRos34pw2 (stage_system.hpp).
 const WTableau& ros34pw2_tableau();
 
 /// ROS2's γ = 1 + 1/√2 (the L-stable root farther from 0: smaller error constant of the two

@@ -10,7 +10,11 @@
 // rotation best_rotation finds; ROS34PW2: one step of a linear problem with the
 // exact Jacobian is R(z) = 1 + z bᵀ(I − zB)⁻¹𝟙 (B = α + Γ, Hairer & Wanner IV.7) to round-off,
 // L-stable, observed order 3 with the exact and with wrong W; and that the error estimate is the embedded
-// solution's difference filtered by (I − γhW)⁻¹ (small on a stiff transient).
+// solution's difference filtered by (I − γhW)⁻¹ (small on a stiff transient); that with W = J/r
+// on a stiff mode the step's factor is the W-form's (ROS2: its closed form, damped up to r = 4γ;
+// ROS34PW2: damped up to r = 1.5, amplified from 1.75), and that under a W blind to a stiff
+// mode's coupling to the slow drift ROS2 lags the slaved state by the derived share of h while
+// ROS34PW2 follows it.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -310,4 +314,88 @@ TEST(RotatedStageSystem, IsTheSystemOfTheTurnedJacobianAndFindsTheTurn) {
   for (int i = 0; i < n3; ++i) r(i) = u(rng);
   const Eigen::VectorXd expected = turned.solve(r), got = RotatedStageSystem(base, R).solve(r);
   EXPECT_LT((expected - got).norm(), 1e-12 * expected.norm());
+}
+
+namespace {
+// The stiff-limit factor R(∞) of one step with W = J/r on x' = λx (z = hλ → −∞), from the
+// W-form of Hairer & Wanner IV.7 (Eq. 7.4) written out for a scalar, independently of
+// advance_rosw's transformed form: (1 − γ z/r) k_i = z (x + Σ α_ij k_j) + (z/r) Σ_{j<i} γ_ij k_j.
+double w_form_factor(const WTableau& t, double z, double r) {
+  double k[4] = {}, x1 = 1.0;
+  for (int i = 0; i < t.stages; ++i) {
+    double xi = 1.0, gk = 0.0;
+    for (int j = 0; j < i; ++j) xi += t.alpha[i][j] * k[j], gk += t.Gamma[i][j] * k[j];
+    k[i] = (z * xi + (z / r) * gk) / (1.0 - t.Gamma[i][i] * z / r);
+    x1 += t.b[i] * k[i];
+  }
+  return x1;
+}
+
+// x = (u, y, 0): a slow u' = 1 and a stiff y' = λ(y − u) + 1 slaved to it (y = u exactly), stepped
+// from the slaved state with W = diag(0, λ/r, 0): a W that sees the stiff mode (r = 1: exactly)
+// but not its coupling to the slow drift, as the capsule's W_loc sees the membrane's grid-scale
+// modes but not the slow motion that drives them. Returns the lag (y − u)/h after `steps` steps.
+double slaved_lag(const WTableau& t, double h_lambda, double r, int steps) {
+  const double h = 0.1, lambda = h_lambda / h;
+  const StageFunction f = [lambda](double, const geo::Points& X, const std::vector<double>& s, const geo::Points&) {
+    Stage st;
+    st.velocity = geo::Points::Zero(1, 3);
+    st.velocity(0, 0) = 1.0;
+    st.velocity(0, 1) = lambda * (X(0, 1) - X(0, 0)) + 1.0;
+    st.wall.state = s;
+    return st;
+  };
+  Eigen::MatrixXd W = Eigen::MatrixXd::Zero(3, 3);
+  W(1, 1) = lambda / r;
+  DenseStageSystem sys(W);
+  EXPECT_EQ(sys.factor(t.gamma * h), "");
+  geo::Points X = geo::Points::Zero(1, 3);
+  for (int n = 0; n < steps; ++n) X = advance_rosw(t, f, sys, n * h, h, X, f(n * h, X, {}, {})).X;
+  return (X(0, 1) - X(0, 0)) / h;
+}
+}  // namespace
+
+TEST(Rosw, StiffLimitFactorWithAWrongScaleMatchesTheWFormAndBoundsTheScaleEachMethodTakes) {
+  const double z = -1e8;
+  for (const WTableau* t : {&ros2_tableau(), &ros34pw2_tableau()})
+    for (double r : {0.25, 0.5, 0.75, 1.0, 1.25, 1.5, 1.75, 2.0, 4.0}) {
+      // advance_rosw (transformed form) against the W-form recursion, one step of x' = λx.
+      Eigen::VectorXd lambda = Eigen::VectorXd::Constant(3, z);
+      DenseStageSystem sys(Eigen::MatrixXd((lambda / r).asDiagonal()));
+      ASSERT_EQ(sys.factor(t->gamma), "");
+      const StageFunction f = linear(lambda);
+      const geo::Points X0 = geo::Points::Constant(1, 3, 1.0);
+      const double R = advance_rosw(*t, f, sys, 0.0, 1.0, X0, f(0.0, X0, {}, {})).X(0, 0);
+      EXPECT_NEAR(R, w_form_factor(*t, z, r), 1e-9) << t->name << " r = " << r;
+    }
+  // ROS2: R(∞) = 1 − 2r/γ + r²/(2γ²) (w_method.hpp), |R| ≤ 1 up to r = 4γ.
+  for (double r : {0.25, 1.0, 2.0, 4.0, 6.5}) {
+    const double g = kRos2Gamma, closed = 1.0 - 2.0 * r / g + r * r / (2.0 * g * g);
+    EXPECT_NEAR(w_form_factor(ros2_tableau(), z, r), closed, 1e-6) << r;
+    EXPECT_LE(std::abs(closed), 1.0) << r;
+  }
+  // ROS34PW2 (small γ): damped for r ≤ 1.5, amplified from r = 1.75 on (kLocalScaleRos34pw2).
+  for (double r : {0.25, 0.5, 0.75, 1.0, 1.25, 1.5})
+    EXPECT_LT(std::abs(w_form_factor(ros34pw2_tableau(), z, r)), 1.0) << r;
+  for (double r : {1.75, 2.0, 4.0}) EXPECT_GT(std::abs(w_form_factor(ros34pw2_tableau(), z, r)), 1.0) << r;
+  EXPECT_NEAR(w_form_factor(ros34pw2_tableau(), z, 1.0), 0.0, 1e-6);  // L-stable with the exact J
+}
+
+TEST(Rosw, AWBlindToTheSlowDriftLeavesROS2LaggingByAFixedShareOfHAndROS34PW2Not) {
+  // ROS2's lag, derived in the stiff limit (hλ → −∞, W = λ/r on y only): k1_y = −(r/γ)δ,
+  // k2_y = −(r/γ)(δ + k1_y − h) + 2 k1_y, δ' = δ + (k1_y + k2_y)/2 − h = R(∞) δ + (r/(2γ) − 1) h,
+  // so the lag settles at δ*/h = (r/(2γ) − 1)/(1 − R(∞)): −1/√2 with the exact stiff eigenvalue.
+  const double g = kRos2Gamma;
+  for (double r : {0.5, 1.0, 2.0, 4.0}) {
+    const double rinf = 1.0 - 2.0 * r / g + r * r / (2.0 * g * g);
+    const double derived = (r / (2.0 * g) - 1.0) / (1.0 - rinf);
+    EXPECT_NEAR(slaved_lag(ros2_tableau(), -1e5, r, 400), derived, 1e-3) << "r = " << r;
+  }
+  EXPECT_NEAR(slaved_lag(ros2_tableau(), -1e5, 1.0, 400), -1.0 / std::sqrt(2.0), 1e-3);
+  // ROS34PW2 (a W-method for index-1 problems: its stiff limit follows the constraint y = u):
+  // no lag with the exact stiff eigenvalue, a small one where W over-estimates it twofold.
+  EXPECT_LT(std::abs(slaved_lag(ros34pw2_tableau(), -1e5, 1.0, 400)), 1e-3);
+  const double lag_half = slaved_lag(ros34pw2_tableau(), -1e5, 0.5, 400);
+  EXPECT_LT(std::abs(lag_half), 0.05);
+  EXPECT_GT(std::abs(lag_half), 0.03);  // not zero: over-estimating W costs a little
 }

@@ -79,7 +79,7 @@ geo::Points step_rosw(const Coupled& c, const WTableau& m, double T, int steps) 
   geo::Points X = c.start();
   const geo::Points X0 = X;
   const double h = T / steps;
-  LocalStageSystem local(c.jacobian(X0));
+  LocalStageSystem local(c.jacobian(X0), m.local_w_scale);  // the scale the runs use
   EXPECT_EQ(local.factor(m.gamma * h), "");
   for (int k = 0; k < steps; ++k) {
     const RotatedStageSystem turned(local, best_rotation(X0, X));
