@@ -52,7 +52,7 @@ def collect(out, integrator, subdivisions, t_end, wall, load, command):
         "jacobian_refactors": s.get("jacobian_refactors", 0), "wall_s": round(wall, 1),
         "load_at_start": round(load, 1) if isinstance(load, float) else load,
         "zeta_20": r20["zeta_deg"] if t_end >= 20 else "", "E_20": r20["energy"] if t_end >= 20 else "",
-        "zeta_end": rend["zeta_deg"], "E_end": rend["energy"], "status": s["status"],
+        "zeta_end": rend["zeta_deg"], "E_end": rend["energy"], "Dxy_end": rend["Dxy"], "status": s["status"],
         "command": command,
     }
 
