@@ -37,10 +37,12 @@ std::vector<std::string> remedies(const Scene& s) {
         "wall.wrinkling = \"tension-field\" (a membrane that carries no compression, so no wrinkle grows; it "
         "avoided most of the phase-diagram folds it was tried on, not all, and changes the answer where the "
         "plain wall is compressed: docs/validation.md \"Folds on the phase diagrams\")");
-  if (membrane && !relaxed && s.mesh.element == MeshElement::kP1)  // not measured with the tension field
+  if (membrane && s.mesh.element == MeshElement::kP1)
     r.push_back(
-        "mesh.element = \"p2\" (curved elements on the same mesh fold less often, not never: docs/validation.md "
-        "\"Folds on the phase diagrams\")");
+        relaxed ? "mesh.element = \"p2\" (with the tension field, P2 s = 2 ran a C3SK point that P1 s = 3 and s = 2 "
+                  "fold to gamma_dot t 250, one point measured: docs/validation.md \"Folds on the phase diagrams\")"
+                : "mesh.element = \"p2\" (curved elements on the same mesh fold less often, not never: "
+                  "docs/validation.md \"Folds on the phase diagrams\")");
   if (s.mesh.element == MeshElement::kP1 && s.mesh.subdivisions > 2)
     r.push_back(fmt::format("a coarser flat mesh, mesh.subdivisions = {} (it admits no wrinkles as short)",
                             s.mesh.subdivisions - 1));

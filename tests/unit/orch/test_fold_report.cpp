@@ -113,8 +113,10 @@ TEST(FoldReport, ATensionFieldMembraneIsNotSentToTheTimeStepOrToItself) {
   EXPECT_TRUE(has(m, "tension-field membrane carries no compression")) << m;
   EXPECT_FALSE(has(m, "time.tolerance")) << m;
   EXPECT_FALSE(has(m, "wall.wrinkling")) << m;
-  EXPECT_FALSE(has(m, "mesh.element = \"p2\"")) << m;  // measured on plain membranes only
-  EXPECT_TRUE(has(m, "Remedies: (1) a coarser flat mesh, mesh.subdivisions = 2")) << m;
+  EXPECT_TRUE(has(m, "Remedies: (1) mesh.element = \"p2\" (with the tension field")) << m;
+  EXPECT_TRUE(has(m, "(2) a coarser flat mesh, mesh.subdivisions = 2")) << m;
+  tf.mesh.element = MeshElement::kP2;  // P2 already: nothing measured is left to offer
+  EXPECT_TRUE(has(explain_fold(kFold, tf, two_elements(), relaxed, 54.4, 1e-5), "No remedy")) << m;
 }
 
 TEST(FoldReport, PassesEveryOtherFailureOnUnchanged) {
