@@ -12,7 +12,9 @@ namespace capsim::orch {
 std::optional<geo::RigidWallMesh> build_rigid_walls(const Scene& s) {
   if (s.walls.kind == WallsKind::kNone) return std::nullopt;
   const double h = s.walls.spacing;
-  return geo::make_tube({s.flow.tube_radius, -s.walls.length, s.walls.length, true, {h, 0.0, 0.0, h}});
+  geo::TubeSpec spec{s.flow.tube_radius, -s.walls.length, s.walls.length, true, {h, 0.0, 0.0, h}};
+  spec.caps = s.walls.caps;
+  return geo::make_tube(spec);
 }
 
 double min_wall_gap(const Scene& s) { return 0.25 * s.walls.spacing; }

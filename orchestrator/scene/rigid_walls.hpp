@@ -13,7 +13,8 @@
 namespace capsim::orch {
 
 /// The wall of walls.kind (none: nullopt). kTube: the capped tube of radius flow.tube_radius,
-/// x ∈ [−walls.length, walls.length], uniform spacing walls.spacing (conduit_meshes.hpp).
+/// x ∈ [−walls.length, walls.length], uniform spacing walls.spacing, closed as walls.caps says
+/// (conduit_meshes.hpp).
 std::optional<geo::RigidWallMesh> build_rigid_walls(const Scene& scene);
 
 /// Throws SceneError unless every node of the capsule at X lies inside the tube with a gap of at

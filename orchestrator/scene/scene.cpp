@@ -210,6 +210,9 @@ const std::vector<KeySpec>& schema() {
       number(CAPSIM_KEY(walls.spacing),
              between(0.02, 10, "from 1/50 of the radius (the wall then has 1e5-1e6 nodes) to 10 radii"),
              "tube: the wall mesh's node spacing, uniform (graded tubes lose accuracy: docs/walls.md)"),
+      choice(kTubeCaps, CAPSIM_KEY(walls.caps),
+             "tube: closed by flat discs at x = -length and +length, or by hemispheres of its radius beyond them "
+             "(no rim, whose leak is a disc-capped tube's largest error: docs/walls.md)"),
       choice(kIntegrators, CAPSIM_KEY(time.integrator),
              "time integrator (adaptive: Heun-Euler pair; rkc2: Runge-Kutta-Chebyshev, stages from the spectral "
              "radius; ros2, ros34pw2: linearly implicit Rosenbrock-W, order 2 and 3, W from the wall tangent and "
@@ -653,7 +656,8 @@ void check_walls(const std::map<std::string, SceneValue>& m) {
                      "\"adaptive-rkc2\" (docs/walls.md)");
   const double R = get<double>(m, "flow.tube_radius"), L = get<double>(m, "walls.length"),
                h = get<double>(m, "walls.spacing");
-  const double nodes = 2 * std::numbers::pi * R / h * (2 * L / h) + 2 * std::numbers::pi * R * R / (h * h);
+  const double caps = choice(m, kTubeCaps) == geo::TubeCaps::kHemisphere ? 4.0 : 2.0;  // 2πR² or πR² each
+  const double nodes = 2 * std::numbers::pi * R / h * (2 * L / h) + caps * std::numbers::pi * R * R / (h * h);
   if (nodes > protocol::kMaxRigidWallNodes)
     throw SceneError("scene keys walls.spacing = " + show(m.at("walls.spacing")) + ", walls.length = " +
                      show(m.at("walls.length")) + ", flow.tube_radius = " + show(m.at("flow.tube_radius")) +

@@ -68,6 +68,7 @@ struct Scene {
     WallsKind kind = kWallsKinds.default_value;
     double length = 8.0;
     double spacing = 0.5;
+    geo::TubeCaps caps = kTubeCaps.default_value;
   } walls;
   struct {
     Integrator integrator = kIntegrators.default_value;

@@ -12,6 +12,7 @@
 #pragma once
 
 #include "geometry/icosphere.hpp"
+#include "geometry/walls/conduit_meshes.hpp"
 #include "protocol/choice_table.hpp"
 
 namespace capsim::orch {
@@ -48,6 +49,11 @@ inline constexpr SceneChoiceTable<MeshScaling, 2> kMeshScalings{
 enum class WallsKind { kNone, kTube };
 inline constexpr SceneChoiceTable<WallsKind, 2> kWallsKinds{
     "walls.kind", {{{WallsKind::kNone, "none"}, {WallsKind::kTube, "tube"}}}, WallsKind::kNone};
+
+/// How the tube is closed (geometry's own type, geo::TubeCaps): flat discs at ±walls.length, or
+/// hemispheres of the tube's radius beyond them (no rim: docs/walls.md, "What the tube's error is").
+inline constexpr SceneChoiceTable<geo::TubeCaps, 2> kTubeCaps{
+    "walls.caps", {{{geo::TubeCaps::kDisc, "disc"}, {geo::TubeCaps::kHemisphere, "hemisphere"}}}, geo::TubeCaps::kDisc};
 
 /// The solid is geometry's own type (geo::BaseSolid): make_sphere takes it.
 inline constexpr SceneChoiceTable<geo::BaseSolid, 2> kBaseSolids{

@@ -9,6 +9,7 @@
 // a message naming the gap or the key.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <fstream>
 #include <regex>
 #include <sstream>
@@ -73,6 +74,20 @@ TEST(TubeRun, TheWallReachesTheServerAndIsWrittenOnce) {
   ASSERT_TRUE(std::regex_search(vtp, n, std::regex("NumberOfPoints=\"([0-9]+)\"")));
   EXPECT_EQ(std::stoi(n[1]), 1640);  // the tube of walls.spacing = 0.5 (log: 1640 nodes)
   EXPECT_NE(read_all(dir + "/.capsim-run").find("walls.vtp"), std::string::npos);
+}
+
+// walls.caps = "hemisphere" reaches the wall that is sent and written: the hemispheres' rings
+// replace the discs' (measured 1880 nodes, against 1640).
+TEST(TubeRun, HemisphereCapsReachTheWall) {
+  const std::string dir = proc::temp_dir("tube-run-dome");
+  std::string log;
+  ASSERT_EQ(run(dir, {"walls.caps=hemisphere"}, &log), 0) << log;
+  const std::string vtp = read_all(dir + "/walls.vtp");
+  std::smatch n;
+  ASSERT_TRUE(std::regex_search(vtp, n, std::regex("NumberOfPoints=\"([0-9]+)\"")));
+  std::printf("hemisphere-capped tube: %d nodes\n", std::stoi(n[1]));
+  EXPECT_GT(std::stoi(n[1]), 1640);
+  EXPECT_LT(std::stoi(n[1]), 2000);  // still the dense direct solve
 }
 
 TEST(TubeRun, ACapsuleThatDoesNotFitIsRefusedNamingTheGap) {

@@ -168,7 +168,7 @@ TEST(Checkpoint, TheLegacyFormOfTheIdentityIsStillAccepted) {
 // The run's identity leaves out the keys that may change on resume and every key at its default,
 // so a key added later at its default does not change the identity of an existing run (with
 // every key in it, a run could not resume once a later build had added two file-shape keys);
-// the legacy form lists every identity key those builds had (not wall.wrinkling and the three
+// the legacy form lists every identity key those builds had (not wall.wrinkling and the four
 // walls.* keys, added later: the committed shell-s6 run of bench/checkpoints carries that form).
 TEST(RunIdentity, LeavesOutFlowAndTimeKeysAndKeysAtTheirDefaults) {
   SceneConfig c;
@@ -189,7 +189,7 @@ TEST(RunIdentity, LeavesOutFlowAndTimeKeysAndKeysAtTheirDefaults) {
   long lines = 0, identity_keys = 0;
   for (char ch : all) lines += ch == '\n';
   for (const std::string& k : c.keys()) identity_keys += !may_change_on_resume(k);
-  EXPECT_EQ(lines, identity_keys - 4);
+  EXPECT_EQ(lines, identity_keys - 5);
   EXPECT_EQ(all.find("wall.wrinkling"), std::string::npos);
   EXPECT_EQ(all.find("walls."), std::string::npos);
   EXPECT_NE(all.find("mesh.subdivisions = " + s_default + "\n"), std::string::npos);

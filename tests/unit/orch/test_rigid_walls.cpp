@@ -43,6 +43,22 @@ TEST(RigidWalls, TheTubeHasTheScenesSizes) {
   EXPECT_LT(ratio, 4.4);
 }
 
+// walls.caps reaches the mesh: hemispheres of the tube's radius beyond ±walls.length.
+TEST(RigidWalls, HemisphereCapsCloseTheTubeBeyondItsLength) {
+  Scene s = tube(3.0, 5.0, 0.5);
+  EXPECT_EQ(s.walls.caps, geo::TubeCaps::kDisc);  // the default keeps the flat discs
+  SceneConfig c;
+  for (const char* kv : {"walls.kind=tube", "flow.kind=poiseuille", "flow.tube_radius=3", "walls.length=5",
+                         "walls.spacing=0.5", "walls.caps=hemisphere"})
+    c.set(kv);
+  const auto w = build_rigid_walls(c.scene());
+  ASSERT_TRUE(w.has_value());
+  double x_max = 0.0;
+  for (Eigen::Index i = 0; i < w->mesh.X.rows(); ++i) x_max = std::max(x_max, std::abs(w->mesh.X(i, 0)));
+  EXPECT_NEAR(x_max, 5.0 + 3.0, 1e-12);
+  EXPECT_NO_THROW(geo::check_rigid_wall(*w, 20.0));
+}
+
 TEST(RigidWalls, ACapsuleThatDoesNotFitNamesTheGap) {
   const geo::Mesh ball = geo::make_sphere(geo::BaseSolid::kIcosahedron, 2);  // |x| = 1
   EXPECT_NO_THROW(check_capsule_fits(tube(1.2, 4.0, 0.5), ball.X));          // gap 0.2 >= 0.125

@@ -166,6 +166,7 @@ TEST(Scene, SceneOnlyChoicesRoundTripThroughTheirTables) {
   check_scene_only_choice(kShapeMeasures, [](const Scene& s) { return s.output.shape_measure; });
   check_scene_only_choice(kWallsKinds, [](const Scene& s) { return s.walls.kind; },
                           {{"tube", {"flow.kind=poiseuille"}}});
+  check_scene_only_choice(kTubeCaps, [](const Scene& s) { return s.walls.caps; });
   EXPECT_EQ(mesh_order(MeshElement::kP1), 1);
   EXPECT_EQ(mesh_order(MeshElement::kP2), 2);
 }
