@@ -4,7 +4,7 @@
 Runs bench/coupled/tolerance_mesh.toml (zeta0 = 45 deg, Ca_s = 0.2, Skalak C = 1, P1) once per
 integrator at the given mesh and end time, and writes one CSV row per run: evaluations, steps,
 rejections, Jacobian rebuilds and refactorisations, wall time, and zeta and E at gamma_dot t = 20
-and at the end, beside the machine's load average at the start (the machine is shared).
+and at the end (Dxy too; from gamma_dot t = 100 on, E and zeta averaged over the last 20), beside the machine's load average at the start (the machine is shared).
 
   bench/coupled/wmethod.py --capsim build/bin/capsim --subdivisions 3 --t-end 40 \
       --integrators adaptive-rkc2 ros34pw2 ros2 --out bench/results/wmethod-c2sk-s3.csv
@@ -40,6 +40,12 @@ def run(capsim, integrator, subdivisions, t_end, threads):
     return collect(d + "/out", integrator, subdivisions, t_end, wall, load, f"nice -n {os.nice(0)} " + " ".join(shown))
 
 
+def mean_over(rows, column, a, b):
+    """Mean of a timeseries column over the rows with a <= t <= b (the long run's equilibrium)."""
+    v = [float(r[column]) for r in rows if a - 1e-9 <= float(r["t"]) <= b + 1e-9]
+    return sum(v) / len(v)
+
+
 def collect(out, integrator, subdivisions, t_end, wall, load, command):
     """The CSV row of a finished run folder `out` (also one started by hand: --collect)."""
     s = json.load(open(out + "/summary.json"))
@@ -52,7 +58,10 @@ def collect(out, integrator, subdivisions, t_end, wall, load, command):
         "jacobian_refactors": s.get("jacobian_refactors", 0), "wall_s": round(wall, 1),
         "load_at_start": round(load, 1) if isinstance(load, float) else load,
         "zeta_20": r20["zeta_deg"] if t_end >= 20 else "", "E_20": r20["energy"] if t_end >= 20 else "",
-        "zeta_end": rend["zeta_deg"], "E_end": rend["energy"], "Dxy_end": rend["Dxy"], "status": s["status"],
+        "zeta_end": rend["zeta_deg"], "E_end": rend["energy"], "Dxy_end": rend["Dxy"],
+        "E_mean_last20": mean_over(rows, "energy", t_end - 20, t_end) if t_end >= 100 else "",
+        "zeta_mean_last20": mean_over(rows, "zeta_deg", t_end - 20, t_end) if t_end >= 100 else "",
+        "status": s["status"],
         "command": command,
     }
 
