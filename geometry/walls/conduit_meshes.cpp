@@ -273,8 +273,16 @@ RigidWallMesh make_plane_patch(const PlaneSpec& spec) {
   s.add(point_ring(Eigen::Vector3d(spec.cx, spec.cy, 0)), WallPart::kPlane);
   for (size_t m = 1; m < rs.size(); ++m) {
     const double dr = rs[m] - rs[m - 1];
-    s.add(circle_ring(0.0, spec.cx, spec.cy, rs[m], at_least(6, 2 * kPi * rs[m] / dr), 0.5 * (m % 2), 2),
-          WallPart::kPlane);
+    if (spec.shape == PlaneShape::kDisc) {
+      s.add(circle_ring(0.0, spec.cx, spec.cy, rs[m], at_least(6, 2 * kPi * rs[m] / dr), 0.5 * (m % 2), 2),
+            WallPart::kPlane);
+      continue;
+    }
+    // The square ring of half-side r in the plane z = 0 (rectangle_ring's (y, z) taken as (x, y)).
+    const int per_side = at_least(1, 2 * rs[m] / dr);
+    Ring ring = rectangle_ring(0.0, rs[m], rs[m], per_side, per_side);
+    for (Eigen::Vector3d& x : ring.x) x = Eigen::Vector3d(spec.cx + x.y(), spec.cy + x.z(), 0.0);
+    s.add(ring, WallPart::kPlane);
   }
   return s.finish(FluidSide::kOpen, [](const Eigen::Vector3d&) { return Eigen::Vector3d(0, 0, 1); });
 }

@@ -66,13 +66,18 @@ struct ConstrictionSpec {
 };
 RigidWallMesh make_constriction(const ConstrictionSpec& spec);
 
-/// Plane wall z = 0 (fluid at z > 0): the disc of radius `radius` about (cx, cy), rings of
-/// radius r_{m+1} = r_m + h(r_m), h(r) = min(h0 (1 + growth r), h_max), so the mesh is finest
-/// under the capsule. Open (its rim is a free edge).
+/// The outline of a plane patch: a disc of radius `radius`, or the square of half-side `radius`
+/// (|x − cx|, |y − cy| ≤ radius), both graded from the centre.
+enum class PlaneShape { kDisc, kSquare };
+
+/// Plane wall z = 0 (fluid at z > 0): the disc (or square) of radius `radius` about (cx, cy),
+/// rings of radius r_{m+1} = r_m + h(r_m), h(r) = min(h0 (1 + growth r), h_max), so the mesh is
+/// finest under the capsule. Open (its rim is a free edge).
 struct PlaneSpec {
   double radius = 10.0;
   double cx = 0.0, cy = 0.0;
   double h0 = 0.25, growth = 0.0, h_max = 1.0;
+  PlaneShape shape = PlaneShape::kDisc;
 };
 RigidWallMesh make_plane_patch(const PlaneSpec& spec);
 

@@ -180,6 +180,27 @@ TEST(WallMeshes, PlanePatchIsOpenUpwardAndGradedFromItsCentre) {
   EXPECT_GT(far, 1.0);
 }
 
+// The square patch: exact area (2r)² (flat, straight sides), open, upward, corners at (±r, ±r).
+TEST(WallMeshes, SquarePlanePatchHasTheExactAreaAndCorners) {
+  PlaneSpec spec{6.0, 0.5, -0.25, 0.2, 0.4, 1.5};
+  spec.shape = PlaneShape::kSquare;
+  const RigidWallMesh w = make_plane_patch(spec);
+  EXPECT_EQ(w.side, FluidSide::kOpen);
+  EXPECT_NO_THROW(check_rigid_wall(w, 15.0));
+  const MeshQuality q = measure_quality(w.mesh);
+  EXPECT_NEAR(q.area, 144.0, 1e-9);
+  EXPECT_GT(q.min_angle_deg, 15.0);
+  for (int e = 0; e < w.mesh.num_elements(); ++e) EXPECT_NEAR(unit_normal(w.mesh, e).z(), 1.0, 1e-12);
+  double x_max = -1e9, y_min = 1e9;
+  for (int i = 0; i < w.mesh.num_nodes(); ++i) {
+    x_max = std::max(x_max, w.mesh.X(i, 0)), y_min = std::min(y_min, w.mesh.X(i, 1));
+    EXPECT_LE(std::abs(w.mesh.X(i, 0) - 0.5), 6.0 + 1e-12);
+    EXPECT_LE(std::abs(w.mesh.X(i, 1) + 0.25), 6.0 + 1e-12);
+  }
+  EXPECT_NEAR(x_max, 6.5, 1e-12);
+  EXPECT_NEAR(y_min, -6.25, 1e-12);
+}
+
 TEST(RigidWallCheck, NamesEachDefect) {
   const RigidWallMesh good = make_tube({1.0, -2.0, 2.0, true, {0.3, 0.0, 0.0, 0.3}});
   ASSERT_EQ(defect(good), "");
