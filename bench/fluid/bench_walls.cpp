@@ -11,6 +11,7 @@
 // step makes it. Counters: wall_iterations per evaluation; velocity_error, the max relative
 // difference of the capsule's velocities at the first load from a reference (GMRES on the kFull
 // rule to 1e-12, no dense matrix); setup_s, the construction of the wall solver (the LU here).
+// WallSolve/dense: the wall's no-slip solve alone (GMRES warm-started, or the back-substitution).
 // Unbounded/s2: the same evaluation without walls, the yardstick.
 #include <benchmark/benchmark.h>
 
@@ -94,6 +95,27 @@ void Coupled(benchmark::State& state) {
   state.counters["setup_s"] = setup;
 }
 BENCHMARK(Coupled)->ArgName("dense")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(5.0);
+
+// The wall's own solve alone (data g = the capsule's single layer at the wall's nodes is replaced
+// by a fixed smooth field), to split the coupled evaluation into the wall solve and the rest.
+void WallSolve(benchmark::State& state) {
+  const bool dense = state.range(0) == 1;
+  const auto walls = wall_solver(dense, 1e-6, fluid::QuadratureMode::kAdaptive);
+  const geo::Points& Y = walls->nodes();
+  geo::Points g = geo::Points::Zero(Y.rows(), 3);
+  g.col(0) = (-0.1 * Y.col(0).array().square()).exp() * 0.01;  // a bump under the capsule
+  geo::Points f = walls->solve(g).traction;
+  int k = 0;
+  long iterations = 0;
+  for (auto _ : state) {
+    const fluid::RigidWallResult r = walls->solve(g * (1.0 + 1e-3 * ++k), f);
+    iterations += r.iterations;
+    f = r.traction;
+    benchmark::DoNotOptimize(f.data());
+  }
+  state.counters["wall_iterations"] = static_cast<double>(iterations) / k;
+}
+BENCHMARK(WallSolve)->ArgName("dense")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(3.0);
 
 void Unbounded(benchmark::State& state) {
   const fluid::BoundaryIntegralSolver solver(capsule(), poiseuille(), capsule_options());
