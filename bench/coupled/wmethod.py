@@ -84,7 +84,8 @@ def main():
     if a.append:
         out = list(csv.DictReader(open(a.out))) + out
     with open(a.out, "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(out[0].keys()))
+        names = list(dict.fromkeys(k for row in out for k in row))  # rows of an older CSV lack newer columns
+        w = csv.DictWriter(f, fieldnames=names, restval="")
         w.writeheader()
         w.writerows(out)
 
