@@ -325,7 +325,7 @@ def figure(args):
     ax_x.set_xlabel("Ca_s = μγ̇ℓ/G_s")
     for ax in (ax_z, ax_e, ax_x):
         ax.grid(alpha=0.3)
-    ax_z.legend(fontsize=6, ncol=2, loc="center right")
+    ax_z.legend(fontsize=6, ncol=2, loc="lower right")
     fig.suptitle(args.title or "capsim beside the seed (grey: transitions its text states)", fontsize=10)
     stem = os.path.join(ROOT, "docs", "figures", f"phase-{args.out}")
     fig.savefig(stem + ".png")
