@@ -155,7 +155,8 @@ class WrinkleLaw:
 
 def read_wrinkle_rows(paths, flow=None, walls=None):
     """The wrinkled per-instant rows of bench/results/wrinkles-*.csv files (not their `mean` rows)
-    as dicts: alpha (from the wall name shell-ALPHA[-...]), lambda_e, s (subdivisions), time, dx,
+    as dicts: alpha (from the wall name shell-ALPHA[-...]), lambda_e, lambda_e_spectral (NaN where the
+    file has none), s (subdivisions), time, dx,
     amplitude, source (file) and flow (the file's `flow` column, else 'hyperbolic' when the file
     name says so, else 'shear'). Membrane rows (no alpha) and rows not wrinkled are left out;
     walls, if given, keeps only those wall names (e.g. the variants with other laws or steps)."""
@@ -172,6 +173,7 @@ def read_wrinkle_rows(paths, flow=None, walls=None):
                     continue
                 out.append({"alpha": float(row["wall"].split("-")[1]), "lambda_e": float(row["lambda_e"]),
                             "s": int(row["subdivisions"]), "time": float(row["time"]), "dx": float(row["dx"]),
+                            "lambda_e_spectral": float(row.get("lambda_e_spectral") or "nan"),
                             "amplitude": float(row["amplitude"]), "wall": row["wall"], "flow": row_flow,
                             "capillary": float(row.get("capillary") or 0.1), "source": path})
     return out

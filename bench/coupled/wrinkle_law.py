@@ -5,7 +5,10 @@ lambda_e per thickness (post/wrinkle_law.py, as `capsim identify` makes it), int
 bench/results/wrinkle-law-fit.csv, and the figure docs/figures/wrinkle-law.png (lambda_e against
 sqrt(alpha): every instant, the means with their spread, capsim's fit (and, from three thicknesses
 on, the free exponent p of lambda_e ~ alpha^p with its interval), the seed's 2.5 sqrt(alpha)
-and the mesh scale 3.5 dx at which a membrane wrinkles) with its data beside it (.csv).
+and the mesh scale 3.5 dx at which a membrane wrinkles) with its data beside it (.csv); and the
+mesh series of seed Fig. 5.9, docs/figures/wrinkle-mesh.png (lambda_e / sqrt(alpha) against
+dx / sqrt(alpha), both estimators, one line per thickness through its meshes: where the wavelength
+stops moving with the mesh) with its data (wrinkle-mesh.csv).
 
   /usr/bin/python3 bench/coupled/wrinkle_law.py [--results bench/results] [--figures docs/figures]
 """
@@ -40,6 +43,58 @@ def means(rows):
         groups.setdefault((r["flow"], r["s"], r["alpha"], r["capillary"]), []).append(r["lambda_e"])
     return {k: (sum(v) / len(v), math.sqrt(sum((x - sum(v) / len(v)) ** 2 for x in v) / len(v)), len(v))
             for k, v in sorted(groups.items())}
+
+
+LATE_FROM = 4.0  # the late instants of the mesh series (gamma_dot t = 4, 4.5)
+
+
+def mesh_series(rows, figures):
+    """Seed Fig. 5.9 in scaled form: lambda_e / sqrt(alpha) against dx / sqrt(alpha) (Eq. 5.28 makes
+    the first 2.5 wherever the mesh resolves the wall), per shear thickness at Ca_s = 0.1, each mesh's
+    mean over the instants (extrema and spectral estimates), and over the late instants
+    gamma_dot t >= LATE_FROM only (open markers: a pattern that coarsens late, as at s = 6, is
+    compared with the other meshes' at the same stage)."""
+    groups = {}
+    for r in rows:
+        if r["flow"] == "shear" and abs(r["capillary"] - 0.1) < 1e-12:
+            groups.setdefault((r["alpha"], r["s"]), []).append(r)
+    data = [["alpha", "subdivisions", "dx", "dx_over_sqrt_alpha", "lambda_e_mean", "lambda_e_sd", "lambda_e_spectral_mean",
+             "lambda_e_spectral_sd", "instants", "lambda_e_over_sqrt_alpha", "lambda_e_spectral_over_sqrt_alpha",
+             "lambda_e_late_mean", "lambda_e_spectral_late_mean", "late_instants"]]
+    for (alpha, s), g in sorted(groups.items()):
+        dx = sum(r["dx"] for r in g) / len(g)
+        stats = []
+        for key in ("lambda_e", "lambda_e_spectral"):
+            v = [r[key] for r in g if not math.isnan(r[key])]
+            mean = sum(v) / len(v)
+            stats += [mean, math.sqrt(sum((x - mean) ** 2 for x in v) / len(v))]
+        late = [r for r in g if r["time"] >= LATE_FROM - 1e-9]
+        late_means = [sum(r[key] for r in late) / len(late) if late else float("nan")
+                      for key in ("lambda_e", "lambda_e_spectral")]
+        data.append([alpha, s, dx, dx / math.sqrt(alpha), *stats, len(g), stats[0] / math.sqrt(alpha),
+                     stats[2] / math.sqrt(alpha), *late_means, len(late)])
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.8), dpi=100, layout="constrained", sharey=True)
+    for ax, col, sd, name in ((axes[0], 4, 5, "extrema"), (axes[1], 6, 7, "spectral")):
+        for alpha in sorted({d[0] for d in data[1:]}):
+            pts = [d for d in data[1:] if d[0] == alpha]
+            q = math.sqrt(alpha)
+            ax.errorbar([d[3] for d in pts], [d[col] / q for d in pts], yerr=[d[sd] / q for d in pts], fmt="o-",
+                        capsize=3, label=f"alpha = {alpha:g}")
+            late_col = 11 if col == 4 else 12
+            ax.plot([d[3] for d in pts], [d[late_col] / q for d in pts], "--", marker="o", mfc="none",
+                    color=ax.lines[-1].get_color(), label=f"alpha = {alpha:g}, gamma_dot t >= {LATE_FROM:g} only")
+            for d in pts:
+                ax.annotate(f" s={d[1]}", (d[3], d[col] / q), fontsize=7)
+        ax.axhline(2.5, color="k", ls="--", lw=1, label="seed Eq. 5.28: 2.5")
+        ax.axhline(2.0, color="grey", ls=":", lw=1, label="seed Fig. 5.9 plateau at alpha = 0.01: 0.2/0.1")
+        ax.axvline(0.6, color="grey", ls="-.", lw=0.8, label="seed's plateau from dx/sqrt(alpha) = 0.6")
+        ax.set(xlabel="dx / sqrt(alpha)", title=f"lambda_e ({name}), mean +- sd over gamma_dot t = 3-4.5",
+               xlim=(0, 1.2), ylim=(0, 4.5))
+        ax.legend(fontsize=7, loc="lower right")
+    axes[0].set_ylabel("lambda_e / (l sqrt(alpha))")
+    fig.savefig(os.path.join(figures, "wrinkle-mesh.png"))
+    with open(os.path.join(figures, "wrinkle-mesh.csv"), "w", newline="") as f:
+        csv.writer(f, lineterminator="\n").writerows(data)
 
 
 def fits(m):
@@ -104,6 +159,7 @@ def main():
     fig.savefig(os.path.join(a.figures, "wrinkle-law.png"))
     with open(os.path.join(a.figures, "wrinkle-law.csv"), "w", newline="") as f:
         csv.writer(f, lineterminator="\n").writerows(data)
+    mesh_series(rows, a.figures)
     for r in table:
         print(r)
 
