@@ -209,7 +209,7 @@ const std::vector<KeySpec>& schema() {
              "tube: the caps at x = -length and +length (units of the capsule's equal-volume radius)"),
       number(CAPSIM_KEY(walls.spacing),
              between(0.02, 10, "from 1/50 of the radius (the wall then has 1e5-1e6 nodes) to 10 radii"),
-             "tube: the wall mesh's node spacing, uniform (graded tubes lose accuracy: docs/walls.md)"),
+             "tube: the wall mesh's node spacing, uniform (graded disc-capped tubes lose accuracy: docs/walls.md)"),
       choice(kTubeCaps, CAPSIM_KEY(walls.caps),
              "tube: closed by flat discs at x = -length and +length, or by hemispheres of its radius beyond them "
              "(no rim, whose leak is a disc-capped tube's largest error: docs/walls.md)"),

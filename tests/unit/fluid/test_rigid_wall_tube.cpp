@@ -156,18 +156,22 @@ TEST(HabermanSayreSlow, PreconditionerCutsTheIterationsNotTheDrag) {
   EXPECT_LT(with.iterations, 0.8 * without.iterations);  // measured 38 against 58
 }
 
-// A known limitation, kept visible: axially stretched disc-capped tube elements (graded to
-// h_max = 4 h0 towards the caps) lose accuracy out of proportion to their spacing (docs/walls.md);
-// measured 5.8236 at growth 0.1, h_max = 0.3 and 5.569 at growth 0.3, h_max = 1.0, against
-// 5.84341 uniform. The grading coarsens the rims, whose error dominates the disc-capped tube.
-TEST(HabermanSayreSlow, GradedTubeLosesAccuracy) {
-  const auto disc = geo::TubeCaps::kDisc;
+// Axially stretched elements (graded to h_max = 4 h0 towards the caps) cost a disc-capped tube
+// accuracy out of proportion to their spacing: measured 5.8236 at growth 0.1, h_max = 0.3 and
+// 5.569 at growth 0.3, h_max = 1.0, against 5.84341 uniform — the grading coarsens the rims,
+// whose leak dominates that tube. With hemispherical caps the same gradings cost 7.7e-5 and
+// 2.9e-4 (5.93948, 5.93824 against 5.93994 uniform): grading is sound once the rims are gone.
+TEST(HabermanSayreSlow, GradingCostsTheDiscRimsNotTheHemispheres) {
+  const auto disc = geo::TubeCaps::kDisc, dome = geo::TubeCaps::kHemisphere;
   const auto pc = WallPreconditioner::kNearField;
   const double uniform = sphere_in_tube(0.5, 0.25, 6.0, disc).K;
   const double gentle = sphere_in_tube(0.5, 0.25, 6.0, disc, pc, 0.1, 0.3).K;
   const double stretched = sphere_in_tube(0.5, 0.25, 6.0, disc, pc, 0.3, 1.0).K;
   EXPECT_NEAR(gentle, uniform, 0.005 * uniform);
   EXPECT_LT(stretched, 0.97 * uniform);
+  const double dome_uniform = sphere_in_tube(0.5, 0.25, 6.0, dome).K;
+  EXPECT_NEAR(sphere_in_tube(0.5, 0.25, 6.0, dome, pc, 0.1, 0.3).K, dome_uniform, 2e-4 * dome_uniform);
+  EXPECT_NEAR(sphere_in_tube(0.5, 0.25, 6.0, dome, pc, 0.3, 1.0).K, dome_uniform, 6e-4 * dome_uniform);
 }
 
 }  // namespace
