@@ -8,7 +8,7 @@
 #include <chrono>
 #include <cmath>
 
-namespace capsim::geo {
+namespace capsim::common {
 
 class Deadline {
  public:
@@ -27,4 +27,4 @@ class Deadline {
   Clock::time_point at_ = Clock::time_point::max();
 };
 
-}  // namespace capsim::geo
+}  // namespace capsim::common

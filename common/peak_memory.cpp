@@ -3,7 +3,7 @@
 #include <fstream>
 #include <string>
 
-namespace capsim::protocol {
+namespace capsim::common {
 
 uint64_t peak_rss_bytes() {
   std::ifstream in("/proc/self/status");
@@ -13,4 +13,4 @@ uint64_t peak_rss_bytes() {
   return 0;
 }
 
-}  // namespace capsim::protocol
+}  // namespace capsim::common

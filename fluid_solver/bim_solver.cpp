@@ -75,7 +75,7 @@ struct BoundaryIntegralSolver::Impl {
   geo::Triangles T;
   int order = 1;
   int num_nodes = 0;
-  geo::BackgroundFlow flow;
+  physics::BackgroundFlow flow;
   BimOptions options;
   geo::NodeIncidence incidence;
   geo::EdgeTopology edges;  ///< P1 walls with curved geometry
@@ -97,11 +97,12 @@ struct BoundaryIntegralSolver::Impl {
   void validate(const geo::Points& X, const geo::Points& q, const geo::Points& warm_start) const;
   void geometry(const geo::Points& X) const;
   /// Adds the confining walls' velocity at the capsule's nodes to b (docs/walls.md "Coupling").
-  void add_walls(const geo::Points& X, const geo::Points& q, const geo::Deadline& deadline, geo::Points& b,
+  void add_walls(const geo::Points& X, const geo::Points& q, const common::Deadline& deadline, geo::Points& b,
                  BimResult& res) const;
-  BimResult solve(const geo::Points& b, const geo::Points& warm_start, const geo::Deadline& deadline) const;
-  void gmres_solve(const Eigen::VectorXd& b, Eigen::VectorXd& v, const geo::Deadline& deadline, BimResult& res) const;
-  void relaxation_solve(const Eigen::VectorXd& b, Eigen::VectorXd& v, const geo::Deadline& deadline,
+  BimResult solve(const geo::Points& b, const geo::Points& warm_start, const common::Deadline& deadline) const;
+  void gmres_solve(const Eigen::VectorXd& b, Eigen::VectorXd& v, const common::Deadline& deadline,
+                   BimResult& res) const;
+  void relaxation_solve(const Eigen::VectorXd& b, Eigen::VectorXd& v, const common::Deadline& deadline,
                         BimResult& res) const;
   /// Dv = D v on flat vectors (#nodes·3, row-major node triples).
   void apply_double_layer(const Eigen::VectorXd& v, geo::Points& Dv) const;
@@ -109,7 +110,7 @@ struct BoundaryIntegralSolver::Impl {
   double dl_coefficient() const { return (1.0 - options.viscosity_ratio) / (8.0 * std::numbers::pi); }
 };
 
-BoundaryIntegralSolver::BoundaryIntegralSolver(const geo::Mesh& reference, const geo::BackgroundFlow& flow,
+BoundaryIntegralSolver::BoundaryIntegralSolver(const geo::Mesh& reference, const physics::BackgroundFlow& flow,
                                                const BimOptions& options)
     : impl_(std::make_unique<Impl>()) {
   options.validate();
@@ -134,7 +135,7 @@ BoundaryIntegralSolver::BoundaryIntegralSolver(const geo::Mesh& reference, const
   m.far = make_far_field(m.options, reference);
 }
 
-BoundaryIntegralSolver::BoundaryIntegralSolver(const geo::Mesh& reference, const geo::BackgroundFlow& flow,
+BoundaryIntegralSolver::BoundaryIntegralSolver(const geo::Mesh& reference, const physics::BackgroundFlow& flow,
                                                const BimOptions& options, std::shared_ptr<const RigidWallSolver> walls)
     : BoundaryIntegralSolver(reference, flow, options) {
   if (walls && options.viscosity_ratio != 1.0)
@@ -149,7 +150,7 @@ BoundaryIntegralSolver& BoundaryIntegralSolver::operator=(BoundaryIntegralSolver
 
 BimResult BoundaryIntegralSolver::evaluate(double /*t: the flows are steady*/, const geo::Points& X,
                                            const geo::Points& q, const geo::Points& warm_start,
-                                           const geo::Deadline& deadline) const {
+                                           const common::Deadline& deadline) const {
   const Impl& m = *impl_;
   m.validate(X, q, warm_start);
   std::lock_guard<std::mutex> lock(m.work_mutex);
@@ -166,8 +167,8 @@ BimResult BoundaryIntegralSolver::evaluate(double /*t: the flows are steady*/, c
 // capsule's velocity there) = (1/8π) S_c q (seed Eq. 2.74's single layer at targets off the
 // capsule, with the nearly singular corrections of near_field.hpp), then v += −(1/8π) S_w f at
 // the capsule's nodes (the wall's single layer at targets off the wall, likewise corrected).
-void BoundaryIntegralSolver::Impl::add_walls(const geo::Points& X, const geo::Points& q, const geo::Deadline& deadline,
-                                             geo::Points& b, BimResult& res) const {
+void BoundaryIntegralSolver::Impl::add_walls(const geo::Points& X, const geo::Points& q,
+                                             const common::Deadline& deadline, geo::Points& b, BimResult& res) const {
   const geo::Points& Y = walls->nodes();
   build_near_field_at(*single_surface, Y, regular, near_field_options(options), nf_walls);
   const geo::Points g = far->single_layer_at(Y, nf_walls, q) / (8.0 * std::numbers::pi);
@@ -231,7 +232,7 @@ void BoundaryIntegralSolver::Impl::apply_double_layer(const Eigen::VectorXd& v, 
 
 // λ ≠ 1: v = b + (1−λ)/(8π) D v (Eq. 2.74) from the warm start (or b) by the chosen method.
 BimResult BoundaryIntegralSolver::Impl::solve(const geo::Points& b, const geo::Points& warm_start,
-                                              const geo::Deadline& deadline) const {
+                                              const common::Deadline& deadline) const {
   const Eigen::VectorXd bv = flat(b);
   Eigen::VectorXd v = warm_start.rows() == num_nodes ? Eigen::VectorXd(flat(warm_start)) : bv;
   BimResult res;
@@ -244,7 +245,7 @@ BimResult BoundaryIntegralSolver::Impl::solve(const geo::Points& b, const geo::P
 }
 
 void BoundaryIntegralSolver::Impl::gmres_solve(const Eigen::VectorXd& b, Eigen::VectorXd& v,
-                                               const geo::Deadline& deadline, BimResult& res) const {
+                                               const common::Deadline& deadline, BimResult& res) const {
   GmresOptions go;
   go.restart = options.gmres_restart;
   go.max_iterations = options.max_iterations;
@@ -267,7 +268,7 @@ void BoundaryIntegralSolver::Impl::gmres_solve(const Eigen::VectorXd& b, Eigen::
 
 // The seed's relaxation v ← ω F(v) + (1 − ω) v, F(v) = b + (1−λ)/(8π) D v (Eq. 3.23–3.25).
 void BoundaryIntegralSolver::Impl::relaxation_solve(const Eigen::VectorXd& b, Eigen::VectorXd& v,
-                                                    const geo::Deadline& deadline, BimResult& res) const {
+                                                    const common::Deadline& deadline, BimResult& res) const {
   RelaxationOptions ro;
   ro.omega = options.relaxation_factor > 0.0 ? options.relaxation_factor : 1.8 / (1.0 + options.viscosity_ratio);
   ro.tolerance = options.relaxation_tolerance;

@@ -99,13 +99,13 @@ class RigidWallSolver;
 class BoundaryIntegralSolver {
  public:
   /// `reference` fixes the topology (P1 or P2, `reference.order`); positions are given per evaluation.
-  BoundaryIntegralSolver(const geo::Mesh& reference, const geo::BackgroundFlow& flow, const BimOptions& options);
+  BoundaryIntegralSolver(const geo::Mesh& reference, const physics::BackgroundFlow& flow, const BimOptions& options);
   /// The capsule confined by fixed rigid walls (docs/walls.md "Coupling"): each evaluation solves
   /// the walls' traction f from no slip, −(1/8π) S_w f = (1/8π) S_c q at the wall's nodes (the
   /// walls carry the capsule's disturbance: `flow` must vanish on them, as a conduit's Poiseuille
   /// flow does on its lateral wall), warm-started from the previous evaluation's f, and adds
   /// −(1/8π) S_w f to the capsule's velocity. λ = 1 only (std::invalid_argument otherwise).
-  BoundaryIntegralSolver(const geo::Mesh& reference, const geo::BackgroundFlow& flow, const BimOptions& options,
+  BoundaryIntegralSolver(const geo::Mesh& reference, const physics::BackgroundFlow& flow, const BimOptions& options,
                          std::shared_ptr<const RigidWallSolver> walls);
   ~BoundaryIntegralSolver();
   BoundaryIntegralSolver(BoundaryIntegralSolver&&) noexcept;
@@ -117,7 +117,7 @@ class BoundaryIntegralSolver {
   /// outcomes are reported in BimResult::status.
   BimResult evaluate(double t, const geo::Points& X, const geo::Points& q,
                      const geo::Points& warm_start = geo::Points(),
-                     const geo::Deadline& deadline = geo::Deadline()) const;
+                     const common::Deadline& deadline = common::Deadline()) const;
 
  private:
   struct Impl;

@@ -13,10 +13,10 @@
 namespace capsim::fluid {
 
 struct GmresOptions {
-  int restart = 30;          ///< Krylov dimension before a restart
-  int max_iterations = 200;  ///< operator applications at most
-  double tolerance = 1e-8;   ///< stop when ‖b − A x‖₂ ≤ tolerance ‖b‖₂
-  geo::Deadline deadline;    ///< checked before every operator application; default: none
+  int restart = 30;           ///< Krylov dimension before a restart
+  int max_iterations = 200;   ///< operator applications at most
+  double tolerance = 1e-8;    ///< stop when ‖b − A x‖₂ ≤ tolerance ‖b‖₂
+  common::Deadline deadline;  ///< checked before every operator application; default: none
 };
 
 struct GmresReport {

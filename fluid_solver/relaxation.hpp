@@ -13,10 +13,10 @@
 namespace capsim::fluid {
 
 struct RelaxationOptions {
-  double omega = 1.0;        ///< relaxation factor ω
-  double tolerance = 1e-6;   ///< stop when ‖Δv‖∞ < ω·tolerance
-  int max_iterations = 500;  ///< applications of F at most
-  geo::Deadline deadline;    ///< checked before every application of F; default: none
+  double omega = 1.0;         ///< relaxation factor ω
+  double tolerance = 1e-6;    ///< stop when ‖Δv‖∞ < ω·tolerance
+  int max_iterations = 500;   ///< applications of F at most
+  common::Deadline deadline;  ///< checked before every application of F; default: none
 };
 
 struct RelaxationReport {

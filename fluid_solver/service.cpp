@@ -21,7 +21,7 @@ using E = capsim::v1::Error;
 struct FluidService::Session {
   geo::Mesh mesh;
   std::vector<std::array<int, 3>> neighbours;  // geo::edge_neighbours(mesh.T), for the fold test
-  geo::BackgroundFlow flow;
+  physics::BackgroundFlow flow;
   double viscosity_ratio = 1.0;
   capsim::v1::FluidModel model = capsim::v1::BOUNDARY_INTEGRAL;
   std::unique_ptr<BoundaryIntegralSolver> bim;
@@ -124,7 +124,7 @@ Envelope FluidService::setup(const Envelope& request) {
 }
 
 Envelope FluidService::evaluate(const Envelope& request) {
-  const geo::Deadline deadline = geo::Deadline::in_seconds(options_.deadline_s);
+  const common::Deadline deadline = common::Deadline::in_seconds(options_.deadline_s);
   const Session& s = sessions_.get(request.session_id(), "FluidSetup");
   const auto& ev = request.fluid_evaluate();
   const int n = s.mesh.num_nodes();

@@ -1,6 +1,6 @@
 #include "physics/flows.hpp"
 
-namespace capsim::geo {
+namespace capsim::physics {
 
 Eigen::Matrix3d BackgroundFlow::linear_part() const {
   Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
@@ -30,8 +30,8 @@ Eigen::Vector3d BackgroundFlow::velocity(const Eigen::Vector3d& x) const {
   return linear_part() * x;
 }
 
-Points BackgroundFlow::velocity(const Points& X) const {
-  Points V(X.rows(), 3);
+geo::Points BackgroundFlow::velocity(const geo::Points& X) const {
+  geo::Points V(X.rows(), 3);
   if (kind == FlowKind::kPoiseuille) {
     for (Eigen::Index i = 0; i < X.rows(); ++i) V.row(i) = velocity(Eigen::Vector3d(X.row(i))).transpose();
     return V;
@@ -40,4 +40,4 @@ Points BackgroundFlow::velocity(const Points& X) const {
   return V;
 }
 
-}  // namespace capsim::geo
+}  // namespace capsim::physics

@@ -8,7 +8,7 @@
 
 #include "geometry/mesh.hpp"
 
-namespace capsim::geo {
+namespace capsim::physics {
 
 enum class FlowKind { kShear, kHyperbolic, kQuiescent, kLinear, kPoiseuille };
 
@@ -23,7 +23,7 @@ struct BackgroundFlow {
   /// v∞ at one point.
   Eigen::Vector3d velocity(const Eigen::Vector3d& x) const;
   /// v∞ at every row of X (#nodes×3), node-major.
-  Points velocity(const Points& X) const;
+  geo::Points velocity(const geo::Points& X) const;
 };
 
-}  // namespace capsim::geo
+}  // namespace capsim::physics

@@ -2,7 +2,7 @@
 // wall model, law, physics, mass matrix): each row is {typed value, scene spelling, capsim.v1
 // value}, and the table (protocol/choice_table.hpp, the one table type of every scene choice)
 // names its scene key and its default. Where a kernel takes the choice, the typed value is the
-// kernel's own enum (geo::FlowKind, and common/solver_choices.hpp): the table is the choice's
+// kernel's own enum (physics::FlowKind, and common/solver_choices.hpp): the table is the choice's
 // one mapping, and a service reads a request's value with from_wire, not a switch of its own. The scene schema takes
 // its allowed spellings and its default from here (so do `capsim keys` and docs/scenes.md, which list the schema),
 // Scene holds the typed values, the remote side sends table.wire(value), and a server may read a request's value back
@@ -21,15 +21,15 @@ namespace capsim::protocol {
 
 // ---- fluid server (FluidSetup) ----
 
-/// The kind of the background flow is geometry's own type (geo::FlowKind): the kernels use it.
-inline constexpr ChoiceTable<geo::FlowKind, v1::FlowSpec::Kind, 5> kFlowKinds{
+/// The kind of the background flow is geometry's own type (physics::FlowKind): the kernels use it.
+inline constexpr ChoiceTable<physics::FlowKind, v1::FlowSpec::Kind, 5> kFlowKinds{
     "flow.kind",
-    {{{geo::FlowKind::kShear, "shear", v1::FlowSpec::SHEAR},
-      {geo::FlowKind::kHyperbolic, "hyperbolic", v1::FlowSpec::HYPERBOLIC},
-      {geo::FlowKind::kQuiescent, "quiescent", v1::FlowSpec::QUIESCENT},
-      {geo::FlowKind::kLinear, "linear", v1::FlowSpec::LINEAR},
-      {geo::FlowKind::kPoiseuille, "poiseuille", v1::FlowSpec::POISEUILLE}}},
-    geo::FlowKind::kShear};
+    {{{physics::FlowKind::kShear, "shear", v1::FlowSpec::SHEAR},
+      {physics::FlowKind::kHyperbolic, "hyperbolic", v1::FlowSpec::HYPERBOLIC},
+      {physics::FlowKind::kQuiescent, "quiescent", v1::FlowSpec::QUIESCENT},
+      {physics::FlowKind::kLinear, "linear", v1::FlowSpec::LINEAR},
+      {physics::FlowKind::kPoiseuille, "poiseuille", v1::FlowSpec::POISEUILLE}}},
+    physics::FlowKind::kShear};
 
 enum class FluidModel { kBoundaryIntegral, kFreeFlow };
 inline constexpr ChoiceTable<FluidModel, v1::FluidModel, 2> kFluidModels{

@@ -143,12 +143,12 @@ geo::RigidWallMesh from_wire(const capsim::v1::RigidWalls& w) {
   return walls;
 }
 
-geo::BackgroundFlow from_wire(const capsim::v1::FlowSpec& f) {
-  geo::BackgroundFlow flow;
+physics::BackgroundFlow from_wire(const capsim::v1::FlowSpec& f) {
+  physics::BackgroundFlow flow;
   const auto kind = kFlowKinds.from_wire(f.kind());
   if (!kind) bad("flow.kind: unknown value " + std::to_string(f.kind()));
   flow.kind = *kind;
-  if (flow.kind == geo::FlowKind::kLinear) {
+  if (flow.kind == physics::FlowKind::kLinear) {
     if (f.gradient_size() != 9) bad("flow.gradient: expected 9 values, got " + std::to_string(f.gradient_size()));
     require_finite(f.gradient(), "flow.gradient");
     for (int i = 0; i < 9; ++i) flow.gradient(i / 3, i % 3) = f.gradient(i);
@@ -156,7 +156,7 @@ geo::BackgroundFlow from_wire(const capsim::v1::FlowSpec& f) {
     if (std::abs(tr) > 1e-12 * scale)
       bad("flow.gradient must be traceless (incompressible), trace = " + std::to_string(tr));
   }
-  if (flow.kind == geo::FlowKind::kPoiseuille) {
+  if (flow.kind == physics::FlowKind::kPoiseuille) {
     flow.centerline_velocity = f.centerline_velocity();
     flow.tube_radius = f.tube_radius();
     if (!std::isfinite(flow.centerline_velocity)) bad("flow.centerline_velocity must be finite");
@@ -165,12 +165,12 @@ geo::BackgroundFlow from_wire(const capsim::v1::FlowSpec& f) {
   return flow;
 }
 
-capsim::v1::FlowSpec to_wire(const geo::BackgroundFlow& flow, double viscosity_ratio) {
+capsim::v1::FlowSpec to_wire(const physics::BackgroundFlow& flow, double viscosity_ratio) {
   capsim::v1::FlowSpec f;
   f.set_kind(kFlowKinds.wire(flow.kind));
-  if (flow.kind == geo::FlowKind::kLinear)
+  if (flow.kind == physics::FlowKind::kLinear)
     for (int i = 0; i < 9; ++i) f.add_gradient(flow.gradient(i / 3, i % 3));
-  if (flow.kind == geo::FlowKind::kPoiseuille) {
+  if (flow.kind == physics::FlowKind::kPoiseuille) {
     f.set_centerline_velocity(flow.centerline_velocity);
     f.set_tube_radius(flow.tube_radius);
   }

@@ -44,7 +44,7 @@ geo::RigidWallMesh from_wire(const capsim::v1::RigidWalls& wire);
 
 /// Background flow of a FlowSpec; validates the gradient (9 finite values, traceless to 1e-12
 /// relative) for LINEAR and R > 0 for POISEUILLE. Throws RequestError{BAD_ARGUMENT}.
-geo::BackgroundFlow from_wire(const capsim::v1::FlowSpec& flow);
-capsim::v1::FlowSpec to_wire(const geo::BackgroundFlow& flow, double viscosity_ratio);
+physics::BackgroundFlow from_wire(const capsim::v1::FlowSpec& flow);
+capsim::v1::FlowSpec to_wire(const physics::BackgroundFlow& flow, double viscosity_ratio);
 
 }  // namespace capsim::protocol

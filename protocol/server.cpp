@@ -104,7 +104,7 @@ Envelope answer_frame_views(const std::vector<std::string_view>& frames, const H
         auto* pong = r.mutable_pong();
         pong->set_protocol_version(kProtocolVersion);
         pong->set_server(options.name);
-        pong->set_peak_rss_bytes(peak_rss_bytes());
+        pong->set_peak_rss_bytes(common::peak_rss_bytes());
         for (const auto& c : capabilities) pong->add_capabilities(c);
         return r;
       }

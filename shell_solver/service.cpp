@@ -167,7 +167,7 @@ Envelope WallService::setup(const Envelope& request) {
 }
 
 Envelope WallService::evaluate(const Envelope& request) {
-  const geo::Deadline deadline = geo::Deadline::in_seconds(options_.deadline_s);
+  const common::Deadline deadline = common::Deadline::in_seconds(options_.deadline_s);
   const Session& s = sessions_.get(request.session_id(), "ShellSetup");
   const auto& ev = request.shell_evaluate();
   const int n = s.mesh.num_nodes();

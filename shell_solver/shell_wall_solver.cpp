@@ -91,7 +91,7 @@ struct ShellWallSolver::Impl {
   std::string assemble(const geo::Points& x, const std::vector<DirectorFrame>& frames, bool with_tangent) const;
   double bending_energy() const;
   std::optional<Failure> solve_rotations(const geo::Points& x, std::vector<DirectorFrame>& frames,
-                                         const geo::Deadline& deadline, ShellWallResult& r) const;
+                                         const common::Deadline& deadline, ShellWallResult& r) const;
   std::optional<Failure> newton_step(const Eigen::VectorXd& R, double energy, std::vector<DirectorFrame>& frames,
                                      RotationNewton& s, ShellWallResult& r) const;
   std::string finish(const geo::Points& x, const std::vector<DirectorFrame>& frames, ShellWallResult& r) const;
@@ -166,7 +166,7 @@ std::string initial_frames(const geo::Points& x, const geo::Points& directors, c
 }  // namespace
 
 ShellWallResult ShellWallSolver::evaluate(const geo::Points& x, const geo::Points& directors,
-                                          const geo::Deadline& deadline) const {
+                                          const common::Deadline& deadline) const {
   const Impl& m = *impl_;
   if (x.rows() != m.n)
     throw std::invalid_argument("ShellWallSolver::evaluate: x has " + std::to_string(x.rows()) + " rows, the mesh " +
@@ -223,7 +223,8 @@ double ShellWallSolver::Impl::bending_energy() const {
 // steps are taken: plain Newton, quadratic convergence. On return the responses hold the
 // converged frames' energy and gradient.
 std::optional<Failure> ShellWallSolver::Impl::solve_rotations(const geo::Points& x, std::vector<DirectorFrame>& frames,
-                                                              const geo::Deadline& deadline, ShellWallResult& r) const {
+                                                              const common::Deadline& deadline,
+                                                              ShellWallResult& r) const {
   Eigen::VectorXd R(2 * n);
   RotationNewton s;
   for (;;) {

@@ -79,7 +79,7 @@ class ShellWallSolver {
   /// give status = kNumericalFailure with a message; a Newton still iterating at `deadline`
   /// stops with kDeadlineExceeded. Calls are serialised (thread-safe).
   ShellWallResult evaluate(const geo::Points& x, const geo::Points& directors = geo::Points(),
-                           const geo::Deadline& deadline = geo::Deadline()) const;
+                           const common::Deadline& deadline = common::Deadline()) const;
 
   /// Reference directors (unit vertex normals of the reference mesh).
   const geo::Points& reference_directors() const;

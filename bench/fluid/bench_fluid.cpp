@@ -87,7 +87,7 @@ BENCHMARK(Kernel<false>)->Name("Kernel/plain")->Unit(benchmark::kMillisecond);
 
 void evaluate_on(benchmark::State& state, const geo::Mesh& m, int threads, const fluid::BimOptions& o) {
   omp_set_num_threads(threads);  // as the server does once from --threads
-  geo::BackgroundFlow flow;      // shear
+  physics::BackgroundFlow flow;  // shear
   fluid::BoundaryIntegralSolver solver(m, flow, o);
   const geo::Points q = strain_load(m);
   int it = 0;

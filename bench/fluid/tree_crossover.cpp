@@ -37,7 +37,7 @@ double cpu_now() {
 }
 
 Timed time_evaluation(const geo::Mesh& m, const geo::Points& q, const fluid::BimOptions& o, int reps) {
-  fluid::BoundaryIntegralSolver solver(m, geo::BackgroundFlow{}, o);
+  fluid::BoundaryIntegralSolver solver(m, physics::BackgroundFlow{}, o);
   Timed t{solver.evaluate(0.0, m.X, q).velocity, 1e300, 1e300};
   for (int r = 0; r < reps; ++r) {
     const auto t0 = std::chrono::steady_clock::now();

@@ -383,7 +383,7 @@ GmresReport RigidWallSolver::Impl::iterate(const Eigen::VectorXd& b, bool warm, 
 }
 
 RigidWallResult RigidWallSolver::solve(const geo::Points& g, const geo::Points& warm_start,
-                                       const geo::Deadline& deadline) const {
+                                       const common::Deadline& deadline) const {
   const Impl& m = *impl_;
   const int nn = m.mesh.num_nodes();
   if (g.rows() != nn) throw std::invalid_argument("RigidWallSolver: wall velocity must be #nodes×3");

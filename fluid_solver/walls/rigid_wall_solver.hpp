@@ -96,7 +96,7 @@ class RigidWallSolver {
   geo::Points boundary_velocity_term(const geo::Points& u) const;
   /// Solves the no-slip condition for f. g: #nodes×3; warm_start: #nodes×3 or empty.
   RigidWallResult solve(const geo::Points& g, const geo::Points& warm_start = geo::Points(),
-                        const geo::Deadline& deadline = geo::Deadline()) const;
+                        const common::Deadline& deadline = common::Deadline()) const;
   /// Node areas W_a = ∫ φ_a dS on the integration surface (flat facets or the lifted P2 one), so
   /// that Σ_a W_a f_a = ∫ f dS for P1 f (the force on the wall). #nodes.
   const Eigen::VectorXd& node_areas() const;

@@ -62,7 +62,7 @@ Status RunSummary::write(const std::string& status, const RunState& st, double w
                  {"fluid_call_s", timing.fluid_call_s},
                  {"wall_compute_s", timing.wall_compute_s},
                  {"wall_call_s", timing.wall_call_s}};
-  j["peak_memory_mb"] = {{"capsim", protocol::peak_rss_bytes() / 1048576.0},
+  j["peak_memory_mb"] = {{"capsim", common::peak_rss_bytes() / 1048576.0},
                          {"fluid", timing.fluid_peak_mb},
                          {"shell", timing.wall_peak_mb}};
   j["message"] = status == "running" ? "" : message_;

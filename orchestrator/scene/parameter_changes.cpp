@@ -14,7 +14,7 @@ Scene with_changes(Scene s, Pred applies) {
   const std::vector<double>& ca = s.flow.capillary_after;
   for (size_t i = 0; i + 1 < ca.size(); i += 2)
     if (applies(ca[i])) s.flow.capillary = ca[i + 1];
-  if (s.flow.stop_at > 0 && applies(s.flow.stop_at)) s.flow.kind = geo::FlowKind::kQuiescent;
+  if (s.flow.stop_at > 0 && applies(s.flow.stop_at)) s.flow.kind = physics::FlowKind::kQuiescent;
   return s;
 }
 

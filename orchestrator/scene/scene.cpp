@@ -636,7 +636,7 @@ namespace {
 void check_walls(const std::map<std::string, SceneValue>& m) {
   if (choice(m, kWallsKinds) == WallsKind::kNone) return;
   const std::string tube = "walls.kind = \"tube\"";
-  if (choice(m, protocol::kFlowKinds) != geo::FlowKind::kPoiseuille)
+  if (choice(m, protocol::kFlowKinds) != physics::FlowKind::kPoiseuille)
     throw SceneError("scene key 'flow.kind' = \"" + get<std::string>(m, "flow.kind") + "\": " + tube +
                      " needs flow.kind = \"poiseuille\" (the tube's own flow, which has no slip on its wall)");
   if (get<double>(m, "flow.viscosity_ratio") != 1.0)
@@ -670,7 +670,7 @@ void SceneConfig::validate() const {
   for (const auto& k : schema()) check_value(k, values_.at(k.key));
   const auto& m = values_;
   auto fail = [](const std::string& s) { throw SceneError(s); };
-  if (choice(m, protocol::kFlowKinds) == geo::FlowKind::kLinear) {
+  if (choice(m, protocol::kFlowKinds) == physics::FlowKind::kLinear) {
     const auto g = get<std::vector<double>>(m, "flow.gradient");
     if (g.size() != 9)
       fail("scene key 'flow.gradient' = " + show(g) + ": flow.kind = \"linear\" needs 9 values (row-major 3x3)");

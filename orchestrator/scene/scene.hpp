@@ -51,7 +51,7 @@ struct Scene {
     protocol::MassMatrix mass_matrix = protocol::kMassMatrices.default_value;
   } wall;
   struct {
-    geo::FlowKind kind = protocol::kFlowKinds.default_value;
+    physics::FlowKind kind = protocol::kFlowKinds.default_value;
     double capillary = 0.6;
     double viscosity_ratio = 1.0;
     std::vector<double> gradient;  ///< 9 values, linear

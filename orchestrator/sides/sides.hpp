@@ -39,7 +39,7 @@ class SideError : public std::runtime_error {
 
 struct FluidSetupData {
   geo::Mesh mesh;
-  geo::BackgroundFlow flow;
+  physics::BackgroundFlow flow;
   double viscosity_ratio = 1.0;
   protocol::FluidModel model = protocol::kFluidModels.default_value;
   protocol::FluidMethod method = protocol::kFluidMethods.default_value;

@@ -31,7 +31,7 @@ class FreeFlowFluid : public FluidSide {
   std::string describe() const override { return "in-process free-flow stub"; }
 
  private:
-  geo::BackgroundFlow flow_;
+  physics::BackgroundFlow flow_;
 };
 
 class ZeroLoadWall : public WallSide {

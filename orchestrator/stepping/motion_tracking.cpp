@@ -10,7 +10,7 @@
 #include "geometry/curved_geometry.hpp"
 #include "geometry/p2_shape.hpp"
 
-namespace capsim::analysis {
+namespace capsim::orch {
 
 Eigen::Vector3d continue_principal_axis(const Eigen::Matrix3d& second_moment, const Eigen::Vector3d& previous) {
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(second_moment);
@@ -173,4 +173,4 @@ RayHit intersect_ray(const MotionSurface& surface, const Eigen::Vector3d& origin
   return best;
 }
 
-}  // namespace capsim::analysis
+}  // namespace capsim::orch

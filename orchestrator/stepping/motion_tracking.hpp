@@ -16,7 +16,7 @@
 
 #include "geometry/mesh.hpp"
 
-namespace capsim::analysis {
+namespace capsim::orch {
 
 /// Relative eigenvalue gap below which two principal axes count as one degenerate pair.
 inline constexpr double kDegenerateGap = 1e-9;
@@ -92,4 +92,4 @@ struct RayHit {
 /// outside a closed surface).
 RayHit intersect_ray(const MotionSurface& s, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction);
 
-}  // namespace capsim::analysis
+}  // namespace capsim::orch

@@ -38,7 +38,7 @@ Eigen::Vector3d initial_motion_axis(const ObservableContext& ctx, const geo::Poi
 }
 
 Eigen::Vector3d track_motion_axis(const ObservableContext& ctx, const geo::Points& X, const Eigen::Vector3d& previous) {
-  return analysis::track_principal_axis(shape_moments(ctx, X).second_moment, previous, ctx.rank);
+  return track_principal_axis(shape_moments(ctx, X).second_moment, previous, ctx.rank);
 }
 
 ObservableContext make_observable_context(const geo::Mesh& reference, bool curved_shape,
@@ -49,10 +49,10 @@ ObservableContext make_observable_context(const geo::Mesh& reference, bool curve
   c.curved_shape = curved_shape;
   c.revolution_axis = revolution_axis.normalized();
   const Eigen::Matrix3d M0 = shape_moments(c, reference.X).second_moment;
-  c.rank = analysis::tracked_rank(M0, analysis::continue_principal_axis(M0, c.revolution_axis));
+  c.rank = tracked_rank(M0, continue_principal_axis(M0, c.revolution_axis));
   const Eigen::Vector3d axis0 = initial_motion_axis(c, reference.X);
-  c.pole = analysis::intersect_ray(analysis::make_motion_surface(reference.X, reference.T, curved_shape),
-                                   shape_moments(c, reference.X).centroid, axis0)
+  c.pole = intersect_ray(make_motion_surface(reference.X, reference.T, curved_shape),
+                         shape_moments(c, reference.X).centroid, axis0)
                .at;
   c.volume0 = geo::enclosed_volume(reference.X, reference.T);
   double best = -INFINITY;
@@ -71,17 +71,17 @@ std::vector<double> motion_columns(const ObservableContext& ctx, const geo::Poin
   Eigen::Index k = 0;
   ell.v.row(2).cwiseAbs().maxCoeff(&k);
   const Eigen::Vector3d O = shape.centroid;
-  const analysis::MotionSurface surface = analysis::make_motion_surface(X, ctx.T, ctx.curved_shape);
+  const MotionSurface surface = make_motion_surface(X, ctx.T, ctx.curved_shape);
   // A diagnostic never ends a run: a ray that meets no element (a folded or self-crossing wall)
   // leaves the tip NaN for this row.
   Eigen::Vector3d tip = Eigen::Vector3d::Constant(NAN);
   try {
-    tip = analysis::intersect_ray(surface, O, axis).x;
+    tip = intersect_ray(surface, O, axis).x;
   } catch (const std::invalid_argument&) {
   }
-  const Eigen::Vector3d pole = analysis::point_at(surface, ctx.pole);
-  return {ell.L(k), axis(0), axis(1), axis(2), analysis::angle_to_vorticity_deg(axis),    tip(0), tip(1),
-          tip(2),   pole(0), pole(1), pole(2), analysis::angle_to_vorticity_deg(pole - O)};
+  const Eigen::Vector3d pole = point_at(surface, ctx.pole);
+  return {ell.L(k), axis(0), axis(1), axis(2), angle_to_vorticity_deg(axis),    tip(0), tip(1),
+          tip(2),   pole(0), pole(1), pole(2), angle_to_vorticity_deg(pole - O)};
 }
 }  // namespace
 

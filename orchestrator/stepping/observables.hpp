@@ -31,8 +31,8 @@ struct ObservableContext {
   Eigen::Vector3d revolution_axis = Eigen::Vector3d::UnitZ();
   /// The rank the tracked axis keeps: the one the initial shape's axis nearest revolution_axis
   /// holds (v1 of a prolate, v3 of an oblate; continued for a sphere).
-  analysis::TrackedRank rank = analysis::TrackedRank::kContinued;
-  analysis::SurfaceLocation pole;
+  TrackedRank rank = TrackedRank::kContinued;
+  SurfaceLocation pole;
 };
 
 /// `revolution_axis`: e'_z of the reference shape (unit; the sphere's is arbitrary, e_z rotated

@@ -73,8 +73,8 @@ SceneIdentity scene_identity(const SceneConfig& c) {
   return {fnv1a64(now.data(), now.size()), fnv1a64(before.data(), before.size())};
 }
 
-geo::BackgroundFlow flow_of(const Scene& s) {
-  geo::BackgroundFlow f;
+physics::BackgroundFlow flow_of(const Scene& s) {
+  physics::BackgroundFlow f;
   f.kind = s.flow.kind;
   if (s.flow.gradient.size() == 9)
     for (int i = 0; i < 9; ++i) f.gradient(i / 3, i % 3) = s.flow.gradient[i];

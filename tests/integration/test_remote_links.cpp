@@ -91,7 +91,7 @@ TEST(RemoteLinks, SpawnedServerSocketIsPrivateAndSquattersGetNothing) {
     orch::RemoteFluid fluid(ctx, spawn_options(proc::bin("capsim-fluid"), d));
     fluid.setup(free_flow(m));
     const orch::FluidOutput out = fluid.evaluate(0.0, m.X, geo::Points::Zero(m.num_nodes(), 3), geo::Points());
-    EXPECT_LT((out.velocity - geo::BackgroundFlow{}.velocity(m.X)).cwiseAbs().maxCoeff(), 1e-14);
+    EXPECT_LT((out.velocity - physics::BackgroundFlow{}.velocity(m.X)).cwiseAbs().maxCoeff(), 1e-14);
     const auto dirs = capsim_dirs(runtime);
     ASSERT_EQ(dirs.size(), 1u);
     struct stat st {};

@@ -74,15 +74,15 @@ inline Eigen::Matrix3d strain_matrix() {
   return A;
 }
 
-inline BimResult solve(const geo::Mesh& mesh, const geo::BackgroundFlow& flow, const geo::Points& q,
+inline BimResult solve(const geo::Mesh& mesh, const physics::BackgroundFlow& flow, const geo::Points& q,
                        BimOptions o = {}) {
   BoundaryIntegralSolver s(mesh, flow, o);
   return s.evaluate(0.0, mesh.X, q);
 }
 
-inline geo::BackgroundFlow quiescent() {
-  geo::BackgroundFlow f;
-  f.kind = geo::FlowKind::kQuiescent;
+inline physics::BackgroundFlow quiescent() {
+  physics::BackgroundFlow f;
+  f.kind = physics::FlowKind::kQuiescent;
   return f;
 }
 

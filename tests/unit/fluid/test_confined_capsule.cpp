@@ -51,9 +51,9 @@ RigidWallOptions wall_options() {
   return o;
 }
 
-geo::BackgroundFlow tube_poiseuille(double R) {
-  geo::BackgroundFlow f;
-  f.kind = geo::FlowKind::kPoiseuille;
+physics::BackgroundFlow tube_poiseuille(double R) {
+  physics::BackgroundFlow f;
+  f.kind = physics::FlowKind::kPoiseuille;
   f.centerline_velocity = 1.0;
   f.tube_radius = R;
   return f;

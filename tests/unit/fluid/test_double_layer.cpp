@@ -66,7 +66,7 @@ struct Case {
   double target_s4;
   std::function<geo::Points(const geo::Mesh&)> load;
   std::function<geo::Points(const geo::Mesh&)> exact;
-  geo::BackgroundFlow flow;
+  physics::BackgroundFlow flow;
 };
 
 void run_study(const Case& c, double lambda) {
@@ -90,9 +90,9 @@ void run_study(const Case& c, double lambda) {
   EXPECT_LT(e[2], c.target_s4) << c.name << " λ=" << lambda;
 }
 
-geo::BackgroundFlow hyperbolic() {
-  geo::BackgroundFlow f;
-  f.kind = geo::FlowKind::kHyperbolic;
+physics::BackgroundFlow hyperbolic() {
+  physics::BackgroundFlow f;
+  f.kind = physics::FlowKind::kHyperbolic;
   return f;
 }
 

@@ -331,8 +331,8 @@ TEST_P(Base, RigidSphereInAGeneralLinearFlow) {
       0.6, 0.2, 0.3;
   const Eigen::Matrix3d E = (A + A.transpose()) / 2, Wt = (A - A.transpose()) / 2;
   const Eigen::Vector3d x0(0.4, -0.7, 0.25);
-  geo::BackgroundFlow flow;
-  flow.kind = geo::FlowKind::kLinear;
+  physics::BackgroundFlow flow;
+  flow.kind = physics::FlowKind::kLinear;
   flow.gradient = A;
   for (double lambda : {1.0, 5.0}) {
     BimOptions o;
@@ -372,8 +372,8 @@ Eigen::Vector3d mean_velocity(const geo::Mesh& m, const geo::Points& v, const Ei
 }
 
 TEST_P(Base, DropInPoiseuilleFlowFollowsFaxen) {
-  geo::BackgroundFlow flow;
-  flow.kind = geo::FlowKind::kPoiseuille;
+  physics::BackgroundFlow flow;
+  flow.kind = physics::FlowKind::kPoiseuille;
   flow.centerline_velocity = 1.0;
   flow.tube_radius = 2.0;
   const Eigen::Vector3d x0(0.3, 0.6, -0.4);

@@ -69,7 +69,7 @@ TEST(Gmres, StopsAtItsDeadlineWithTheLastIterate) {
     const GmresReport r = gmres(
         [&](const Eigen::VectorXd& v, Eigen::VectorXd& y) {
           y = A * v;
-          if (++applications == 4) o.deadline = geo::Deadline::in_seconds(-1.0);
+          if (++applications == 4) o.deadline = common::Deadline::in_seconds(-1.0);
         },
         b, x, o);
     EXPECT_TRUE(r.deadline_exceeded);
@@ -80,7 +80,7 @@ TEST(Gmres, StopsAtItsDeadlineWithTheLastIterate) {
   }
   // Passed already: not one iteration.
   GmresOptions o;
-  o.deadline = geo::Deadline::in_seconds(-1.0);
+  o.deadline = common::Deadline::in_seconds(-1.0);
   Eigen::VectorXd x = Eigen::VectorXd::Zero(40);
   const GmresReport r = gmres([&](const Eigen::VectorXd& v, Eigen::VectorXd& y) { y = A * v; }, b, x, o);
   EXPECT_TRUE(r.deadline_exceeded);
@@ -97,7 +97,7 @@ TEST(Relaxation, StopsAtItsDeadlineWithTheLastIterate) {
   const RelaxationReport r = relax(
       [&](const Eigen::VectorXd& x, Eigen::VectorXd& F) {
         F = 0.5 * x + c;
-        if (++applications == 3) o.deadline = geo::Deadline::in_seconds(-1.0);
+        if (++applications == 3) o.deadline = common::Deadline::in_seconds(-1.0);
       },
       v, o);
   EXPECT_TRUE(r.deadline_exceeded);
@@ -110,7 +110,7 @@ struct Pair {
   BimResult gmres, relax;
 };
 
-Pair both(const geo::Mesh& m, double lambda, const geo::Points& q, const geo::BackgroundFlow& f) {
+Pair both(const geo::Mesh& m, double lambda, const geo::Points& q, const physics::BackgroundFlow& f) {
   BimOptions o;
   o.viscosity_ratio = lambda;
   o.method = IterativeMethod::kGmres;
@@ -123,7 +123,7 @@ Pair both(const geo::Mesh& m, double lambda, const geo::Points& q, const geo::Ba
 
 TEST(IterativeMethods, GmresAndRelaxationAgreeToTheirTolerance) {
   const geo::Mesh& m = sphere(3);
-  geo::BackgroundFlow shear;  // v∞ = (y, 0, 0): strain + rotation, a non-trivial double layer
+  physics::BackgroundFlow shear;  // v∞ = (y, 0, 0): strain + rotation, a non-trivial double layer
   const geo::Points q = apply(strain_matrix(), normals(m.X));
   for (double lambda : {0.2, 5.0}) {
     const Pair p = both(m, lambda, q, shear);
@@ -156,7 +156,7 @@ TEST(IterativeMethods, WarmStartFromTheLastVelocitiesSavesIterations) {
 
 TEST(IterativeMethods, ResultsAreBitwiseIndependentOfTheThreadCount) {
   const geo::Mesh& m = sphere(3);
-  geo::BackgroundFlow shear;
+  physics::BackgroundFlow shear;
   const geo::Points q = apply(strain_matrix(), normals(m.X));
   for (double lambda : {1.0, 5.0}) {
     BimOptions o;

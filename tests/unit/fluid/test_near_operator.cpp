@@ -58,8 +58,8 @@ void check(const Case& c) {
   geo::Points X = mesh.X;
   X.col(0) *= 1.3;  // an ellipsoid: no symmetry makes blocks alike
   X.col(2) *= 0.8;
-  geo::BackgroundFlow flow;
-  flow.kind = geo::FlowKind::kQuiescent;
+  physics::BackgroundFlow flow;
+  flow.kind = physics::FlowKind::kQuiescent;
   BimOptions o;
   o.quadrature = QuadratureMode::kFull;
   o.geometry = c.geometry;

@@ -33,7 +33,7 @@ struct Study {
 class Geometry : public ::testing::TestWithParam<WallGeometry> {
  protected:
   bool curved() const { return GetParam() == WallGeometry::kCurved; }
-  BimResult run(const geo::Mesh& m, const geo::BackgroundFlow& f, const geo::Points& q) const {
+  BimResult run(const geo::Mesh& m, const physics::BackgroundFlow& f, const geo::Points& q) const {
     BimOptions o;
     o.geometry = GetParam();
     return solve(m, f, q, o);
@@ -92,8 +92,8 @@ TEST_P(Geometry, StrainMode) {
 }
 
 TEST_P(Geometry, SphereHeldInPlanarHyperbolicFlow) {
-  geo::BackgroundFlow hyp;
-  hyp.kind = geo::FlowKind::kHyperbolic;
+  physics::BackgroundFlow hyp;
+  hyp.kind = physics::FlowKind::kHyperbolic;
   const Eigen::Matrix3d E = hyp.linear_part();  // v∞ = (x, −y, 0): E = diag(1, −1, 0)
   const Study st = study([&](const geo::Mesh& m) {
     // error relative to the scale of v∞ on the sphere (max |E·x| = 1)
@@ -115,9 +115,9 @@ INSTANTIATE_TEST_SUITE_P(Fluid, Geometry, ::testing::Values(WallGeometry::kCurve
 
 TEST(SingleLayer, BackgroundFlowIsAddedUnchangedWithoutLoad) {
   const geo::Mesh& m = sphere(2);
-  for (geo::FlowKind k : {geo::FlowKind::kShear, geo::FlowKind::kHyperbolic, geo::FlowKind::kQuiescent,
-                          geo::FlowKind::kLinear, geo::FlowKind::kPoiseuille}) {
-    geo::BackgroundFlow f;
+  for (physics::FlowKind k : {physics::FlowKind::kShear, physics::FlowKind::kHyperbolic, physics::FlowKind::kQuiescent,
+                              physics::FlowKind::kLinear, physics::FlowKind::kPoiseuille}) {
+    physics::BackgroundFlow f;
     f.kind = k;
     f.gradient << 0.1, 0.5, 0.0, -0.2, 0.3, 0.1, 0.0, 0.4, -0.4;  // traceless, kLinear only
     const BimResult r = solve(m, f, geo::Points::Zero(m.num_nodes(), 3));

@@ -17,8 +17,8 @@ using namespace capsim::orch;
 namespace {
 double error_at_one(Integrator m, int steps, int rkc_stages = 2) {
   const geo::Mesh mesh = geo::make_sphere(geo::BaseSolid::kIcosahedron, 1);
-  geo::BackgroundFlow flow;
-  flow.kind = geo::FlowKind::kHyperbolic;
+  physics::BackgroundFlow flow;
+  flow.kind = physics::FlowKind::kHyperbolic;
   const StageFunction f = [&](double, const geo::Points& X, const std::vector<double>& s, const geo::Points&) {
     Stage st;
     st.velocity = flow.velocity(X);
@@ -118,8 +118,8 @@ TEST(Integrator, Rkc2IsStableFarPastTheRk2LimitWithTheStagesItChooses) {
 
 TEST(Integrator, Rkc2ErrorEstimateTracksTheLocalError) {
   const geo::Mesh mesh = geo::make_sphere(geo::BaseSolid::kIcosahedron, 1);
-  geo::BackgroundFlow flow;
-  flow.kind = geo::FlowKind::kHyperbolic;
+  physics::BackgroundFlow flow;
+  flow.kind = physics::FlowKind::kHyperbolic;
   const StageFunction f = [&](double, const geo::Points& X, const std::vector<double>&, const geo::Points&) {
     Stage st;
     st.velocity = flow.velocity(X);

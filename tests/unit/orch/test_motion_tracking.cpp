@@ -20,7 +20,7 @@
 #include "orchestrator/stepping/motion_tracking.hpp"
 
 using namespace capsim;
-using namespace capsim::analysis;
+using namespace capsim::orch;
 
 namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;

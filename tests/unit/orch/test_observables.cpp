@@ -84,7 +84,7 @@ TEST(Observables, TrackedAxisIsTheLongestThroughASwapOfTheTiltedAndTheGrowingAxi
       if (longest_is_q != on_q) ++swaps, on_q = longest_is_q;
     }
     EXPECT_EQ(swaps, 1);
-    EXPECT_NEAR(analysis::angle_to_vorticity_deg(axis), zeta_end, 1e-6);
+    EXPECT_NEAR(orch::angle_to_vorticity_deg(axis), zeta_end, 1e-6);
   }
 }
 

@@ -255,7 +255,7 @@ class LeakyFluid : public FluidSide {
   std::string describe() const override { return "leaky"; }
 
  private:
-  geo::BackgroundFlow flow_;
+  physics::BackgroundFlow flow_;
   geo::Triangles T_;
 };
 struct LeakyFactory : SideFactory {

@@ -24,7 +24,7 @@ TEST(Scene, DefaultsAreValid) {
   SceneConfig c;
   EXPECT_NO_THROW(c.validate());
   const Scene s = c.scene();
-  EXPECT_EQ(s.flow.kind, capsim::geo::FlowKind::kShear);
+  EXPECT_EQ(s.flow.kind, capsim::physics::FlowKind::kShear);
   EXPECT_EQ(s.solvers.fluid, "spawn");
 }
 

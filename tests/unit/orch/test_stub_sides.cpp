@@ -14,7 +14,7 @@ TEST(StubSides, NonFiniteOutputsAreNumericalFailures) {
   orch::FreeFlowFluid fluid;
   orch::FluidSetupData d;
   d.mesh = m;
-  d.flow.kind = geo::FlowKind::kPoiseuille;
+  d.flow.kind = physics::FlowKind::kPoiseuille;
   d.flow.tube_radius = 1e-160;  // R² = 1e-320: (y² + z²)/R² overflows
   fluid.setup(d);
   try {

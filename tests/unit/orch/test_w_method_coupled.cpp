@@ -49,7 +49,7 @@ struct Coupled {
     return o;
   }
   wall::MembraneSolver membrane{mesh, wall_options()};
-  fluid::BoundaryIntegralSolver fluid{mesh, geo::BackgroundFlow{}, fluid::BimOptions{}};
+  fluid::BoundaryIntegralSolver fluid{mesh, physics::BackgroundFlow{}, fluid::BimOptions{}};
 
   StageFunction f() const {
     return [this](double t, const geo::Points& X, const std::vector<double>& s, const geo::Points&) {

@@ -67,6 +67,6 @@ TEST(Convert, LinearFlowMustBeTraceless) {
   for (double g : {1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0}) f.add_gradient(g);
   EXPECT_EQ(code_of([&] { protocol::from_wire(f); }), Error::BAD_ARGUMENT);
   f.set_gradient(4, -1.0);
-  const geo::BackgroundFlow flow = protocol::from_wire(f);
+  const physics::BackgroundFlow flow = protocol::from_wire(f);
   EXPECT_DOUBLE_EQ(flow.velocity(Eigen::Vector3d(2, 3, 4))(1), -3.0);
 }

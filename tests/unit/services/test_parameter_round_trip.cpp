@@ -237,7 +237,7 @@ struct FluidMeaning {
   fluid::QuadratureMode quadrature = fluid::QuadratureMode::kAdaptive;  // the scene's default
   fluid::WallGeometry geometry = fluid::WallGeometry::kCurved;
   double tolerance = 0.0;  // 0: the kernel's defaults (GMRES 1e-8, relaxation 1e-6), as scene 0
-  geo::BackgroundFlow flow;
+  physics::BackgroundFlow flow;
 };
 
 struct FluidAnswer {
@@ -291,14 +291,14 @@ std::vector<std::pair<std::string, FluidMeaning>> wrong_fluids(const FluidMeanin
     v.geometry = v.geometry == WallGeometry::kFlat ? WallGeometry::kCurved : WallGeometry::kFlat;
   });
   add("shear flow (default)", [&m](FluidMeaning& v) {
-    v.flow = geo::BackgroundFlow();
-    if (m.flow.kind == geo::FlowKind::kShear) v.flow.kind = geo::FlowKind::kHyperbolic;
+    v.flow = physics::BackgroundFlow();
+    if (m.flow.kind == physics::FlowKind::kShear) v.flow.kind = physics::FlowKind::kHyperbolic;
   });
-  if (m.flow.kind == geo::FlowKind::kPoiseuille) {
+  if (m.flow.kind == physics::FlowKind::kPoiseuille) {
     add("centerline velocity 1 (default)", [](FluidMeaning& v) { v.flow.centerline_velocity = 1.0; });
     add("tube radius 10 (default)", [](FluidMeaning& v) { v.flow.tube_radius = 10.0; });
   }
-  if (m.flow.kind == geo::FlowKind::kLinear)
+  if (m.flow.kind == physics::FlowKind::kLinear)
     add("gradient transposed", [](FluidMeaning& v) { v.flow.gradient.transposeInPlace(); });
   return w;
 }
@@ -364,16 +364,16 @@ TEST(ParameterRoundTrip, DefaultsToleranceGeometryAndFlowsReachTheKernel) {
   check_fluid_round_trip(
       {"flow.viscosity_ratio=0.5", "solvers.fluid_method=relaxation", "solvers.fluid_tolerance=1e-4"}, relaxed);
   FluidMeaning pois = defaults;
-  pois.flow.kind = geo::FlowKind::kPoiseuille;
+  pois.flow.kind = physics::FlowKind::kPoiseuille;
   pois.flow.centerline_velocity = 2.5;
   pois.flow.tube_radius = 3.0;
   check_fluid_round_trip({"flow.kind=poiseuille", "flow.centerline_velocity=2.5", "flow.tube_radius=3"}, pois);
   FluidMeaning lin = defaults;
-  lin.flow.kind = geo::FlowKind::kLinear;
+  lin.flow.kind = physics::FlowKind::kLinear;
   lin.flow.gradient << 0.2, 1.0, 0.0, 0.3, -0.5, 0.4, 0.0, 0.1, 0.3;
   check_fluid_round_trip({"flow.kind=linear", "flow.gradient=[0.2, 1, 0, 0.3, -0.5, 0.4, 0, 0.1, 0.3]"}, lin);
   FluidMeaning hyp = defaults;
-  hyp.flow.kind = geo::FlowKind::kHyperbolic;
+  hyp.flow.kind = physics::FlowKind::kHyperbolic;
   check_fluid_round_trip({"flow.kind=hyperbolic"}, hyp);
 }
 
