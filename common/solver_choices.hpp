@@ -29,5 +29,9 @@ enum class Law { kNeoHookean, kSkalak, kHooke };
 /// energy (shell_solver/elements/membrane_point.hpp), taut / wrinkled / slack by the principal
 /// stretches.
 enum class Wrinkling { kNone, kTensionField };
+/// The mass matrix M of the load solve M q = ∂W/∂x (wall::MembraneOptions): the consistent one
+/// of the current surface (seed Eq. 3.7, P1 and P2), or a diagonal (P1 only): its row sums
+/// (A_e/3 per vertex) or the mixed Voronoi areas (shell_solver/mass_matrix.hpp).
+enum class MassMatrix { kConsistent, kRowSum, kVoronoi };
 
 }  // namespace capsim::choices

@@ -103,13 +103,15 @@ inline constexpr ChoiceTable<WallPhysics, v1::WallPhysics, 3> kWallPhysics{
 
 /// kDefault is the scene's "default", resolved by the scene to row-sum on P1 and consistent on
 /// P2 walls (orchestrator/scene/scene.cpp) before anything is sent: it has no wire value.
-enum class MassMatrix { kDefault, kConsistent, kRowSum, kVoronoi };
-inline constexpr ChoiceTable<MassMatrix, v1::MassMatrix, 4> kMassMatrices{
+/// The wall kernel's mass matrix (wall::MembraneOptions::mass); the empty value, "default", is
+/// resolved by the scene (row-sum on P1, consistent on P2) and never sent.
+using WallMass = std::optional<choices::MassMatrix>;
+inline constexpr ChoiceTable<WallMass, v1::MassMatrix, 4> kMassMatrices{
     "wall.mass_matrix",
-    {{{MassMatrix::kDefault, "default", std::nullopt},
-      {MassMatrix::kConsistent, "consistent", v1::CONSISTENT},
-      {MassMatrix::kRowSum, "row-sum", v1::ROW_SUM},
-      {MassMatrix::kVoronoi, "voronoi", v1::VORONOI}}},
-    MassMatrix::kDefault};
+    {{{std::nullopt, "default", std::nullopt},
+      {choices::MassMatrix::kConsistent, "consistent", v1::CONSISTENT},
+      {choices::MassMatrix::kRowSum, "row-sum", v1::ROW_SUM},
+      {choices::MassMatrix::kVoronoi, "voronoi", v1::VORONOI}}},
+    std::nullopt};
 
 }  // namespace capsim::protocol

@@ -151,19 +151,24 @@ Eigen::VectorXd assemble_voronoi_mass(const geo::Points& X, const geo::Triangles
   return m;
 }
 
-LoadSolver::LoadSolver(const geo::Triangles& T, int num_nodes, bool lumped, MassLumping lumping,
-                       const geo::TriangleRule* p2_rule, const std::string& owner)
-    : T_(T), lumped_(lumped), lumping_(lumping), p2_rule_(p2_rule) {
-  if (lumped_) return;
+Eigen::VectorXd assemble_diagonal_mass(MassMatrix mass, const geo::Points& X, const geo::Triangles& T) {
+  if (mass == MassMatrix::kVoronoi) return assemble_voronoi_mass(X, T);
+  if (mass == MassMatrix::kRowSum) return assemble_lumped_mass(X, T);
+  throw std::invalid_argument("assemble_diagonal_mass: the consistent mass is not diagonal");
+}
+
+LoadSolver::LoadSolver(const geo::Triangles& T, int num_nodes, MassMatrix mass, const geo::TriangleRule* p2_rule,
+                       const std::string& owner)
+    : T_(T), mass_(mass), p2_rule_(p2_rule) {
+  if (is_lumped(mass_)) return;
   pattern_ = make_mass_pattern(T_, num_nodes);
   const SparseStatus s = cholmod_.analyse(num_nodes, pattern_.col_ptr.data(), pattern_.row_ind.data());
   if (!s.ok()) throw std::runtime_error(owner + ": " + s.message);
 }
 
 std::string LoadSolver::solve(const geo::Points& X, const geo::Points& F, geo::Points& q) {
-  if (lumped_) {
-    const Eigen::VectorXd ml =
-        lumping_ == MassLumping::kVoronoi ? assemble_voronoi_mass(X, T_) : assemble_lumped_mass(X, T_);
+  if (is_lumped(mass_)) {
+    const Eigen::VectorXd ml = assemble_diagonal_mass(mass_, X, T_);
     if (!(ml.minCoeff() > 0.0)) return "lumped mass has a non-positive node area";
     q = F.array().colwise() / ml.array();
   } else {

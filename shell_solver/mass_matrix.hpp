@@ -11,18 +11,21 @@
 #include <string>
 #include <vector>
 
+#include "common/solver_choices.hpp"
 #include "geometry/mesh.hpp"
 #include "geometry/quadrature/triangle_rule.hpp"
 #include "shell_solver/sparse/cholmod_solver.hpp"
 
 namespace capsim::wall {
 
-/// Diagonal mass used when MembraneOptions::lumped_mass is set.
-enum class MassLumping {
-  kRowSum,   ///< row sums of the consistent M: A_e/3 per vertex
-  kVoronoi,  ///< mixed Voronoi areas (Meyer et al. 2003); on a mesh inscribed in a sphere the
-             ///< normal load of an inflation is then exact (cotangent identity)
-};
+/// The choice of M (common/solver_choices.hpp; its one mapping is protocol's kMassMatrices):
+/// kConsistent, or the diagonals kRowSum (row sums of the consistent M: A_e/3 per vertex) and
+/// kVoronoi (mixed Voronoi areas, Meyer et al. 2003: on a mesh inscribed in a sphere the normal
+/// load of an inflation is then exact, by the cotangent identity).
+using choices::MassMatrix;
+
+/// Whether `mass` is a diagonal (P1 only).
+constexpr bool is_lumped(MassMatrix mass) { return mass != MassMatrix::kConsistent; }
 
 /// Upper-triangle CSC pattern of the mass matrix of a mesh with k = 3 or 6 nodes per element,
 /// and per element the value slot of each local pair (a, b): slots[k²·e + k·a + b] (symmetric).
@@ -59,6 +62,9 @@ Eigen::VectorXd assemble_lumped_mass(const geo::Points& X, const geo::Triangles&
 /// an obtuse one gives A/2 to the obtuse vertex and A/4 to the others. Σ = area. #nodes.
 Eigen::VectorXd assemble_voronoi_mass(const geo::Points& X, const geo::Triangles& T);
 
+/// The diagonal of a lumped `mass` (kRowSum or kVoronoi) at X on P1 T. #nodes.
+Eigen::VectorXd assemble_diagonal_mass(MassMatrix mass, const geo::Points& X, const geo::Triangles& T);
+
 /// The load solve of a wall, M(x) q = F (the membrane's Eq. 2.19, the shell's Eq. 3.18a), on a
 /// fixed topology: a diagonal M (lumped, P1 only) divides F row by row; the consistent one is
 /// assembled on the current surface and factorised by CHOLMOD on a pattern analysed once, here.
@@ -67,7 +73,7 @@ class LoadSolver {
  public:
   /// T: #elements×3 (P1) or ×6 (P2: consistent mass only, integrated by `p2_rule`, which must
   /// outlive the solver). Throws std::runtime_error "`owner`: ..." when the analysis fails.
-  LoadSolver(const geo::Triangles& T, int num_nodes, bool lumped, MassLumping lumping, const geo::TriangleRule* p2_rule,
+  LoadSolver(const geo::Triangles& T, int num_nodes, MassMatrix mass, const geo::TriangleRule* p2_rule,
              const std::string& owner);
   /// q (#nodes×3) of M(X) q = F; returns "" or the numerical failure (a non-positive lumped node
   /// area, a failed factorisation or solve, a non-finite load).
@@ -75,8 +81,7 @@ class LoadSolver {
 
  private:
   geo::Triangles T_;
-  bool lumped_;
-  MassLumping lumping_;
+  MassMatrix mass_;
   const geo::TriangleRule* p2_rule_;
   MassPattern pattern_;
   CholmodSolver cholmod_;

@@ -42,8 +42,8 @@ void MembraneOptions::validate() const {
     os << "MembraneOptions.quadrature_degree = " << quadrature_degree << ": must be 4, 5 or 6";
     throw std::invalid_argument(os.str());
   }
-  if (lumping != MassLumping::kRowSum && lumping != MassLumping::kVoronoi) {
-    throw std::invalid_argument("MembraneOptions.lumping: unknown lumping");
+  if (mass != MassMatrix::kConsistent && mass != MassMatrix::kRowSum && mass != MassMatrix::kVoronoi) {
+    throw std::invalid_argument("MembraneOptions.mass: unknown choice");
   }
 }
 
@@ -70,8 +70,9 @@ MembraneSolver::MembraneSolver(const geo::Mesh& reference, const MembraneOptions
   if (!p1 && !p2) {
     throw std::invalid_argument("MembraneSolver: mesh must be P1 (order 1, 3 nodes) or P2 (order 2, 6 nodes)");
   }
-  if (p2 && options.lumped_mass) {
-    throw std::invalid_argument("MembraneOptions.lumped_mass: P1 meshes only (P2 row sums vanish at vertices)");
+  if (p2 && is_lumped(options.mass)) {
+    throw std::invalid_argument(
+        "MembraneOptions.mass: a diagonal mass is for P1 meshes only (P2 row sums vanish at vertices)");
   }
   if (reference.num_elements() == 0) throw std::invalid_argument("MembraneSolver: mesh has no element");
   Impl& m = *impl_;
@@ -97,7 +98,7 @@ MembraneSolver::MembraneSolver(const geo::Mesh& reference, const MembraneOptions
   for (int i = 0; i < m.n; ++i)  // a node no element uses has no mass
     if (m.incidence.count(i) == 0)
       throw std::invalid_argument("MembraneSolver: node " + std::to_string(i) + " belongs to no element");
-  m.load.emplace(m.T, m.n, options.lumped_mass, options.lumping, m.rule, "MembraneSolver");
+  m.load.emplace(m.T, m.n, options.mass, m.rule, "MembraneSolver");
 }
 
 MembraneSolver::~MembraneSolver() = default;

@@ -11,19 +11,18 @@
 
 #include "geometry/mesh.hpp"
 #include "shell_solver/laws/law.hpp"
-#include "shell_solver/mass_matrix.hpp"  // MassLumping
+#include "shell_solver/mass_matrix.hpp"  // MassMatrix
 
 namespace capsim::wall {
 
 struct MembraneOptions {
   Law law = Law::kNeoHookean;
-  double shear_modulus = 1.0;                  ///< G_s (= 1/Ca_s in the dimensionless problem)
-  double skalak_c = 1.0;                       ///< C of the Skalak law, > −1/2
-  double poisson = 0.5;                        ///< ν_s of the generalized Hooke law, in (−1, 1)
-  Wrinkling wrinkling = Wrinkling::kNone;      ///< kTensionField: Pipkin's relaxed energy (membrane_point.hpp)
-  bool lumped_mass = false;                    ///< diagonal (lumped) M instead of the consistent one
-  MassLumping lumping = MassLumping::kRowSum;  ///< which diagonal, when lumped_mass (P1 only)
-  int quadrature_degree = 6;                   ///< P2 meshes: Dunavant degree (4, 5, 6) of the energy and mass rules
+  double shear_modulus = 1.0;                 ///< G_s (= 1/Ca_s in the dimensionless problem)
+  double skalak_c = 1.0;                      ///< C of the Skalak law, > −1/2
+  double poisson = 0.5;                       ///< ν_s of the generalized Hooke law, in (−1, 1)
+  Wrinkling wrinkling = Wrinkling::kNone;     ///< kTensionField: Pipkin's relaxed energy (membrane_point.hpp)
+  MassMatrix mass = MassMatrix::kConsistent;  ///< M of M q = F; the diagonals are P1 only
+  int quadrature_degree = 6;                  ///< P2 meshes: Dunavant degree (4, 5, 6) of the energy and mass rules
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
 };

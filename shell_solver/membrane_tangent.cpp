@@ -179,9 +179,8 @@ NodeBlocks MembraneTangent::mass(const geo::Points& X) const {
   if (X.rows() != m.n)
     throw std::invalid_argument("MembraneTangent::mass: X has " + std::to_string(X.rows()) + " rows");
   NodeBlocks out = empty_blocks(m, 1);
-  if (m.options.lumped_mass) {
-    const Eigen::VectorXd d =
-        m.options.lumping == MassLumping::kVoronoi ? assemble_voronoi_mass(X, m.T) : assemble_lumped_mass(X, m.T);
+  if (is_lumped(m.options.mass)) {
+    const Eigen::VectorXd d = assemble_diagonal_mass(m.options.mass, X, m.T);
     for (int i = 0; i < m.n; ++i) {
       const auto first = m.col.begin() + m.row_ptr[i], last = m.col.begin() + m.row_ptr[i + 1];
       out.values[std::lower_bound(first, last, i) - m.col.begin()] = d(i);

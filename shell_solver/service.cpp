@@ -68,22 +68,6 @@ void check_wall(const W& w) {
   if (w.model() == W::SHELL && !(w.poisson() >= 0 && w.poisson() <= 0.5))
     bad("wall.poisson must be in [0, 0.5] for a shell, got " + std::to_string(w.poisson()));
 }
-/// The mass matrix of the load solve: the consistent one or a diagonal.
-void set_mass(capsim::v1::MassMatrix mass, MembraneOptions& o) {
-  switch (mass) {
-    case capsim::v1::CONSISTENT:
-      o.lumped_mass = false;
-      return;
-    case capsim::v1::ROW_SUM:
-      o.lumped_mass = true, o.lumping = MassLumping::kRowSum;
-      return;
-    case capsim::v1::VORONOI:
-      o.lumped_mass = true, o.lumping = MassLumping::kVoronoi;
-      return;
-    default:
-      throw RequestError(E::BAD_ARGUMENT, "unknown mass matrix " + std::to_string(mass));
-  }
-}
 /// The options of the membrane of a finite-element wall: a membrane wall's, or a shell's mid-surface.
 MembraneOptions membrane_options(const capsim::v1::ShellSetup& s) {
   MembraneOptions o;
@@ -92,7 +76,8 @@ MembraneOptions membrane_options(const capsim::v1::ShellSetup& s) {
   o.skalak_c = s.wall().skalak_c();
   o.poisson = s.wall().poisson();
   o.wrinkling = protocol::require_choice(protocol::kWallWrinkling, s.wall().wrinkling());
-  set_mass(s.mass(), o);
+  // Every wire value has a row; "default" is resolved by the scene and never sent.
+  o.mass = protocol::require_choice(protocol::kMassMatrices, s.mass()).value_or(o.mass);
   return o;
 }
 

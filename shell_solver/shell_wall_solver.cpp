@@ -110,8 +110,7 @@ ShellWallSolver::ShellWallSolver(const geo::Mesh& reference, const ShellWallOpti
   m.X = reference.X;
   // The membrane elements give ∂W_m/∂x and the tensions; their (lumped) load is not used.
   MembraneOptions mo = options;
-  mo.lumped_mass = true;
-  mo.lumping = MassLumping::kRowSum;
+  mo.mass = MassMatrix::kRowSum;
   m.membrane.emplace(reference, mo);  // validates indices and node use
   // Bulk material of the wall (docs/architecture.md): h = α, G = G_s/α, E = 2G(1+ν).
   m.material.thickness = options.thickness;
@@ -134,7 +133,7 @@ ShellWallSolver::ShellWallSolver(const geo::Mesh& reference, const ShellWallOpti
   }
   m.rotations.emplace(m.T, m.n);
   m.responses.resize(ne);
-  m.load.emplace(m.T, m.n, options.lumped_mass, options.lumping, nullptr, "ShellWallSolver");
+  m.load.emplace(m.T, m.n, options.mass, nullptr, "ShellWallSolver");
 }
 
 ShellWallSolver::~ShellWallSolver() = default;

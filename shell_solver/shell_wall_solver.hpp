@@ -30,7 +30,7 @@
 namespace capsim::wall {
 
 /// The membrane's options (MembraneOptions) are the mid-surface's: law (Eq. 2.53), shear_modulus
-/// G_s = 1/Ca_s, skalak_c, the load's mass (lumped_mass, lumping; quadrature_degree is for P2
+/// G_s = 1/Ca_s, skalak_c, the load's mass (mass; quadrature_degree is for P2
 /// meshes and unused here); poisson is ν of the bending/shear Hooke part, in [0, 0.5], and also
 /// ν_s of the generalized Hooke membrane law ((α ℓ) C0 = ∂²w_s/∂γ², Eq. 2.53). The shell adds:
 struct ShellWallOptions : MembraneOptions {

@@ -14,7 +14,7 @@ void run(benchmark::State& state, int order, bool lumped) {
   const int s = static_cast<int>(state.range(0));
   const geo::Mesh mesh = order == 1 ? wall::testing::icosphere(s) : wall::testing::icosphere_p2(s);
   wall::MembraneOptions o;
-  o.lumped_mass = lumped;
+  o.mass = lumped ? wall::MassMatrix::kRowSum : wall::MassMatrix::kConsistent;
   const wall::MembraneSolver solver(mesh, o);
   const geo::Points x = wall::testing::deform(mesh.X);
   for (auto _ : state) {

@@ -40,7 +40,7 @@ geo::Points sheared(const geo::Points& X) {
 void run_shell(benchmark::State& state, bool stage) {
   const geo::Mesh mesh = wall::testing::icosphere(static_cast<int>(state.range(0)));
   wall::ShellWallOptions o;
-  o.lumped_mass = state.range(1) != 0;
+  o.mass = state.range(1) != 0 ? wall::MassMatrix::kRowSum : wall::MassMatrix::kConsistent;
   const wall::ShellWallSolver solver(mesh, o);
   const wall::ShellWallResult first = solver.evaluate(stretched(mesh.X, 1.0));
   if (first.status != wall::WallStatus::kOk) state.SkipWithError(first.message.c_str());
@@ -61,7 +61,7 @@ void BM_ShellStage(benchmark::State& state) { run_shell(state, true); }
 void BM_MembraneSame(benchmark::State& state) {
   const geo::Mesh mesh = wall::testing::icosphere(static_cast<int>(state.range(0)));
   wall::MembraneOptions o;
-  o.lumped_mass = state.range(1) != 0;
+  o.mass = state.range(1) != 0 ? wall::MassMatrix::kRowSum : wall::MassMatrix::kConsistent;
   const wall::MembraneSolver solver(mesh, o);
   const geo::Points x = stretched(mesh.X, 1.001);
   for (auto _ : state) {

@@ -724,8 +724,8 @@ void SceneConfig::validate() const {
     fail(
         "scene key 'mesh.element' = \"p2\": curved P2 elements are for wall.model = \"membrane\"; the shell uses "
         "\"p1\" (MITC3)");
-  const protocol::MassMatrix mass = choice(m, protocol::kMassMatrices);
-  if (p2 && mass != protocol::MassMatrix::kConsistent && mass != protocol::MassMatrix::kDefault)
+  const protocol::WallMass mass = choice(m, protocol::kMassMatrices);
+  if (p2 && mass && *mass != choices::MassMatrix::kConsistent)
     fail("scene key 'wall.mass_matrix' = " + show(m.at("wall.mass_matrix")) +
          ": diagonal mass matrices are P1 only; use \"consistent\" with mesh.element = \"p2\"");
 }
@@ -736,9 +736,9 @@ Scene SceneConfig::scene() const {
   for (const auto& k : schema()) k.put(s, values_.at(k.key));
   // Row-sum lumping is 5–8× more accurate than the consistent mass in coupled P1 runs and 3.6×
   // less stiff (docs/validation.md, "Mass matrix and shape measure"); P2 needs the consistent one.
-  if (s.wall.mass_matrix == protocol::MassMatrix::kDefault)
+  if (!s.wall.mass_matrix)
     s.wall.mass_matrix =
-        s.mesh.element == MeshElement::kP2 ? protocol::MassMatrix::kConsistent : protocol::MassMatrix::kRowSum;
+        s.mesh.element == MeshElement::kP2 ? choices::MassMatrix::kConsistent : choices::MassMatrix::kRowSum;
   return s;
 }
 

@@ -47,8 +47,8 @@ struct Scene {
     double skalak_c = 1.0;
     double poisson = 0.5;
     double thickness = 0.01;
-    /// kDefault here only: SceneConfig::scene() resolves it to row-sum (P1) or consistent (P2)
-    protocol::MassMatrix mass_matrix = protocol::kMassMatrices.default_value;
+    /// empty ("default") here only: SceneConfig::scene() resolves it to row-sum (P1) or consistent (P2)
+    protocol::WallMass mass_matrix = protocol::kMassMatrices.default_value;
   } wall;
   struct {
     physics::FlowKind kind = protocol::kFlowKinds.default_value;

@@ -90,7 +90,7 @@ struct WallSetupData {
   protocol::WallWrinkling wrinkling = protocol::kWallWrinkling.default_value;
   protocol::WallPhysics physics = protocol::kWallPhysics.default_value;
   double capillary{}, skalak_c{}, poisson{}, thickness{};
-  protocol::MassMatrix mass_matrix = protocol::kMassMatrices.default_value;  ///< resolved by the scene: never kDefault
+  protocol::WallMass mass_matrix = protocol::kMassMatrices.default_value;  ///< resolved by the scene: never empty
 };
 
 struct WallOutput {

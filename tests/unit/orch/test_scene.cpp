@@ -76,7 +76,7 @@ TEST(Scene, SetOverridesParseByType) {
   const Scene s = c.scene();
   EXPECT_DOUBLE_EQ(s.flow.capillary, 0.3);
   EXPECT_EQ(s.time.integrator, Integrator::kEuler);
-  EXPECT_EQ(s.wall.mass_matrix, capsim::protocol::MassMatrix::kVoronoi);
+  EXPECT_EQ(s.wall.mass_matrix, capsim::choices::MassMatrix::kVoronoi);
   EXPECT_EQ(s.mesh.subdivisions, 2);
   EXPECT_NE(error_of([&] { c.set("flow.capillary=abc"); }).find("flow.capillary"), std::string::npos);
   EXPECT_NE(error_of([&] { c.set("nokey"); }).find("key=value"), std::string::npos);
@@ -116,10 +116,10 @@ TEST(Scene, ChoicesComeFromTheirTables) {
   check_choice_key(p::kWallWrinkling);
   const Scene s = SceneConfig().scene();
   EXPECT_EQ(s.solvers.fluid_quadrature, capsim::choices::QuadratureMode::kAdaptive);
-  EXPECT_EQ(s.wall.mass_matrix, p::MassMatrix::kRowSum);  // "default" on P1
+  EXPECT_EQ(s.wall.mass_matrix, capsim::choices::MassMatrix::kRowSum);  // "default" on P1
   SceneConfig p2;
   p2.set("mesh.element=p2");
-  EXPECT_EQ(p2.scene().wall.mass_matrix, p::MassMatrix::kConsistent);  // "default" on P2
+  EXPECT_EQ(p2.scene().wall.mass_matrix, capsim::choices::MassMatrix::kConsistent);  // "default" on P2
 }
 
 // A scene-only choice (orchestrator/scene/scene_choices.hpp): the table's checks as for the wire

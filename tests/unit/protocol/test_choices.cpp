@@ -99,8 +99,8 @@ TEST(Choices, EveryTableCoversItsWireEnum) {
 }
 
 TEST(Choices, SceneOnlySpellingIsNeverSent) {
-  EXPECT_FALSE(kMassMatrices.row(MassMatrix::kDefault).wire.has_value());
-  EXPECT_THROW((void)kMassMatrices.wire(MassMatrix::kDefault), std::logic_error);
+  EXPECT_FALSE(kMassMatrices.row(std::nullopt).wire.has_value());
+  EXPECT_THROW((void)kMassMatrices.wire(std::nullopt), std::logic_error);
 }
 
 // The fluid choices' "default" is the empty value, which the fluid service reads as "keep the

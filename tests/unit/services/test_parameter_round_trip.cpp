@@ -80,8 +80,9 @@ struct WallAnswer {
 };
 
 WallAnswer library_wall(const geo::Mesh& mesh, const WallMeaning& m, const geo::Points& x) {
-  const bool lumped = m.mass != "consistent";
-  const wall::MassLumping lumping = m.mass == "voronoi" ? wall::MassLumping::kVoronoi : wall::MassLumping::kRowSum;
+  const wall::MassMatrix mass = m.mass == "consistent" ? wall::MassMatrix::kConsistent
+                                : m.mass == "voronoi"  ? wall::MassMatrix::kVoronoi
+                                                       : wall::MassMatrix::kRowSum;
   if (m.shell) {
     wall::ShellWallOptions o;
     o.law = m.law;
@@ -89,8 +90,7 @@ WallAnswer library_wall(const geo::Mesh& mesh, const WallMeaning& m, const geo::
     o.skalak_c = m.skalak_c;
     o.poisson = m.poisson;
     o.thickness = m.thickness;
-    o.lumped_mass = lumped;
-    o.lumping = lumping;
+    o.mass = mass;
     const wall::ShellWallResult r = wall::ShellWallSolver(mesh, o).evaluate(x);
     EXPECT_EQ(r.status, wall::WallStatus::kOk) << r.message;
     return {r.load, r.energy};
@@ -100,8 +100,7 @@ WallAnswer library_wall(const geo::Mesh& mesh, const WallMeaning& m, const geo::
   o.shear_modulus = 1.0 / m.capillary;
   o.skalak_c = m.skalak_c;
   o.poisson = m.poisson;
-  o.lumped_mass = lumped;
-  o.lumping = lumping;
+  o.mass = mass;
   o.wrinkling = m.tension_field ? wall::Wrinkling::kTensionField : wall::Wrinkling::kNone;
   const wall::MembraneResult r = wall::MembraneSolver(mesh, o).evaluate(x);
   EXPECT_EQ(r.status, wall::WallStatus::kOk) << r.message;

@@ -104,12 +104,10 @@ std::vector<MembraneOptions> laws() {
 
 struct Mass {
   const char* name;
-  bool lumped;
-  MassLumping lumping;
+  MassMatrix mass;
 };
-const Mass kMasses[] = {{"consistent", false, MassLumping::kRowSum},
-                        {"row-sum", true, MassLumping::kRowSum},
-                        {"voronoi", true, MassLumping::kVoronoi}};
+const Mass kMasses[] = {
+    {"consistent", MassMatrix::kConsistent}, {"row-sum", MassMatrix::kRowSum}, {"voronoi", MassMatrix::kVoronoi}};
 constexpr int kP2 = 3;  // index of the P2 (consistent mass) results
 
 // Mean edge length, the h of the convergence rates.
@@ -133,8 +131,7 @@ class Inflation : public ::testing::Test {
     for (const auto& o0 : laws()) {
       for (const Mass& mass : kMasses) {
         MembraneOptions o = o0;
-        o.lumped_mass = mass.lumped;
-        o.lumping = mass.lumping;
+        o.mass = mass.mass;
         for (const auto& mesh : meshes_) {
           const InflationError e = inflate(mesh, o);
           std::printf("%-11s %-10s %-5d %-7.4f %-9.2e %-9.2e %-9.2e %-9.2e %-9.2e %-9.2e %-9.2e\n",

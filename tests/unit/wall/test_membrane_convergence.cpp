@@ -21,14 +21,13 @@ namespace {
 
 struct Mass {
   const char* name;
-  bool lumped;
-  MassLumping lumping;
+  MassMatrix mass;
   int order;
 };
-const Mass kMasses[] = {{"consistent", false, MassLumping::kRowSum, 1},
-                        {"row-sum", true, MassLumping::kRowSum, 1},
-                        {"voronoi", true, MassLumping::kVoronoi, 1},
-                        {"P2", false, MassLumping::kRowSum, 2}};
+const Mass kMasses[] = {{"consistent", MassMatrix::kConsistent, 1},
+                        {"row-sum", MassMatrix::kRowSum, 1},
+                        {"voronoi", MassMatrix::kVoronoi, 1},
+                        {"P2", MassMatrix::kConsistent, 2}};
 constexpr int kCoarse = 2;  // compare at the 162 nodes of s = 2
 constexpr int kFinest = 6;
 // Observed order of the nodal loads at the valence-6 coarse nodes (RMS), s = 4 → 5:
@@ -54,8 +53,7 @@ TEST(MembraneConvergence, SelfConvergenceOfEnergyAndLoads) {
     for (const Mass& mass : kMasses) {
       MembraneOptions o;
       o.law = law;
-      o.lumped_mass = mass.lumped;
-      o.lumping = mass.lumping;
+      o.mass = mass.mass;
       std::vector<MembraneResult> r;
       for (const auto& m : mass.order == 1 ? meshes : meshes_p2) {
         r.push_back(MembraneSolver(m, o).evaluate(testing::deform(m.X)));

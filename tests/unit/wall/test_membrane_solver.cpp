@@ -28,8 +28,7 @@ std::vector<MembraneOptions> variants(int order = 1) {
       o.shear_modulus = 2.5;
       o.skalak_c = 3.0;
       o.poisson = 0.3;
-      o.lumped_mass = mass > 0;
-      o.lumping = mass == 2 ? MassLumping::kVoronoi : MassLumping::kRowSum;
+      o.mass = mass == 0 ? MassMatrix::kConsistent : mass == 1 ? MassMatrix::kRowSum : MassMatrix::kVoronoi;
       v.push_back(o);
     }
   }
@@ -39,8 +38,9 @@ std::vector<MembraneOptions> variants(int order = 1) {
 geo::Mesh sphere(int order, int s) { return order == 1 ? testing::icosphere(s) : testing::icosphere_p2(s - 1); }
 
 std::string name(const MembraneOptions& o) {
-  return std::string(capsim::protocol::kWallLaws.spelling(o.law)) +
-         (o.lumped_mass ? (o.lumping == MassLumping::kVoronoi ? "/voronoi" : "/row-sum") : "/consistent");
+  return std::string(capsim::protocol::kWallLaws.spelling(o.law)) + (o.mass == MassMatrix::kConsistent ? "/consistent"
+                                                                     : o.mass == MassMatrix::kVoronoi  ? "/voronoi"
+                                                                                                       : "/row-sum");
 }
 
 geo::Points rigid(const geo::Points& X, const Eigen::Matrix3d& R, const Eigen::Vector3d& c) {
@@ -96,7 +96,7 @@ TEST_P(MembraneSolverP, InternalForceIsTheGradientOfTheEnergy) {
   const geo::Mesh mesh = sphere(GetParam(), 2);
   const geo::Points x = testing::deform(mesh.X);
   for (const auto& o : variants(GetParam())) {
-    if (o.lumped_mass) continue;  // the mass does not enter W or ∂W/∂x
+    if (o.mass != MassMatrix::kConsistent) continue;  // the mass does not enter W or ∂W/∂x
     const MembraneSolver solver(mesh, o);
     const MembraneResult r = solver.evaluate(x);
     const double h = 1e-6;
@@ -137,11 +137,11 @@ TEST_P(MembraneSolverP, PowerBalanceHoldsAlongAMotion) {
       const MembraneResult r = solver.evaluate(x);
       EXPECT_EQ(r.status, WallStatus::kOk);
       Eigen::MatrixXd Mq;
-      if (!o.lumped_mass) {
+      if (o.mass == MassMatrix::kConsistent) {
         Mq = consistent_mass_matrix(x, mesh.T) * Eigen::MatrixXd(r.load);
       } else {
         const Eigen::VectorXd m =
-            o.lumping == MassLumping::kVoronoi ? assemble_voronoi_mass(x, mesh.T) : assemble_lumped_mass(x, mesh.T);
+            o.mass == MassMatrix::kVoronoi ? assemble_voronoi_mass(x, mesh.T) : assemble_lumped_mass(x, mesh.T);
         Mq = m.asDiagonal() * Eigen::MatrixXd(r.load);
       }
       return (Mq.array() * Eigen::MatrixXd(v).array()).sum();
@@ -194,8 +194,8 @@ TEST(MembraneSolver, LumpedAndConsistentLoadsDifferByAMeasuredAmount) {
     const geo::Mesh mesh = testing::icosphere(s);
     const geo::Points x = testing::deform(mesh.X);
     MembraneOptions c, l, v;
-    l.lumped_mass = v.lumped_mass = true;
-    v.lumping = MassLumping::kVoronoi;
+    l.mass = MassMatrix::kRowSum;
+    v.mass = MassMatrix::kVoronoi;
     const auto qc = MembraneSolver(mesh, c).evaluate(x).load;
     const auto ql = MembraneSolver(mesh, l).evaluate(x).load;
     const auto qv = MembraneSolver(mesh, v).evaluate(x).load;
@@ -252,7 +252,7 @@ TEST(MembraneSolver, BadInputIsReported) {
   geo::Mesh empty;
   EXPECT_THROW(MembraneSolver(empty, o), std::invalid_argument);
   MembraneOptions lumped;
-  lumped.lumped_mass = true;
+  lumped.mass = MassMatrix::kRowSum;
   EXPECT_THROW(MembraneSolver(testing::icosphere_p2(1), lumped), std::invalid_argument);
   MembraneOptions q;
   q.quadrature_degree = 2;  // the P2 mass would be singular

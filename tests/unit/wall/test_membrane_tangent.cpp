@@ -124,7 +124,7 @@ TEST(MembraneTangent, MassBlocksAreTheLoadSolvesMatrix) {
       if (order == 2 && lumped) continue;  // P2 walls have the consistent mass only
       const geo::Mesh mesh = geo::make_sphere(geo::BaseSolid::kIcosahedron, 1, order);
       MembraneOptions o;
-      o.lumped_mass = lumped;
+      o.mass = lumped ? MassMatrix::kRowSum : MassMatrix::kConsistent;
       const MembraneSolver solver(mesh, o);
       const MembraneTangent tangent(mesh, o);
       const geo::Points X = deformed(mesh);
