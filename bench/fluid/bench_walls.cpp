@@ -35,9 +35,9 @@ const geo::Mesh& capsule() {
 
 geo::RigidWallMesh tube() { return geo::make_tube({10.0 / 3.0, -8.0, 8.0, true, {0.5, 0.0, 0.0, 0.5}}); }
 
-geo::BackgroundFlow poiseuille() {
-  geo::BackgroundFlow f;
-  f.kind = geo::FlowKind::kPoiseuille;
+physics::BackgroundFlow poiseuille() {
+  physics::BackgroundFlow f;
+  f.kind = physics::FlowKind::kPoiseuille;
   f.centerline_velocity = 1.0;
   f.tube_radius = 10.0 / 3.0;
   return f;
