@@ -8,7 +8,7 @@
 // equal the dense (I − γh A M⁻¹ H) on random blocks, also refactorised for a second h, the local
 // one the dense (I + γh G H) of its definition, and the turned one (I − γh R̂ W R̂ᵀ) with the
 // rotation best_rotation finds; ROS34PW2: one step of a linear problem with the
-// exact Jacobian is R(z) = 1 + z bᵀ(I − zB)⁻¹𝟙 (B = α + Γ, Hairer & Wanner IV.7) to round-off,
+// exact Jacobian is R(z) = 1 + z bᵀ(I − zB)⁻¹𝟙 (B = α + Γ, the W-form's stages solved for W = λ) to round-off,
 // L-stable, observed order 3 with the exact and with wrong W; and that the error estimate is the embedded
 // solution's difference filtered by (I − γhW)⁻¹ (small on a stiff transient); that with W = J/r
 // on a stiff mode the step's factor is the W-form's (ROS2: its closed form, damped up to r = 4γ;
@@ -229,8 +229,9 @@ TEST(LocalStageSystem, SolvesWithTheSelfBlocksOverTheLumpedMass) {
 }
 
 namespace {
-// R(z) = 1 + z bᵀ (I − z B)⁻¹ 𝟙 with B = α + Γ: a Rosenbrock method's stability function with
-// the exact Jacobian (Hairer & Wanner, Solving ODEs II, IV.7, Eq. 7.14 and after).
+// R(z) = 1 + z bᵀ (I − z B)⁻¹ 𝟙 with B = α + Γ: one step of x' = λx from x = 1 with W = λ (the
+// exact Jacobian), z = hλ. The W-form's stages (w_form_factor below, r = 1) are then
+// k_i = z (1 + Σ_{j<i} α_ij k_j + Σ_{j≤i} γ_ij k_j), i.e. k = z (𝟙 + B k), and x_1 = 1 + bᵀ k.
 double tableau_stability(const WTableau& t, double z) {
   const int s = t.stages;
   Eigen::MatrixXd B(s, s);
@@ -318,8 +319,9 @@ TEST(RotatedStageSystem, IsTheSystemOfTheTurnedJacobianAndFindsTheTurn) {
 
 namespace {
 // The stiff-limit factor R(∞) of one step with W = J/r on x' = λx (z = hλ → −∞), from the
-// W-form of Hairer & Wanner IV.7 (Eq. 7.4) written out for a scalar, independently of
-// advance_rosw's transformed form: (1 − γ z/r) k_i = z (x + Σ α_ij k_j) + (z/r) Σ_{j<i} γ_ij k_j.
+// W-form of WTableau (w_method.hpp: (I − γhW) k_i = h v(x + Σ α_ij k_j) + hW Σ γ_ij k_j,
+// x_1 = x + Σ b_i k_i) written out for a scalar from x = 1, independently of advance_rosw's
+// transformed form: (1 − γ_ii z/r) k_i = z (1 + Σ_{j<i} α_ij k_j) + (z/r) Σ_{j<i} γ_ij k_j.
 double w_form_factor(const WTableau& t, double z, double r) {
   double k[4] = {}, x1 = 1.0;
   for (int i = 0; i < t.stages; ++i) {
