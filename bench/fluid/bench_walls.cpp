@@ -10,13 +10,15 @@
 // load whose amplitudes change by 1e-3 per evaluation), so the warm start is as good as a time
 // step makes it. Counters: wall_iterations per evaluation; velocity_error, the max relative
 // difference of the capsule's velocities at the first load from a reference (GMRES on the kFull
-// rule to 1e-12, no dense matrix); setup_s, the construction of the wall solver (the LU here).
+// rule to 1e-12, no dense matrix); setup_s and setup_cpu_s, the wall-clock and the process CPU
+// time of the construction of the wall solver (the LU here; one thread, so comparable with cpu_time).
 // WallSolve/dense: the wall's no-slip solve alone (GMRES warm-started, or the back-substitution).
 // Unbounded/s2: the same evaluation without walls, the yardstick.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 #include <cmath>
+#include <ctime>
 #include <memory>
 
 #include "fluid_solver/bim_solver.hpp"
@@ -76,7 +78,9 @@ const geo::Points& reference_velocity() {
 void Coupled(benchmark::State& state) {
   const bool dense = state.range(0) == 1;
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   const auto walls = wall_solver(dense, 1e-6, fluid::QuadratureMode::kAdaptive);
+  const double setup_cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   const double setup = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const fluid::BoundaryIntegralSolver solver(capsule(), poiseuille(), capsule_options(), walls);
   const fluid::BimResult first = solver.evaluate(0.0, capsule().X, load(0));  // the cold start, untimed
@@ -93,6 +97,7 @@ void Coupled(benchmark::State& state) {
   state.counters["velocity_error"] =
       (first.velocity - ref).rowwise().norm().maxCoeff() / ref.rowwise().norm().maxCoeff();
   state.counters["setup_s"] = setup;
+  state.counters["setup_cpu_s"] = setup_cpu;
 }
 BENCHMARK(Coupled)->ArgName("dense")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->MinTime(5.0);
 

@@ -134,6 +134,7 @@ struct RigidWallSolver::Impl {
   bool preconditioned = false;
   Eigen::MatrixXd dense;  ///< the completed operator, then its LU factors (in place)
   std::optional<Eigen::PartialPivLU<Eigen::Ref<Eigen::MatrixXd>>> dense_lu;
+  double dense_residual = 0.0;                  ///< ‖A x − PᵀLU x‖/‖A x‖ on a probe x, measured at setup
   mutable std::optional<Discretization> dflat;  // the facets, for the double layer
   mutable std::optional<SurfaceQuadrature> sq_dl;
   mutable NearField nf_dl;                // built at the first boundary_velocity_term()
@@ -261,27 +262,33 @@ void RigidWallSolver::Impl::build_preconditioner() {
 }
 
 // The completed operator A = −(1/8π) S + Σ_k κ_k n̂_k c_kᵀ/A_k assembled and factorised once.
+// The factors' residual is measured here, once, on a probe x (A x taken before the in-place LU
+// overwrites A): a per-solve residual would read the factors a second time for round-off.
 void RigidWallSolver::Impl::build_dense() {
   const SurfaceQuadrature pts(*d, regular);  // element-major, identity order
   dense = dense_single_layer(pts, mesh.T, regular, mesh.X, nf);
   for (const Completion& c : completions) dense.noalias() += (c.scale * c.nhat) * c.c.transpose();
+  Eigen::VectorXd x(dense.rows());
+  for (Eigen::Index i = 0; i < x.size(); ++i) x[i] = std::cos(0.7 * static_cast<double>(i));  // no mode of A
+  const Eigen::VectorXd Ax = dense * x;
   // Eigen's blocked LU would split its products over the OpenMP team with thread-count dependent
   // blocking; serial, every bit of the traction is the same for any --threads (README).
   Eigen::setNbThreads(1);
   dense_lu.emplace(dense);
   Eigen::setNbThreads(-1);  // back to following the OpenMP team (no capsim code sets it)
+  const auto& LU = dense_lu->matrixLU();
+  Eigen::VectorXd t = LU.triangularView<Eigen::Upper>() * x;
+  t = LU.triangularView<Eigen::UnitLower>() * t;
+  const Eigen::VectorXd PLUx = dense_lu->permutationP().transpose() * t;
+  dense_residual = (Ax - PLUx).norm() / Ax.norm();
 }
 
-// f = A⁻¹ b; the residual is that of the factorised system, A f = P⁻¹ L U f (round-off).
+// f = A⁻¹ b, one back-substitution; the residual reported is the factorisation's (build_dense).
 GmresReport RigidWallSolver::Impl::solve_dense(const Eigen::VectorXd& b, Eigen::VectorXd& f) const {
   f = dense_lu->solve(b);
-  const auto& LU = dense_lu->matrixLU();
-  Eigen::VectorXd t = LU.triangularView<Eigen::Upper>() * f;
-  t = LU.triangularView<Eigen::UnitLower>() * t;
-  const Eigen::VectorXd Af = dense_lu->permutationP().transpose() * t;
   GmresReport r;
   r.converged = f.allFinite();
-  r.residual = b.norm() > 0 ? (b - Af).norm() / b.norm() : 0.0;
+  r.residual = dense_residual;
   if (!r.converged) r.message = "the dense wall solve gave a non-finite traction";
   return r;
 }

@@ -45,7 +45,9 @@ struct RigidWallOptions : QuadratureOptions {
   /// Walls of at most this many nodes assemble the completed operator as a dense matrix (the
   /// kFull rule plus the near corrections, dense_wall_operator.hpp) and LU-factorise it once at
   /// construction (O(N³) time, 72 N² bytes); solve() is then a back-substitution, no GMRES and no
-  /// preconditioner. 0: always GMRES. The 2000-node default bounds the matrix at 288 MB.
+  /// preconditioner. The dense operator always uses the kFull 12-point rule: `quadrature`
+  /// (kAdaptive, kTree) and `single_precision_far` are ignored for the wall's own operator on
+  /// walls up to this bound. 0: always GMRES. The 2000-node default bounds the matrix at 288 MB.
   int dense_max_nodes = 2000;
   /// Throws std::invalid_argument naming the bad field.
   void validate() const;
@@ -54,9 +56,11 @@ struct RigidWallOptions : QuadratureOptions {
 struct RigidWallResult {
   BimStatus status = BimStatus::kOk;
   std::string message;
-  geo::Points traction;   ///< #nodes×3, f (force per area by the fluid on the wall)
-  int iterations = 0;     ///< GMRES operator applications (0: the dense direct solve)
-  double residual = 0.0;  ///< final relative residual (dense: of the factorised system, round-off)
+  geo::Points traction;  ///< #nodes×3, f (force per area by the fluid on the wall)
+  int iterations = 0;    ///< GMRES operator applications (0: the dense direct solve)
+  /// GMRES: the final relative residual ‖g − A f‖/‖g‖. Dense: the factorisation's relative
+  /// residual ‖A x − PᵀLU x‖/‖A x‖ on a probe x, measured once at construction (round-off).
+  double residual = 0.0;
   /// Closed components: max over them of |∫ n·g dS| / ∫ |g| dS, the data's departure from the
   /// zero net flux a rigid closed wall requires (0 when g is consistent; open walls: 0).
   double flux_mismatch = 0.0;

@@ -401,7 +401,7 @@ class Session {
   std::optional<TimeseriesWriter> ts_;
   std::vector<std::pair<long, double>> snapshots_;  ///< capsule.pvd: (index, time)
   Progress progress_;
-  int last_wall_iterations_ = 0;  ///< the last evaluation's wall GMRES iterations (rigid walls)
+  int last_wall_iterations_ = 0;  ///< the last evaluation's wall GMRES iterations (rigid walls; 0: direct)
   long steps_session_ = 0;
   WallCompression compression_;  ///< the wall's tensions at the last accepted state (fold_report.hpp)
   const size_t dxy_column_ = column_index(timeseries_columns(), "Dxy");  ///< the progress line's column
@@ -567,13 +567,17 @@ std::vector<double> Session::row(const Stage& first) const {
                  st_.motion_axis, first.velocity);
 }
 
-/// In a channel: the capsule's place and speed along it (node means) and the wall solve's GMRES
-/// iterations; "" without walls.
+/// In a channel: the capsule's place and speed along it (node means) and the wall solve, "wall
+/// GMRES N", or "wall solve direct" for 0 iterations: the LU factorised at the server's setup on
+/// walls of ≤ 2000 nodes (the wire does not say which; on a larger wall 0 would be a warm start
+/// that already met the tolerance). "" without walls.
 std::string Session::progress_extra(const Stage& first) const {
   if (scene_.walls.kind == WallsKind::kNone) return "";
+  char wall[32] = "wall solve direct";
+  if (last_wall_iterations_ > 0) std::snprintf(wall, sizeof(wall), "wall GMRES %d", last_wall_iterations_);
   char text[96];
-  std::snprintf(text, sizeof(text), "  x = %.4f  u_x = %.5f  wall GMRES %d", st_.X.col(0).mean(),
-                first.velocity.rows() ? first.velocity.col(0).mean() : 0.0, last_wall_iterations_);
+  std::snprintf(text, sizeof(text), "  x = %.4f  u_x = %.5f  %s", st_.X.col(0).mean(),
+                first.velocity.rows() ? first.velocity.col(0).mean() : 0.0, wall);
   return text;
 }
 

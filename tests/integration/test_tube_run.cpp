@@ -61,8 +61,8 @@ TEST(TubeRun, TheWallReachesTheServerAndIsWrittenOnce) {
   ASSERT_EQ(run(dir, {}, &log), 0) << log;
   EXPECT_NE(log.find("rigid walls: tube R = 3.3333333333333335, x in [-8, 8]"), std::string::npos) << log;
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(log, m, std::regex("u_x = ([0-9.]+)  wall GMRES ([0-9]+)"))) << log;
-  EXPECT_EQ(std::stoi(m[2]), 0);  // the dense direct solve (≤ 2000 wall nodes)
+  // the dense direct solve (≤ 2000 wall nodes): no GMRES
+  ASSERT_TRUE(std::regex_search(log, m, std::regex("u_x = ([0-9.]+)  wall solve direct"))) << log;
   const std::string summary = read_all(dir + "/summary.json");
   std::smatch mem;
   ASSERT_TRUE(std::regex_search(summary, mem, std::regex("\"fluid\": ([0-9.]+)"))) << summary;

@@ -146,8 +146,8 @@ TEST(RigidWallSolver, DenseSolveIsTheGmresSolveOfTheSameOperator) {
   std::printf("%d nodes: dense vs GMRES (%d iterations) %.2e, dense residual %.1e\n", n, b.iterations, diff,
               a.residual);
   EXPECT_EQ(a.iterations, 0);
-  EXPECT_LT(a.residual, 1e-11);  // measured 2.4e-13
-  EXPECT_LT(diff, 1e-9);
+  EXPECT_LT(a.residual, 1e-12);  // the factorisation's, on the setup's probe: measured 1.8e-14
+  EXPECT_LT(diff, 2e-11);        // measured 2.6e-12
   // Assembly (one target per thread) and the serial LU: the same bits on 1 and 2 threads.
   geo::Points two;
   {
