@@ -122,7 +122,7 @@ TEST(FreeSphereInTube, HabermanSayreClosedFormHasFaxensLimit) {
   EXPECT_NEAR(free_sphere_velocity(l), 1 - (2.0 / 3.0) * l * l, 1e-10);
 }
 
-TEST(FreeSphereInTube, CoupledSolverMovesTheSphereRigidlyAtHabermanSayresVelocity) {
+TEST(FreeSphereInTube, CoupledSolverMovesTheSphereRigidlyAtItsOneSurfaceFreeVelocity) {
   const double lambda = 0.3, L = 8.5, h0 = 0.5;
   const int levels[2] = {2, 3};
   double U[2];

@@ -8,7 +8,7 @@
 // u = U e_z at r = a and 0 at r = b: F(a) = Ua²/2, F'(a) = Ua, F(b) = F'(b) = 0. Only the
 // Stokeslet term C r carries force, F_z = −8πμC on the sphere (unbounded: C = (3/4)Ua, the
 // drag 6πμaU), so K = C/((3/4)Ua). The 4 × 4 system is solved below; it reduces to
-// K = (1 − λ⁵)/(1 − (9/4)λ + (5/2)λ³ − (9/4)λ⁵ + λ⁶) (checked to round-off: 7.2943 at λ = 0.5).
+// K = (1 − λ⁵)/(1 − (9/4)λ + (5/2)λ³ − (9/4)λ⁵ + λ⁶) (checked to round-off: 7.29412 at λ = 0.5).
 // Meshes: icospheres, the container at the sphere's spacing (inner s, outer s + 1 at b = 2).
 // The container's force balances the sphere's (the fluid is in equilibrium).
 #include <gtest/gtest.h>

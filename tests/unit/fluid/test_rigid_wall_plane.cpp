@@ -4,7 +4,7 @@
 // centre's distance from the wall). The wall is the open disc patch z = 0 of radius 10 graded from
 // the point under the sphere (h(r) = min(h0 (1 + 0.3 r), 1.5)), the sphere an icosphere (a = 1):
 // one open and one closed component. Observed (kAdaptive): h/a = 1.5431, (h0, s) = (0.3, 2),
-// (0.15, 3): λ = 3.03164, 3.03551, errors 1.47e-3, 1.94e-4 relative (order 2.9, both meshes
+// (0.15, 3): λ = 3.03163 (the dense solve), 3.03551, errors 1.47e-3, 1.94e-4 relative (order 2.9, both meshes
 // halved). The square patch of half-side 10 (PlaneShape::kSquare, CI): 3.03304, 3.03570, errors
 // 1.01e-3, 1.31e-4 (order 2.94); its truncation, at (0.3, 2): half-side 7 → 10 changes λ by
 // 9.8e-5, 10 → 14 by 8.9e-6 relative. The slow part: the disc, its radius 15 instead of 10
@@ -73,7 +73,7 @@ TEST(Brenner, SquarePatchConvergesAndItsTruncationIsMeasured) {
   EXPECT_LT(e1, 3e-4);
   EXPECT_GT(std::log(e0 / e1) / std::log(2.0), 2.0);
   EXPECT_LT(std::abs(larger - coarse), 0.5 * std::abs(coarse - smaller));  // truncation falls with the size
-  EXPECT_LT(std::abs(larger - coarse), 1e-4 * exact);
+  EXPECT_LT(std::abs(larger - coarse), 2e-5 * exact);                      // measured 8.9e-6
 }
 
 TEST(BrennerSlow, PatchTruncationIsSmall) {

@@ -117,8 +117,8 @@ TEST(HabermanSayre, CiHemisphereCappedTubeGivesThePublishedDragAndTheDiscRimCarr
   EXPECT_GT(std::abs(disc - kPublished03), 8 * std::abs(K[0] - kPublished03));
   // Its leak: flow inside the rim where the fluid is at rest (measured 1.1e-2 against 9.7e-5),
   // and forces out of balance (1.0e-3 against 4.2e-5).
-  EXPECT_GT(flat.rim_flow, 10 * dome.rim_flow);
-  EXPECT_GT(flat.balance, 10 * dome.balance);
+  EXPECT_GT(flat.rim_flow, 50 * dome.rim_flow);  // measured 113×
+  EXPECT_GT(flat.balance, 10 * dome.balance);    // measured 24×
 }
 
 TEST(HabermanSayreSlow, HemisphereCappedTubeConvergesToThePublishedDrag) {
