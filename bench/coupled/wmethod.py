@@ -9,7 +9,9 @@ and at the end (Dxy too; from gamma_dot t = 100 on, E and zeta averaged over the
   bench/coupled/wmethod.py --capsim build/bin/capsim --subdivisions 3 --t-end 40 \
       --integrators adaptive-rkc2 ros34pw2 ros2 --out bench/results/wmethod-c2sk-s3.csv
 A run started by hand (another machine, another build) is added with --collect INTEGRATOR DIR
-WALL_S LOAD "COMMAND" --integrators (none) --append.
+WALL_S LOAD "COMMAND" --integrators (none) --append. With --reference DIR (a tight run's folder,
+e.g. adaptive-rkc2 at time.tolerance = 1e-6) each row also gets max_abs_zeta_error: the largest
+|zeta - zeta_ref| over the timeseries rows at the reference's output times.
 """
 import argparse
 import csv
@@ -26,7 +28,7 @@ def row_at(rows, t):
     return min(rows, key=lambda r: abs(float(r["t"]) - t))
 
 
-def run(capsim, integrator, subdivisions, t_end, threads):
+def run(capsim, integrator, subdivisions, t_end, threads, reference):
     d = tempfile.mkdtemp(prefix="wmethod-")
     cmd = [capsim, "run", os.path.join(HERE, "tolerance_mesh.toml"), "--out", d + "/out", "--quiet",
            "--set", f"time.integrator={integrator}", "--set", f"mesh.subdivisions={subdivisions}",
@@ -37,7 +39,8 @@ def run(capsim, integrator, subdivisions, t_end, threads):
     wall = time.time() - t0
     shown = ["capsim"] + [c if not c.startswith("/") else "DIR/out" for c in cmd[1:]]
     shown[2] = "bench/coupled/tolerance_mesh.toml"
-    return collect(d + "/out", integrator, subdivisions, t_end, wall, load, f"nice -n {os.nice(0)} " + " ".join(shown))
+    return collect(d + "/out", integrator, subdivisions, t_end, wall, load, f"nice -n {os.nice(0)} " + " ".join(shown),
+                   reference)
 
 
 def mean_over(rows, column, a, b):
@@ -46,7 +49,14 @@ def mean_over(rows, column, a, b):
     return sum(v) / len(v)
 
 
-def collect(out, integrator, subdivisions, t_end, wall, load, command):
+def max_zeta_error(rows, reference):
+    """max |zeta - zeta_ref| over the rows at the reference's output times (both every output.every)."""
+    ref = list(csv.DictReader(open(reference + "/timeseries.csv")))
+    return max(abs(float(row_at(rows, float(r["t"]))["zeta_deg"]) - float(r["zeta_deg"])) for r in ref
+               if abs(float(row_at(rows, float(r["t"]))["t"]) - float(r["t"])) < 1e-9)
+
+
+def collect(out, integrator, subdivisions, t_end, wall, load, command, reference=None):
     """The CSV row of a finished run folder `out` (also one started by hand: --collect)."""
     s = json.load(open(out + "/summary.json"))
     rows = list(csv.DictReader(open(out + "/timeseries.csv")))
@@ -61,6 +71,7 @@ def collect(out, integrator, subdivisions, t_end, wall, load, command):
         "zeta_end": rend["zeta_deg"], "E_end": rend["energy"], "Dxy_end": rend["Dxy"],
         "E_mean_last20": mean_over(rows, "energy", t_end - 20, t_end) if t_end >= 100 else "",
         "zeta_mean_last20": mean_over(rows, "zeta_deg", t_end - 20, t_end) if t_end >= 100 else "",
+        "max_abs_zeta_error": max_zeta_error(rows, reference) if reference else "",
         "status": s["status"],
         "command": command,
     }
@@ -78,9 +89,10 @@ def main():
                     metavar=("INTEGRATOR", "DIR", "WALL_S", "LOAD", "COMMAND"),
                     help="add the row of a run folder made by COMMAND (wall time and load given)")
     ap.add_argument("--append", action="store_true", help="add the rows to --out")
+    ap.add_argument("--reference", help="a tight run's folder: max |zeta - zeta_ref| over its output times")
     a = ap.parse_args()
-    out = [run(a.capsim, m, a.subdivisions, a.t_end, a.threads) for m in a.integrators]
-    out += [collect(d, m, a.subdivisions, a.t_end, float(w), l, c) for m, d, w, l, c in a.collect]
+    out = [run(a.capsim, m, a.subdivisions, a.t_end, a.threads, a.reference) for m in a.integrators]
+    out += [collect(d, m, a.subdivisions, a.t_end, float(w), l, c, a.reference) for m, d, w, l, c in a.collect]
     if a.append:
         out = list(csv.DictReader(open(a.out))) + out
     with open(a.out, "w", newline="") as f:

@@ -108,8 +108,9 @@ inline constexpr double kLocalScale = 0.5;
 /// over-estimate costs it little: it follows a stiff mode's quasi-equilibrium under a W blind
 /// to the slow drift with a lag of 0 at r = 1 and 0.045 h at r = 1/2 (ROS2: 0.71 h and 1.57 h).
 /// Measured on C2SK P1 s = 3 to γ̇t 10 (docs/performance.md, "The stiff limit under the local
-/// W"): c = 0.5 / 1 / 1.5 / 2 took 501 / 313 / 290 / 284 evaluations, 27 / 13 / 16 / 12 rejected
-/// steps, with ζ at most 0.36° / 0.15° / 0.34° / 0.80° off a tight reference over the run.
+/// W", bench/results/wmethod-c2sk-s3-scales.csv): c = 0.5 / 1 / 1.5 / 2 took 501 / 313 / 290 / 284
+/// evaluations, 27 / 13 / 16 / 12 rejected steps, with ζ at most 0.36° / 0.15° / 0.34° / 0.80° off
+/// a tight reference over the run.
 inline constexpr double kLocalScaleRos34pw2 = 1.0;
 
 /// (I − γh W_loc) k = r, W_loc = −G H (header): H's pattern, a sparse LDLᵀ.
