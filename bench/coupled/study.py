@@ -8,9 +8,11 @@ results go to a CSV and a markdown table on stdout.
   bench/coupled/study.py convergence --ca 0.6 --subdivisions 2 3 4 --dts 0.04 0.02 0.01
 Options common to all: --bin build/bin --out bench/results/NAME --threads N --set key=value.
 """
-import argparse, csv, json, math, os, subprocess, sys, time
+import argparse, csv, math, os, subprocess, sys, time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.join(ROOT, "post"))
+from run_folder import read_scene, read_summary  # noqa: E402  (the one reader of a run folder)
 
 
 def run(args, name, sets, quiet=True):
@@ -21,14 +23,21 @@ def run(args, name, sets, quiet=True):
         cmd += ["--set", s]
     t0 = time.time()
     p = subprocess.run(cmd, capture_output=True, text=True)
-    try:
-        with open(os.path.join(out, "summary.json")) as f:
-            summary = json.load(f)
-    except (OSError, ValueError):
+    summary = read_summary(out)
+    if summary is None:
         summary = {"status": "failed: no summary (%s)" % p.stderr.strip()[-200:], "steady": {}}
     summary["_seconds"] = time.time() - t0
     summary["_cmd"] = " ".join(cmd)
     return summary, out
+
+
+def run_folder(out):
+    """(scene.toml, summary.json) of a run folder as dicts, by post/run_folder.py; exits naming
+    the folder when either is missing or unreadable (not a run folder, or a run still going)."""
+    scene, summary = read_scene(out), read_summary(out)
+    if not scene or summary is None:
+        raise SystemExit("%s: no readable scene.toml and summary.json" % out)
+    return scene, summary
 
 
 def timeseries(out):

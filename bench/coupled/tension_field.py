@@ -29,10 +29,10 @@
 Every run is a real `capsim run scenes/default.toml` (study.py's runner, one thread), meant to run
 under nice on a shared machine. Options: --bin build/bin --out DIR (run folders) --results DIR.
 """
-import argparse, json, math, os, sys
+import argparse, math, os, sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from study import ROOT, run, timeseries, write_csv  # noqa: E402
+from study import ROOT, run, run_folder, timeseries, write_csv  # noqa: E402
 
 UNIAXIAL = ["flow.kind=linear", "flow.gradient=[1,0,0,0,-0.5,0,0,0,-0.5]", "flow.capillary=0.1",
             "time.t_end=8", "output.every=0.5"]
@@ -83,8 +83,7 @@ def cmd_fold(args):
 def cmd_rows(args):
     """The rows every time unit and the end of a run made elsewhere (its own folder and command)."""
     for out in args.runs:
-        with open(os.path.join(out, "summary.json")) as f:
-            summary = json.load(f)
+        summary = run_folder(out)[1]
         with open(os.path.join(out, "command.txt")) as f:
             summary["_cmd"] = f.read().strip()
         summary["_seconds"] = summary["wall_time_s"]
@@ -118,13 +117,9 @@ def cmd_compare(args):
     """Steady state of finished run folders side by side (the shell at several alpha against the
     plain and the tension-field membrane on one mesh): one row each, read from its scene.toml,
     summary.json ("steady": the means over its last time unit) and timeseries.csv."""
-    import tomllib
     rows = []
     for out in args.runs:
-        with open(os.path.join(out, "scene.toml"), "rb") as f:
-            scene = tomllib.load(f)
-        with open(os.path.join(out, "summary.json")) as f:
-            summary = json.load(f)
+        scene, summary = run_folder(out)
         wall, ts = scene["wall"], timeseries(out)
         last = ts[-1]
         before = [r for r in ts if r["t"] <= last["t"] - 1 + 1e-9][-1]

@@ -17,10 +17,10 @@ with the flow and Ca_s of each run's scene.toml (what `capsim identify` reads wi
   bench/coupled/wrinkles.py --from-runs sweeps/study-wrinkles/runs/* --times 3 3.5 4 4.5 5
 (--mean-from 3: the mean row over the seed's window only, while the earlier instants stay as rows.)
 """
-import argparse, json, math, os, re, subprocess, sys, tomllib
+import argparse, json, math, os, re, subprocess, sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from study import ROOT, run, write_csv  # noqa: E402
+from study import ROOT, run, run_folder, write_csv  # noqa: E402
 
 # Each wall of the series: its name and the scene keys that select it (the base keys below).
 WALLS = {
@@ -57,8 +57,7 @@ def one_wall(args, name):
     sets = BASE + ["mesh.subdivisions=%d" % args.subdivisions, "time.t_end=%g" % args.t_end] + WALLS[name]
     out = os.path.join(args.out, "s%d-%s" % (args.subdivisions, name))
     if args.reuse and os.path.exists(os.path.join(out, "summary.json")):
-        with open(os.path.join(out, "summary.json")) as f:
-            summary = dict(json.load(f), _seconds=float("nan"))
+        summary = dict(run_folder(out)[1], _seconds=float("nan"))
     else:
         summary, out = run(args, os.path.basename(out), sets)
     if summary.get("status") != "completed":
@@ -103,10 +102,7 @@ def from_runs(args):
     """Rows of finished or partial run folders, at the --times each has reached."""
     rows = []
     for out in args.from_runs:
-        with open(os.path.join(out, "scene.toml"), "rb") as f:
-            scene = tomllib.load(f)
-        with open(os.path.join(out, "summary.json")) as f:
-            summary = json.load(f)
+        scene, summary = run_folder(out)
         wall = scene["wall"]
         name = "shell-%g" % wall["thickness"] if wall["model"] == "shell" else "membrane"
         if wall["law"] != "hooke":
