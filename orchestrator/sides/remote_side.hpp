@@ -80,39 +80,41 @@ protocol::Envelope wall_evaluate_request(double t, const geo::Points& X, const s
 /// Throws SideError(kInternal) naming `who` when the reply is not a well-formed ShellResult.
 WallOutput wall_output_of(const protocol::Envelope& reply, int num_nodes, const std::string& who);
 
-class RemoteFluid : public FluidSide {
+/// What a remote side (Side = FluidSide or WallSide) forwards to its Connection, written once:
+/// its description, restarts and the server's peak memory.
+template <class Side>
+class RemoteSide : public Side {
  public:
-  RemoteFluid(protocol::Context& context, ConnectionOptions options) : conn_(context, std::move(options)) {}
+  RemoteSide(protocol::Context& context, ConnectionOptions options) : conn_(context, std::move(options)) {}
+  std::string describe() const override { return conn_.describe(); }
+  int restarts() const override { return conn_.restarts(); }
+  uint64_t peak_memory_bytes() override { return conn_.peak_memory_bytes(); }
+  Connection& connection() { return conn_; }
+
+ protected:
+  Connection conn_;
+  int num_nodes_ = 0;  ///< of the last setup
+};
+
+class RemoteFluid : public RemoteSide<FluidSide> {
+ public:
+  using RemoteSide::RemoteSide;
   void setup(const FluidSetupData& data) override;
   FluidOutput evaluate(double t, const geo::Points& X, const geo::Points& q, const geo::Points& warm) override;
   std::string near_operator_support() override;
   FluidOutput evaluate_with_operator(double t, const geo::Points& X, const geo::Points& q, const geo::Points& warm,
                                      double near_ratio) override;
-  std::string describe() const override { return conn_.describe(); }
-  int restarts() const override { return conn_.restarts(); }
-  uint64_t peak_memory_bytes() override { return conn_.peak_memory_bytes(); }
-  Connection& connection() { return conn_; }
-
- private:
-  Connection conn_;
-  int num_nodes_ = 0;
 };
 
-class RemoteWall : public WallSide {
+class RemoteWall : public RemoteSide<WallSide> {
  public:
-  RemoteWall(protocol::Context& context, ConnectionOptions options) : conn_(context, std::move(options)) {}
+  using RemoteSide::RemoteSide;
   void setup(const WallSetupData& data) override;
   WallOutput evaluate(double t, const geo::Points& X, const std::vector<double>& state) override;
   std::string tangent_support() override;
   WallOutput evaluate_with_tangent(double t, const geo::Points& X, const std::vector<double>& state) override;
-  std::string describe() const override { return conn_.describe(); }
-  int restarts() const override { return conn_.restarts(); }
-  uint64_t peak_memory_bytes() override { return conn_.peak_memory_bytes(); }
-  Connection& connection() { return conn_; }
 
  private:
-  Connection conn_;
-  int num_nodes_ = 0;
   protocol::WallPhysics physics_ = protocol::kWallPhysics.default_value;
 };
 
