@@ -17,6 +17,8 @@
 #include <sys/stat.h>
 
 #include <cmath>
+#include <optional>
+#include <string>
 #include <zmq.hpp>
 
 #include "protocol/curve.hpp"
@@ -140,6 +142,22 @@ class RawZmtpPeer {
   size_t sent_ = 0;
 };
 
+/// A Ping with request id `id` over a fresh connection to `endpoint`: the reply's bytes, or
+/// nothing when none came within 5 s.
+std::optional<std::string> ping_over_a_fresh_connection(const std::string& endpoint, uint64_t id) {
+  zmq::context_t ctx;
+  zmq::socket_t s(ctx, zmq::socket_type::dealer);
+  s.set(zmq::sockopt::linger, 0);
+  s.set(zmq::sockopt::rcvtimeo, 5000);
+  s.connect(endpoint);
+  Envelope p = protocol::make_request("", id);
+  p.mutable_ping();
+  s.send(zmq::buffer(p.SerializeAsString()), zmq::send_flags::none);
+  zmq::message_t m;
+  if (!s.recv(m, zmq::recv_flags::none)) return std::nullopt;
+  return m.to_string();
+}
+
 /// A server of `name` at --max-message-mb 1 on a free loopback port, with or without its
 /// connection guard (CAPSIM_TEST_NO_CONNECTION_GUARD, docs/testing.md), under `ulimit -n` of
 /// `fd_limit` (0: as inherited).
@@ -161,18 +179,9 @@ struct TestServer {
   }
   /// The server's peak memory from a Pong over a fresh connection; 0 when unanswered.
   size_t peak_rss() const {
-    zmq::context_t ctx;
-    zmq::socket_t s(ctx, zmq::socket_type::dealer);
-    s.set(zmq::sockopt::linger, 0);
-    s.set(zmq::sockopt::rcvtimeo, 5000);
-    s.connect(endpoint);
-    Envelope p = protocol::make_request("", 1);
-    p.mutable_ping();
-    s.send(zmq::buffer(p.SerializeAsString()), zmq::send_flags::none);
-    zmq::message_t m;
+    const std::optional<std::string> reply = ping_over_a_fresh_connection(endpoint, 1);
     Envelope r;
-    if (!s.recv(m, zmq::recv_flags::none) || !r.ParseFromArray(m.data(), static_cast<int>(m.size())) || !r.has_pong())
-      return 0;
+    if (!reply || !r.ParseFromString(*reply) || !r.has_pong()) return 0;
     return r.pong().peak_rss_bytes();
   }
   proc::Child child;
@@ -366,16 +375,10 @@ TEST_P(ServerFixture, FrameAboveTheHardCapIsDroppedUnbuffered) {
   sock_.send(zmq::buffer(std::string(64u << 20, 'x')), zmq::send_flags::none);
   zmq::message_t m;
   EXPECT_FALSE(sock_.recv(m, zmq::recv_flags::none).has_value()) << "a 64 MiB frame was answered: it was buffered";
-  zmq::socket_t fresh(ctx_, zmq::socket_type::dealer);
-  fresh.set(zmq::sockopt::linger, 0);
-  fresh.set(zmq::sockopt::rcvtimeo, 5000);
-  fresh.connect(endpoint_);
-  Envelope p = protocol::make_request("", 7);
-  p.mutable_ping();
-  fresh.send(zmq::buffer(p.SerializeAsString()), zmq::send_flags::none);
-  ASSERT_TRUE(fresh.recv(m, zmq::recv_flags::none).has_value()) << "server stopped serving";
+  const std::optional<std::string> reply = ping_over_a_fresh_connection(endpoint_, 7);
+  ASSERT_TRUE(reply.has_value()) << "server stopped serving";
   Envelope pong;
-  ASSERT_TRUE(pong.ParseFromArray(m.data(), static_cast<int>(m.size())));
+  ASSERT_TRUE(pong.ParseFromString(*reply));
   ASSERT_TRUE(pong.has_pong());
   EXPECT_LT(pong.pong().peak_rss_bytes(), 48u << 20) << "peak memory of the server";
 }
@@ -503,7 +506,9 @@ TEST_P(ServerFixture, AWholeMessageAndTheBytesInFlightAreBounded) {
   EXPECT_GT(peak, 0u) << "the server stopped serving";
   // Under AddressSanitizer freed frames sit in its quarantine and count as peak memory; the
   // connections closed above are the bound there.
-  if (!kAddressSanitizer) EXPECT_LT(peak, 64u << 20) << "peak memory of the server";
+  if (!kAddressSanitizer) {
+    EXPECT_LT(peak, 64u << 20) << "peak memory of the server";
+  }
 }
 
 // The same two floods without the guard: the message is taken in whole, every stalled frame
