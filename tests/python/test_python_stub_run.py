@@ -102,7 +102,7 @@ class PythonStubRunTest(unittest.TestCase):
             self.assertEqual(c.fluid_evaluate("s", 0.0, Y, X, check=False).error.code, pb.Error.BAD_ARGUMENT)
             self.assertEqual(c.ping().server, "capsim-fluid-python-stub")
 
-    def test_1b_stub_refuses_hostile_values(self):
+    def test_stub_refuses_hostile_values(self):
         """Hostile setups are BAD_ARGUMENT and a non-finite velocity NUMERICAL_FAILURE."""
         pb = self.pb
         X, T = capsim_client.icosphere(1)
