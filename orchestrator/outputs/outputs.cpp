@@ -77,6 +77,15 @@ std::string kept_rows(const std::string& path, long keep_rows, const std::vector
   return kept;
 }
 
+/// 's'. Appended, not "'" + s, which GCC 12 flags with a -Wrestrict false positive
+/// (operator+(const char*, string&&), GCC bug 105651).
+std::string single_quoted(const std::string& s) {
+  std::string q = "'";
+  q += s;
+  q += '\'';
+  return q;
+}
+
 /// The numbers of one row, or why it is not a row of `ncols` numbers. NaN is a value (a
 /// diagnostic that had none at that time, e.g. the tip of a ray that met no element, or a column
 /// that an older build did not write); an infinity is not.
@@ -85,8 +94,8 @@ std::string parse_row(const std::string& line, size_t ncols, std::vector<double>
   for (const std::string& f : split(line)) {
     char* end = nullptr;
     const double v = std::strtod(f.c_str(), &end);
-    if (f.empty() || end != f.c_str() + f.size()) return "'" + f.substr(0, 40) + "' is not a number";
-    if (std::isinf(v)) return "'" + f + "' is not finite";
+    if (f.empty() || end != f.c_str() + f.size()) return single_quoted(f.substr(0, 40)) + " is not a number";
+    if (std::isinf(v)) return single_quoted(f) + " is not finite";
     row.push_back(v);
   }
   if (row.size() != ncols) return std::to_string(row.size()) + " fields, the header has " + std::to_string(ncols);

@@ -30,7 +30,6 @@ struct Range {
   const char* why = "";
 };
 constexpr Range kAnyNumber{};
-constexpr Range at_least(double lo, const char* why = "") { return {lo, INFINITY, false, false, why}; }
 constexpr Range between(double lo, double hi, const char* why = "") { return {lo, hi, false, false, why}; }
 constexpr Range above_up_to(double lo, double hi, const char* why = "") { return {lo, hi, true, false, why}; }
 /// 0, or lo..hi.

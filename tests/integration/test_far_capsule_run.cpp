@@ -31,12 +31,8 @@ namespace {
 constexpr double kFar = 400.0;  // radii along e_x, the unstable axis
 
 orch::Table run(const std::string& dir, const std::string& mesh, const std::vector<std::string>& extra) {
-  std::vector<std::string> argv = {proc::bin("capsim"),
-                                   "run",
-                                   std::string(std::getenv("CAPSIM_SOURCE_DIR")) + "/scenes/default.toml",
-                                   "--out",
-                                   dir,
-                                   "--quiet"};
+  std::vector<std::string> argv = {
+      proc::bin("capsim"), "run", capsim::test::source_path("scenes/default.toml"), "--out", dir, "--quiet"};
   for (const std::string& s :
        {std::string("capsule.shape=file"), "capsule.mesh_file=" + mesh, std::string("capsule.mesh_scaling=none"),
         std::string("solvers.threads=1"), std::string("flow.kind=linear"),

@@ -16,7 +16,7 @@
 using namespace capsim;
 
 namespace {
-std::string source(const std::string& rel) { return std::string(std::getenv("CAPSIM_SOURCE_DIR")) + "/" + rel; }
+std::string source(const std::string& rel) { return capsim::test::source_path(rel); }
 
 int run_capsim(const std::vector<std::string>& args, const std::string& log = "/dev/null") {
   std::vector<std::string> argv = {proc::bin("capsim")};

@@ -79,7 +79,9 @@ TEST(HostileRunFolders, ALinkAtANameCapsimWritesIsRefusedAndItsTargetUntouched) 
       fs::create_symlink(outside, d + "/out/" + std::string(name));
       EXPECT_EQ(run_capsim({"run", write_scene(d), "--out", d + "/out", "--quiet", "--force"}, d + "/1.log"), 1);
       EXPECT_NE(proc::slurp(d + "/1.log").find("holds the link"), std::string::npos) << proc::slurp(d + "/1.log");
-      if (!empty) EXPECT_EQ(run_capsim({"resume", d + "/out", "--quiet"}, d + "/2.log"), 1);
+      if (!empty) {
+        EXPECT_EQ(run_capsim({"resume", d + "/out", "--quiet"}, d + "/2.log"), 1);
+      }
       EXPECT_EQ(proc::slurp(outside), "precious\n");
     }
   }

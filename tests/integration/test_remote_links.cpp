@@ -149,7 +149,7 @@ TEST(RemoteLinks, CoupledRunOverCurveGivesTheRowsOfTheSpawnedRun) {
     ASSERT_EQ(line.rfind("listening on ", 0), 0u) << line;
     endpoints.push_back(line.substr(13));
   }
-  const std::string scene = std::string(std::getenv("CAPSIM_SOURCE_DIR")) + "/scenes/default.toml";
+  const std::string scene = capsim::test::source_path("scenes/default.toml");
   const std::vector<std::string> common = {"--quiet",          "--set", "mesh.subdivisions=1", "--set",
                                            "time.t_end=0.3",   "--set", "output.every=0.05",   "--set",
                                            "solvers.threads=1"};

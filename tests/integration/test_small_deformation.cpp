@@ -43,7 +43,7 @@ Series run(const std::string& name, const std::vector<std::string>& sets) {
   const std::string d = proc::temp_dir(name);
   std::vector<std::string> argv = {proc::bin("capsim"),
                                    "run",
-                                   std::string(std::getenv("CAPSIM_SOURCE_DIR")) + "/scenes/default.toml",
+                                   capsim::test::source_path("scenes/default.toml"),
                                    "--out",
                                    d,
                                    "--quiet",

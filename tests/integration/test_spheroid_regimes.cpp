@@ -19,7 +19,7 @@ using namespace capsim;
 
 TEST(SpheroidRegimes, OffPlaneC2skAtLowCapillaryNumberHeadsForRolling) {
   const std::string d = proc::temp_dir("c2sk-rolling");
-  const std::string scene = std::string(std::getenv("CAPSIM_SOURCE_DIR")) + "/scenes/c2sk.toml";
+  const std::string scene = capsim::test::source_path("scenes/c2sk.toml");
   ASSERT_EQ(
       proc::run_capsim({"run", scene, "--out", d, "--quiet", "--set", "mesh.subdivisions=2", "--set", "mesh.element=p1",
                         "--set", "solvers.threads=1", "--set", "flow.capillary=0.2", "--set",
@@ -68,7 +68,7 @@ TEST(SpheroidRegimes, OffPlaneC2skAtLowCapillaryNumberHeadsForRolling) {
 // 1.97° off its value at the stop); E at 50 is 0.23 % of its value at the stop.
 TEST(SpheroidRegimes, RollingOblateRelaxesToItsApexWhenTheFlowStops) {
   const std::string d = proc::temp_dir("oblate-relaxation");
-  const std::string scene = std::string(std::getenv("CAPSIM_SOURCE_DIR")) + "/scenes/relaxation_oblate.toml";
+  const std::string scene = capsim::test::source_path("scenes/relaxation_oblate.toml");
   ASSERT_EQ(proc::run_capsim(
                 {"run", scene, "--out", d, "--quiet", "--set", "mesh.subdivisions=2", "--set", "solvers.threads=1",
                  "--set", "flow.stop_at=20", "--set", "time.t_end=50", "--set", "output.checkpoint_every=0"},

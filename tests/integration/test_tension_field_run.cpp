@@ -35,7 +35,7 @@ RunFolder run(const std::string& wrinkling, const std::string& element = "p1", i
   r.dir = proc::temp_dir("tension-field-" + wrinkling + "-" + element);
   const std::vector<std::string> argv = {proc::bin("capsim"),
                                          "run",
-                                         std::string(std::getenv("CAPSIM_SOURCE_DIR")) + "/scenes/default.toml",
+                                         capsim::test::source_path("scenes/default.toml"),
                                          "--out",
                                          r.dir,
                                          "--quiet",

@@ -22,7 +22,7 @@ using namespace capsim;
 
 namespace {
 
-std::string scene() { return std::string(std::getenv("CAPSIM_SOURCE_DIR")) + "/scenes/tube_capsule.toml"; }
+std::string scene() { return capsim::test::source_path("scenes/tube_capsule.toml"); }
 
 std::string read_all(const std::string& path) {
   std::ifstream in(path);

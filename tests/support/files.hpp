@@ -4,9 +4,11 @@
 
 #include <unistd.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <stdexcept>
 #include <string>
 
 namespace capsim::test {
@@ -25,6 +27,15 @@ inline std::string fresh_dir(const std::string& name) {
   const std::string d = fresh_path(name);
   std::filesystem::create_directories(d);
   return d;
+}
+
+/// `rel` under the source tree, from CAPSIM_SOURCE_DIR (CTest sets it). Throws
+/// std::runtime_error when it is unset, so that a bare run of a test binary fails that test
+/// instead of building a string from a null pointer.
+inline std::string source_path(const std::string& rel) {
+  const char* src = std::getenv("CAPSIM_SOURCE_DIR");
+  if (src == nullptr) throw std::runtime_error("CAPSIM_SOURCE_DIR is not set (ctest sets it)");
+  return std::string(src) + "/" + rel;
 }
 
 /// The whole file as bytes ("" when it cannot be opened).

@@ -209,7 +209,9 @@ TEST(FreeSphereInTubeSlow, VelocityAgainstHabermanSayreFromPointOneToPointFive) 
       std::printf("csv,%.2f,%d,%.2f,%.7f,%.7f,%.3e\n", l, level, h0, U, hs, (U - hs) / hs);
     }
     const double e = std::abs(U - hs) / hs;
-    if (l < 0.15) EXPECT_LT(e, 1e-6);  // Faxén's limit: the λ⁵ terms are 1e-5 of the λ² one
+    if (l < 0.15) {  // Faxén's limit: the λ⁵ terms are 1e-5 of the λ² one
+      EXPECT_LT(e, 1e-6);
+    }
     if (prev > 0) std::printf("departure grows as lambda^%.2f\n", std::log(e / prev) / std::log(l / prev_l));
     if (l > 0.15) prev = e, prev_l = l;
   }

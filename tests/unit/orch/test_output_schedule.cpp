@@ -55,10 +55,11 @@ TEST(OutputSchedule, StepsLandOnEveryGridTimeAndEachOutputIsWrittenOnce) {
   // Exactly on k·0.1, except where a checkpoint time k'·0.3 is within eps of it and came first
   // (3·0.1 = 0.30000000000000004 > 0.3): the row is written there, in the same state.
   for (size_t k = 0; k < rows.size(); ++k) {
-    if (k % 3)
+    if (k % 3) {
       EXPECT_EQ(rows[k], k * 0.1) << k;
-    else
+    } else {
       EXPECT_NEAR(rows[k], k * 0.1, stepper.eps()) << k;
+    }
   }
   EXPECT_EQ(snapshots, (std::vector<double>{0, 0.25, 0.5, 0.75, 1.0}));
   ASSERT_EQ(checkpoints.size(), 3u);  // k = 1, 2, 3 (RunState starts at next_checkpoint = 1)

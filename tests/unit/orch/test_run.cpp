@@ -424,10 +424,11 @@ TEST(Run, ResumeAfterAColumnSetChangeKeepsOneHeaderAndResumesAgain) {
   for (size_t i = 0; i < b.rows.size(); ++i) {
     const bool old = i <= 20;  // t <= 2: written before the resume
     for (size_t c = 0; c < n; ++c) {
-      if (old && c >= n - 2)
+      if (old && c >= n - 2) {
         EXPECT_TRUE(std::isnan(b.rows[i][c])) << "row " << i << " " << a.columns[c];
-      else
+      } else {
         EXPECT_EQ(b.rows[i][c], a.rows[i][c]) << "row " << i << " " << a.columns[c];
+      }
     }
   }
   ASSERT_EQ(resume(d, 3.0).exit_code, 0);

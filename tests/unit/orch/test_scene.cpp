@@ -83,16 +83,25 @@ TEST(Scene, SetOverridesParseByType) {
   EXPECT_NE(error_of([&] { c.set("flow.nothing=1"); }).find("unknown scene key"), std::string::npos);
 }
 
+// A spelling as the TOML text of a string. Appended, not `"\"" + std::string(s)`, which GCC 12
+// flags with a -Wrestrict false positive (operator+(const char*, string&&), GCC bug 105651).
+std::string quoted(const char* s) {
+  std::string q = "\"";
+  q += s;
+  q += '"';
+  return q;
+}
+
 // The scene schema takes each choice's spellings and default from its table
 // (protocol/choices.hpp): the default text, every spelling accepted, others refused by name.
 template <class Table>
 void check_choice_key(const Table& table) {
   SCOPED_TRACE(table.key);
-  EXPECT_EQ(SceneConfig().value_text(table.key), "\"" + std::string(table.default_spelling()) + "\"");
+  EXPECT_EQ(SceneConfig().value_text(table.key), quoted(table.default_spelling()));
   for (const auto& r : table.rows) {
     SceneConfig c;
     EXPECT_NO_THROW(c.set(std::string(table.key) + "=" + r.spelling)) << r.spelling;
-    EXPECT_EQ(c.value_text(table.key), "\"" + std::string(r.spelling) + "\"");
+    EXPECT_EQ(c.value_text(table.key), quoted(r.spelling));
   }
   SceneConfig c;
   const std::string e = error_of([&] {
@@ -329,9 +338,11 @@ TEST(Scene, EveryKeyReachesItsOwnMember) {
                                                      {"solvers.fluid", "\"tcp://127.0.0.1:5555\""}};
   for (const auto& [key, value] : values) c.set(key + "=" + value);
   const Scene s = c.scene();
-  for (const std::string& key : c.keys())
-    if (key != "wall.mass_matrix")  // resolved by scene(): "default" becomes row-sum on P1
+  for (const std::string& key : c.keys()) {
+    if (key != "wall.mass_matrix") {  // resolved by scene(): "default" becomes row-sum on P1
       EXPECT_EQ(SceneConfig::text_of(s, key), c.value_text(key)) << key;
+    }
+  }
   for (const auto& [key, value] : values) EXPECT_EQ(c.value_text(key), value) << key;
   // The defaults are the members' initialisers in a default Scene: one place.
   const SceneConfig defaults;

@@ -389,13 +389,17 @@ TEST(TimeStepper, Ros2RebuildsItsJacobianOnScheduleAfterRejectionsAndRefactorsOu
     } else {
       if (h > 2 * h_f || 2 * h < h_f) h_f = h;  // refactorised
       // Kept, or dropped by this attempt's rejection (one built before this step).
-      if (st.jacobian_step >= 0) EXPECT_LT(step - st.jacobian_step, o.jacobian_every);
+      if (st.jacobian_step >= 0) {
+        EXPECT_LT(step - st.jacobian_step, o.jacobian_every);
+      }
     }
     EXPECT_EQ(st.jacobian_h, h_f);
     if (!taken) {
       EXPECT_EQ(st.rejected_steps, rejected + 1);
       // Kept only when young (less than a quarter of jacobian_every old), else dropped.
-      if (st.jacobian_step >= 0) EXPECT_LT(4 * (step - st.jacobian_step), o.jacobian_every);
+      if (st.jacobian_step >= 0) {
+        EXPECT_LT(4 * (step - st.jacobian_step), o.jacobian_every);
+      }
     }
     n += taken;
   }

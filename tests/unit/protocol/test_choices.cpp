@@ -62,12 +62,13 @@ void check_table(const Table& table, const google::protobuf::EnumDescriptor* wir
     // spelling the proto words differently is wall.wrinkling's "none" (NO_WRINKLING).
     const std::string name = wire_enum->FindValueByNumber(static_cast<int>(*r.wire))->name();
     const std::string spelling = r.spelling;
-    if (spelling == "default")
+    if (spelling == "default") {
       EXPECT_EQ(name.rfind("DEFAULT_", 0), 0u) << name;
-    else if (spelling == "none")
+    } else if (spelling == "none") {
       EXPECT_EQ(name, "NO_WRINKLING");
-    else
+    } else {
       EXPECT_EQ(name, wire_name_of(spelling));
+    }
   }
   // Every value the protocol names has a row.
   EXPECT_EQ(static_cast<int>(wires.size()), wire_enum->value_count());

@@ -60,7 +60,9 @@ void check_tangent(const Case& c) {
   const MembraneTangent tangent(mesh, o);
   const geo::Points X = deformed(mesh);
   const int n = mesh.num_nodes();
-  if (c.wrinkling != Wrinkling::kNone) EXPECT_GT(solver.evaluate(X).wrinkled_area_fraction, 0.05);
+  if (c.wrinkling != Wrinkling::kNone) {
+    EXPECT_GT(solver.evaluate(X).wrinkled_area_fraction, 0.05);
+  }
   const Eigen::SparseMatrix<double> H = to_sparse(tangent.tangent(X), n);
   EXPECT_LT((H - Eigen::SparseMatrix<double>(H.transpose())).norm(), 1e-12 * H.norm());
   const double eps = 1e-5;

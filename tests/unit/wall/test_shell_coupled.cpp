@@ -20,7 +20,7 @@ int run_capsim(const std::vector<std::string>& args) {
   argv.insert(argv.end(), args.begin(), args.end());
   return proc::wait_for(proc::spawn(argv).pid, std::chrono::seconds(120));
 }
-std::string scene() { return std::string(std::getenv("CAPSIM_SOURCE_DIR")) + "/scenes/default.toml"; }
+std::string scene() { return capsim::test::source_path("scenes/default.toml"); }
 }  // namespace
 
 TEST(ShellCoupled, ShellRunFollowsTheMembraneRun) {
