@@ -99,8 +99,10 @@ class CondensedStageSystem : public StageSystem {
 /// damp it by only 1 − 2r/γ + r²/2γ² per step, so that it lags its quasi-equilibrium: with the
 /// full self block the C2SK capsule's energy at γ̇t = 20 (s = 4) was 0.0106 off RKC2's at
 /// tolerance 1e-3, with half of it 0.0052 (ζ(20): +0.032°, −0.030°; at s = 3, E(10) 1.7 % and
-/// 0.25 % off), within ROS2's margin for under-estimates (4γ ≈ 6.8; 4 blew up, 0.25 lost
-/// accuracy again at s = 3). docs/performance.md, "W's scale".
+/// 0.25 % off), within ROS2's margin for under-estimates (4γ ≈ 6.8). On C2SK P1 s = 3 to γ̇t 10
+/// the scales 0.25 / 0.35 / 0.5 / 2 / 4 took 177 / 162 / 160 / 136 / 128 evaluations with ζ at most
+/// 0.41° / 0.69° / 1.05° / 4.95° / 9.02° off a tight reference (bench/results/
+/// wmethod-c2sk-s3-scales.csv): larger scales trade ζ for steps. docs/performance.md, "W's scale".
 inline constexpr double kLocalScale = 0.5;
 /// ROS34PW2's scale: 1, the full self block. Its γ is small (0.436), so that it is stable only
 /// where W does not under-estimate a stiff mode by more than about 1.6 (R(∞) with W = J/r:

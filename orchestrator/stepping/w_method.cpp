@@ -45,7 +45,7 @@ namespace {
 Eigen::Map<const Eigen::VectorXd> flat(const geo::Points& P) { return {P.data(), P.size()}; }
 geo::Points points(const Eigen::VectorXd& v) { return Eigen::Map<const geo::Points>(v.data(), v.size() / 3, 3); }
 
-/// The transformed coefficients of Hairer & Wanner's Eq. 7.25: with u_i = Σ_j γ_ij k_j,
+/// The coefficients in the variables u_i = Σ_j γ_ij k_j, Γ = (γ_ij): substituting k = Γ⁻¹u,
 /// a = α Γ⁻¹, c = diag(1/γ) − Γ⁻¹, m = b Γ⁻¹, m̂ = b̂ Γ⁻¹.
 struct Transformed {
   int s;
@@ -104,8 +104,8 @@ StepResult advance_rosw(const WTableau& method, const StageFunction& f, const St
   // The embedded solution's difference filtered by (I − γ h_f W)⁻¹: on a stiff mode away from
   // its equilibrium the raw difference is a fixed share of its amplitude whatever h (the
   // embedded members are not L-stable: ROS2's by 1 − 1/γ, ROS34PW2's by 0.48) and would force
-  // steps of 1/|λ|; the filter removes that and leaves the non-stiff modes' estimate as it is
-  // (Shampine 1982, as in Hairer & Wanner's RADAU5). One more solve with the factorisation.
+  // steps of 1/|λ|; the filter removes that and leaves the non-stiff modes' estimate as it is.
+  // One more solve with the factorisation.
   r.error_estimate = points(system.solve(e)).rowwise().norm().maxCoeff();
   r.acceptable = finish ? finish(r.X) : r.X.allFinite();
   if (!r.acceptable || !std::isfinite(r.error_estimate)) r.error_estimate = INFINITY;

@@ -38,10 +38,10 @@ class StageSystem {
   virtual Eigen::VectorXd solve(const Eigen::VectorXd& r) const = 0;
 };
 
-/// A Rosenbrock-W method in the form of Hairer & Wanner (Solving ODEs II, IV.7, Eq. 7.4 with
-/// W for J): (I − γhW) k_i = h v(x + Σ α_ij k_j) + hW Σ γ_ij k_j, x_{n+1} = x + Σ b_i k_i,
-/// embedded x̂ = x + Σ b̂_i k_i. Stepped in the transformed form (Eq. 7.25), which needs no
-/// product with W (W = A M⁻¹ H is never formed): only the stage system's solves.
+/// A Rosenbrock-W method: (I − γhW) k_i = h v(x + Σ α_ij k_j) + hW Σ γ_ij k_j,
+/// x_{n+1} = x + Σ b_i k_i, embedded x̂ = x + Σ b̂_i k_i. Stepped in the variables u_i = Σ_j γ_ij k_j
+/// (w_method.cpp's Transformed), in which no product with W appears (W = A M⁻¹ H is never
+/// formed): only the stage system's solves.
 struct WTableau {
   const char* name;
   int stages;
