@@ -88,14 +88,6 @@ geo::Points step_rosw(const Coupled& c, const WTableau& m, double T, int steps) 
   return X;
 }
 
-geo::Points step_rk2(const Coupled& c, double T, int steps) {
-  const StageFunction f = c.f();
-  geo::Points X = c.start();
-  const double h = T / steps;
-  for (int k = 0; k < steps; ++k) X = advance(Integrator::kRk2, f, k * h, h, X, f(k * h, X, {}, {}), 2).X;
-  return X;
-}
-
 }  // namespace
 
 TEST(WMethodCoupled, KeepsItsOrderWithTheLaggedLocalW) {
