@@ -76,8 +76,10 @@ class LoadSolver {
   LoadSolver(const geo::Triangles& T, int num_nodes, MassMatrix mass, const geo::TriangleRule* p2_rule,
              const std::string& owner);
   /// q (#nodes×3) of M(X) q = F; returns "" or the numerical failure (a non-positive lumped node
-  /// area, a failed factorisation or solve, a non-finite load).
-  std::string solve(const geo::Points& X, const geo::Points& F, geo::Points& q);
+  /// area, a failed factorisation or solve, a non-finite load). A plain string, not the
+  /// orchestrator's Status: shell_solver/ sits below orchestrator/ (scripts/check_layers.py), and
+  /// [[nodiscard]] is what keeps a caller from dropping the failure.
+  [[nodiscard]] std::string solve(const geo::Points& X, const geo::Points& F, geo::Points& q);
 
  private:
   geo::Triangles T_;

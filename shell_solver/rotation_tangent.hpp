@@ -31,8 +31,9 @@ class RotationTangent {
 
   /// dθ = −K⁻¹ R for the last assembled tangent: CG unless `direct`, else (or on CG's failure)
   /// the Cholesky factor of K + shift I with the smallest shift in {0, 1e-4, 1e-3, …} × max |K_kk|
-  /// that is positive definite (`shift` returns it). A non-empty string is the failure.
-  std::string solve(const Eigen::VectorXd& R, bool direct, Eigen::MatrixXd& dth, double& shift);
+  /// that is positive definite (`shift` returns it). A non-empty string is the failure
+  /// (a string below orchestrator/'s Status, as LoadSolver::solve; [[nodiscard]] keeps it checked).
+  [[nodiscard]] std::string solve(const Eigen::VectorXd& R, bool direct, Eigen::MatrixXd& dth, double& shift);
 
   /// CG iterations of the last solve (0 when it went to the Cholesky factor).
   int cg_iterations() const { return cg_iterations_; }

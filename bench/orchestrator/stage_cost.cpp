@@ -70,8 +70,8 @@ void factor_row(const std::string& prefix, const orch::WallFluidJacobian& jac, c
       sys = std::make_unique<orch::LocalStageSystem>(jac);
   });
   std::string err;
-  const double first = seconds([&] { err = sys->factor(gh); });
-  const double again = seconds([&] { err += sys->factor(1.3 * gh); });
+  const double first = seconds([&] { err = sys->factor(gh).message(); });
+  const double again = seconds([&] { err += sys->factor(1.3 * gh).message(); });
   const Eigen::VectorXd r = Eigen::VectorXd::Ones(3 * jac.nodes());
   Eigen::VectorXd k;
   const double solve = seconds([&] {
@@ -111,10 +111,10 @@ void local_rows(const std::string& prefix, const orch::WallFluidJacobian& jac, d
     orch::SparseLu lu;
     std::string err;
     const double first = seconds([&] {
-      err = lu.analyse(K);
-      err += lu.factor(K);
+      err = lu.analyse(K).message();
+      err += lu.factor(K).message();
     });
-    const double again = seconds([&] { err += lu.factor(K); });
+    const double again = seconds([&] { err += lu.factor(K).message(); });
     const double solve = seconds([&] { lu.solve(r); });
     std::printf("%s,local,umfpack-amd,%ld,0,%.4f,%.4f,%.5f,%ld,%.2f,%s\n", prefix.c_str(), K.nonZeros(), first, again,
                 solve, lu.lu_nonzeros(), lu.factor_bytes() / 1e6, err.empty() ? "ok" : err.c_str());

@@ -191,8 +191,8 @@ std::optional<RunState> latest_checkpoint(const std::string& dir, const SceneIde
   for (const auto& p : all) {
     try {
       RunState s = decode_checkpoint(read_file(p.string(), max_bytes), scene);  // regular files only
-      const std::string problem = expect ? checkpoint_problem(s, *expect, p.filename().string()) : "";
-      if (!problem.empty()) throw std::runtime_error(problem);
+      const Status problem = expect ? checkpoint_problem(s, *expect, p.filename().string()) : Status::success();
+      if (!problem.ok()) throw std::runtime_error(problem.message());
       if (max_rows < 0 || s.rows_written <= max_rows) return s;
       if (skipped)
         skipped->push_back(p.string() + ": counts " + std::to_string(s.rows_written) +

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "orchestrator/outputs/checkpoint.hpp"
+#include "orchestrator/outputs/status.hpp"
 
 namespace capsim::orch {
 
@@ -26,8 +27,9 @@ struct CheckpointExpectation {
 /// generous multiple of 3·nodes doubles (positions, wall state, warm start, integrator state).
 size_t checkpoint_size_bound(long nodes);
 
-/// Why the decoded state `s` of the file named `file_name` cannot be resumed, or "" when every
-/// field is consistent with `e`.
-std::string checkpoint_problem(const RunState& s, const CheckpointExpectation& e, const std::string& file_name);
+/// Why the decoded state `s` of the file named `file_name` cannot be resumed, or success when
+/// every field is consistent with `e`.
+[[nodiscard]] Status checkpoint_problem(const RunState& s, const CheckpointExpectation& e,
+                                        const std::string& file_name);
 
 }  // namespace capsim::orch

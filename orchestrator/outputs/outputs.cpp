@@ -89,17 +89,19 @@ std::string single_quoted(const std::string& s) {
 /// The numbers of one row, or why it is not a row of `ncols` numbers. NaN is a value (a
 /// diagnostic that had none at that time, e.g. the tip of a ray that met no element, or a column
 /// that an older build did not write); an infinity is not.
-std::string parse_row(const std::string& line, size_t ncols, std::vector<double>& row) {
+[[nodiscard]] Status parse_row(const std::string& line, size_t ncols, std::vector<double>& row) {
   row.clear();
   for (const std::string& f : split(line)) {
     char* end = nullptr;
     const double v = std::strtod(f.c_str(), &end);
-    if (f.empty() || end != f.c_str() + f.size()) return single_quoted(f.substr(0, 40)) + " is not a number";
-    if (std::isinf(v)) return single_quoted(f) + " is not finite";
+    if (f.empty() || end != f.c_str() + f.size())
+      return Status::failure(single_quoted(f.substr(0, 40)) + " is not a number");
+    if (std::isinf(v)) return Status::failure(single_quoted(f) + " is not finite");
     row.push_back(v);
   }
-  if (row.size() != ncols) return std::to_string(row.size()) + " fields, the header has " + std::to_string(ncols);
-  return "";
+  if (row.size() != ncols)
+    return Status::failure(std::to_string(row.size()) + " fields, the header has " + std::to_string(ncols));
+  return Status::success();
 }
 }  // namespace
 
@@ -114,7 +116,7 @@ TimeseriesScan scan_timeseries(const std::string& path) {
   long n = 0;
   while (std::getline(in, line) && !in.eof()) {  // a last line without its newline is torn
     ++n;
-    std::string why = parse_row(line, columns.size(), row);
+    std::string why = parse_row(line, columns.size(), row).message();
     if (why.empty() && t_col == static_cast<long>(columns.size())) why = "the header has no column t";
     if (why.empty() && !std::isfinite(row[t_col])) why = "t = " + fmt(row[t_col]) + " is not finite";
     if (why.empty() && !scan.times.empty() && !(row[t_col] > scan.times.back()))

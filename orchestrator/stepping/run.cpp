@@ -333,7 +333,7 @@ class Session {
             [this](double t, const geo::Points& X, const std::vector<double>& s, const geo::Points& warm) {
               return evaluate(t, X, s, warm);
             },
-            [this](geo::Points& X, double t) { return volume_.check_and_project(X, t); }),
+            [this](geo::Points& X, double t) { return volume_.check_and_project(X, t).message(); }),
         schedule_(scene),
         summary_(dir_, scene.time.t_end, mesh_info(capsule_.initial)),
         progress_(opt.quiet, scene.output.progress_every_s, scene.time.t_end) {
@@ -439,8 +439,8 @@ WallFluidJacobian Session::jacobian(double t, const geo::Points& X, const std::v
   const FluidOutput f = fluid_->evaluate_with_operator(t, X, w.load, {}, jacobian_near_ratio(stepper_.options()));
   ++st_.fluid_evaluations;
   WallFluidJacobian j{f.near_operator, w.tangent, w.mass};
-  if (const std::string err = j.check(); !err.empty())
-    throw SideError(FailureKind::kInternal, "ROS2 Jacobian from the sides: " + err);
+  if (const Status consistent = j.check(); !consistent.ok())
+    throw SideError(FailureKind::kInternal, "ROS2 Jacobian from the sides: " + consistent.message());
   return j;
 }
 

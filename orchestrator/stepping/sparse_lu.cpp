@@ -21,7 +21,7 @@ void SparseLu::release() {
   numeric_ = symbolic_ = nullptr;
 }
 
-std::string SparseLu::analyse(const Eigen::SparseMatrix<double>& K) {
+Status SparseLu::analyse(const Eigen::SparseMatrix<double>& K) {
   release();
   K_ = K;
   K_.makeCompressed();
@@ -32,13 +32,13 @@ std::string SparseLu::analyse(const Eigen::SparseMatrix<double>& K) {
   const int rc = umfpack_di_symbolic(n, n, K_.outerIndexPtr(), K_.innerIndexPtr(), nullptr, &symbolic_, control, info);
   if (rc != UMFPACK_OK) {
     symbolic_ = nullptr;
-    return "UMFPACK's symbolic analysis failed (status " + std::to_string(rc) + ")";
+    return Status::failure("UMFPACK's symbolic analysis failed (status " + std::to_string(rc) + ")");
   }
-  return "";
+  return Status::success();
 }
 
-std::string SparseLu::factor(const Eigen::SparseMatrix<double>& K) {
-  if (!symbolic_) return "SparseLu::factor before analyse";
+Status SparseLu::factor(const Eigen::SparseMatrix<double>& K) {
+  if (!symbolic_) return Status::failure("SparseLu::factor before analyse");
   K_ = K;
   K_.makeCompressed();
   if (numeric_) umfpack_di_free_numeric(&numeric_);
@@ -50,12 +50,13 @@ std::string SparseLu::factor(const Eigen::SparseMatrix<double>& K) {
   if (rc != UMFPACK_OK) {
     if (numeric_) umfpack_di_free_numeric(&numeric_);
     numeric_ = nullptr;
-    return rc == UMFPACK_WARNING_singular_matrix ? "the stage matrix is singular"
-                                                 : "UMFPACK's factorisation failed (status " + std::to_string(rc) + ")";
+    return Status::failure(rc == UMFPACK_WARNING_singular_matrix
+                               ? "the stage matrix is singular"
+                               : "UMFPACK's factorisation failed (status " + std::to_string(rc) + ")");
   }
   lu_nonzeros_ = static_cast<long>(info[UMFPACK_LNZ] + info[UMFPACK_UNZ]);
   factor_bytes_ = info[UMFPACK_NUMERIC_SIZE] * info[UMFPACK_SIZE_OF_UNIT];
-  return "";
+  return Status::success();
 }
 
 Eigen::VectorXd SparseLu::solve(const Eigen::VectorXd& b) const {

@@ -11,6 +11,8 @@
 #include <Eigen/SparseCore>
 #include <string>
 
+#include "orchestrator/outputs/status.hpp"
+
 namespace capsim::orch {
 
 /// UMFPACK's fill-reducing column orderings (Control[UMFPACK_ORDERING]).
@@ -23,10 +25,10 @@ class SparseLu {
   SparseLu(const SparseLu&) = delete;
   SparseLu& operator=(const SparseLu&) = delete;
 
-  /// Symbolic analysis of K's pattern (column-major, compressed). Returns "" or why it failed.
-  std::string analyse(const Eigen::SparseMatrix<double>& K);
-  /// Numeric LU of K, whose pattern is the one analysed. Returns "" or why it failed (singular).
-  std::string factor(const Eigen::SparseMatrix<double>& K);
+  /// Symbolic analysis of K's pattern (column-major, compressed): success or why it failed.
+  [[nodiscard]] Status analyse(const Eigen::SparseMatrix<double>& K);
+  /// Numeric LU of K, whose pattern is the one analysed. Success or why it failed (singular).
+  [[nodiscard]] Status factor(const Eigen::SparseMatrix<double>& K);
   /// x of K x = b with the last factorisation.
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
 

@@ -6,12 +6,12 @@
 
 namespace capsim::orch {
 
-std::string WallFluidJacobian::check() const {
+Status WallFluidJacobian::check() const {
   const long n3 = 3L * nodes();
-  if (M.rows() != M.cols()) return "the mass matrix is not square";
-  if (A.rows() != n3 || A.cols() != n3) return "the near-field operator is not 3N x 3N";
-  if (H.rows() != n3 || H.cols() != n3) return "the wall tangent is not 3N x 3N";
-  return "";
+  if (M.rows() != M.cols()) return Status::failure("the mass matrix is not square");
+  if (A.rows() != n3 || A.cols() != n3) return Status::failure("the near-field operator is not 3N x 3N");
+  if (H.rows() != n3 || H.cols() != n3) return Status::failure("the wall tangent is not 3N x 3N");
+  return Status::success();
 }
 
 AugmentedStageSystem::AugmentedStageSystem(WallFluidJacobian jacobian, LuOrdering ordering)
@@ -36,11 +36,11 @@ Eigen::SparseMatrix<double> AugmentedStageSystem::matrix(double gamma_h) const {
   return K;
 }
 
-std::string AugmentedStageSystem::factor(double gamma_h) {
+Status AugmentedStageSystem::factor(double gamma_h) {
   const Eigen::SparseMatrix<double> K = matrix(gamma_h);
   nnz_ = K.nonZeros();
   if (!lu_.analysed())
-    if (std::string err = lu_.analyse(K); !err.empty()) return err;
+    if (Status analysed = lu_.analyse(K); !analysed.ok()) return analysed;
   return lu_.factor(K);
 }
 
@@ -75,13 +75,13 @@ CondensedStageSystem::CondensedStageSystem(const WallFluidJacobian& jacobian, Lu
   M3_.makeCompressed();
 }
 
-std::string CondensedStageSystem::factor(double gamma_h) {
+Status CondensedStageSystem::factor(double gamma_h) {
   Eigen::SparseMatrix<double> K = M3_;
   Eigen::Map<Eigen::VectorXd>(K.valuePtr(), K.nonZeros()) -=
       gamma_h * Eigen::Map<const Eigen::VectorXd>(HA_.valuePtr(), HA_.nonZeros());
   gamma_h_ = gamma_h;
   if (!lu_.analysed())
-    if (std::string err = lu_.analyse(K); !err.empty()) return err;
+    if (Status analysed = lu_.analyse(K); !analysed.ok()) return analysed;
   return lu_.factor(K);
 }
 
@@ -107,13 +107,14 @@ LocalStageSystem::LocalStageSystem(const WallFluidJacobian& jacobian, double sca
   H_.makeCompressed();
 }
 
-std::string LocalStageSystem::factor(double gamma_h) {
+Status LocalStageSystem::factor(double gamma_h) {
   Eigen::SparseMatrix<double> K = gamma_h * H_;
   K.diagonal() += ginv_;
   if (!analysed_) ldlt_.analyzePattern(K), analysed_ = true;
   ldlt_.factorize(K);
-  if (ldlt_.info() != Eigen::Success) return "the local stage matrix G⁻¹ + γh H could not be factorised (singular)";
-  return "";
+  if (ldlt_.info() != Eigen::Success)
+    return Status::failure("the local stage matrix G⁻¹ + γh H could not be factorised (singular)");
+  return Status::success();
 }
 
 Eigen::VectorXd LocalStageSystem::solve(const Eigen::VectorXd& r) const { return ldlt_.solve(ginv_.cwiseProduct(r)); }
@@ -138,10 +139,10 @@ Eigen::VectorXd RotatedStageSystem::solve(const Eigen::VectorXd& r) const {
   return out;
 }
 
-std::string DenseStageSystem::factor(double gamma_h) {
+Status DenseStageSystem::factor(double gamma_h) {
   const Eigen::MatrixXd A = Eigen::MatrixXd::Identity(W_.rows(), W_.cols()) - gamma_h * W_;
   plu_.compute(A);
-  return std::abs(plu_.determinant()) > 0 ? "" : "singular stage matrix";
+  return std::abs(plu_.determinant()) > 0 ? Status::success() : Status::failure("singular stage matrix");
 }
 
 Eigen::VectorXd DenseStageSystem::solve(const Eigen::VectorXd& r) const { return plu_.solve(r); }

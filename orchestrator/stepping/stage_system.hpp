@@ -53,15 +53,15 @@ enum class StageForm { kAugmented, kCondensed, kLocal };
 struct WallFluidJacobian {
   Eigen::SparseMatrix<double> A, H, M;
   int nodes() const { return static_cast<int>(M.rows()); }
-  /// "" or what is inconsistent (sizes).
-  std::string check() const;
+  /// Success or what is inconsistent (sizes).
+  [[nodiscard]] Status check() const;
 };
 
 /// (I − γh A M⁻¹ H) k = r through the augmented system, UMFPACK.
 class AugmentedStageSystem : public StageSystem {
  public:
   explicit AugmentedStageSystem(WallFluidJacobian jacobian, LuOrdering ordering = LuOrdering::kAmd);
-  std::string factor(double gamma_h) override;
+  [[nodiscard]] Status factor(double gamma_h) override;
   Eigen::VectorXd solve(const Eigen::VectorXd& r) const override;
   const WallFluidJacobian& jacobian() const { return jac_; }
   /// Nonzeros of the last augmented matrix (diagnostics, bench).
@@ -79,7 +79,7 @@ class AugmentedStageSystem : public StageSystem {
 class CondensedStageSystem : public StageSystem {
  public:
   explicit CondensedStageSystem(const WallFluidJacobian& jacobian, LuOrdering ordering = LuOrdering::kAmd);
-  std::string factor(double gamma_h) override;
+  [[nodiscard]] Status factor(double gamma_h) override;
   Eigen::VectorXd solve(const Eigen::VectorXd& r) const override;
   /// Nonzeros of the condensed matrix M − γh H A (diagnostics, bench).
   long nonzeros() const { return HA_.nonZeros(); }
@@ -120,7 +120,7 @@ class LocalStageSystem : public StageSystem {
  public:
   /// scale: c of g_i (header; kLocalScale, or the method's WTableau::local_w_scale).
   explicit LocalStageSystem(const WallFluidJacobian& jacobian, double scale = kLocalScale);
-  std::string factor(double gamma_h) override;
+  [[nodiscard]] Status factor(double gamma_h) override;
   Eigen::VectorXd solve(const Eigen::VectorXd& r) const override;
   /// G⁻¹ (3N: g_i⁻¹ for each component of node i).
   const Eigen::VectorXd& inverse_g() const { return ginv_; }
@@ -147,7 +147,7 @@ Eigen::Matrix3d best_rotation(const geo::Points& X0, const geo::Points& X);
 class RotatedStageSystem : public StageSystem {
  public:
   RotatedStageSystem(const StageSystem& base, const Eigen::Matrix3d& R) : base_(base), R_(R) {}
-  std::string factor(double) override { return "RotatedStageSystem: factorise its base"; }
+  [[nodiscard]] Status factor(double) override { return Status::failure("RotatedStageSystem: factorise its base"); }
   Eigen::VectorXd solve(const Eigen::VectorXd& r) const override;
 
  private:
@@ -159,7 +159,7 @@ class RotatedStageSystem : public StageSystem {
 class DenseStageSystem : public StageSystem {
  public:
   explicit DenseStageSystem(Eigen::MatrixXd W) : W_(std::move(W)) {}
-  std::string factor(double gamma_h) override;
+  [[nodiscard]] Status factor(double gamma_h) override;
   Eigen::VectorXd solve(const Eigen::VectorXd& r) const override;
 
  private:

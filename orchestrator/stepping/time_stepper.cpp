@@ -92,9 +92,9 @@ std::unique_ptr<StageSystem> TimeStepper::make_system(const WallFluidJacobian& j
 
 void TimeStepper::factor(RunState& st, double h) {
   st.jacobian_h = h;
-  if (const std::string err = system_->factor(tableau().gamma * h); !err.empty())
+  if (const Status factored = system_->factor(tableau().gamma * h); !factored.ok())
     throw SideError(FailureKind::kNumerical,
-                    std::string(tableau().name) + " at t = " + std::to_string(st.t) + ": " + err);
+                    std::string(tableau().name) + " at t = " + std::to_string(st.t) + ": " + factored.message());
 }
 
 /// The stage system of this step: the Jacobian kept, rebuilt or restored from the run state.

@@ -19,13 +19,13 @@ double VolumeConstraint::remove_flux(const geo::Points& X, geo::Points& velocity
   return flux / geo::surface_area(X, T_);
 }
 
-std::string VolumeConstraint::check_and_project(geo::Points& X, double t) const {
+Status VolumeConstraint::check_and_project(geo::Points& X, double t) const {
   const double vol = geo::enclosed_volume(X, T_);
   const double verr = std::abs(vol - volume0_) / volume0_;
   if (verr > max_error_)
-    return "relative volume error " + std::to_string(verr) +
-           " exceeds time.max_volume_error = " + std::to_string(max_error_) + " at t = " + std::to_string(t) +
-           ": unstable or under-resolved; reduce time.dt";
+    return Status::failure("relative volume error " + std::to_string(verr) +
+                           " exceeds time.max_volume_error = " + std::to_string(max_error_) +
+                           " at t = " + std::to_string(t) + ": unstable or under-resolved; reduce time.dt");
   if (enabled_) {
     // What the stages' flux removal leaves is the step's O(dt²) volume change (V is not linear
     // in x); one Newton step along ∂V/∂x puts it back to O(ΔV²): a displacement ~ΔV/A normal
@@ -34,7 +34,7 @@ std::string VolumeConstraint::check_and_project(geo::Points& X, double t) const 
     const double g2 = G.squaredNorm();
     if (g2 > 0) X += ((volume0_ - vol) / g2) * G;
   }
-  return "";
+  return Status::success();
 }
 
 }  // namespace capsim::orch

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "geometry/mesh.hpp"
+#include "orchestrator/outputs/status.hpp"
 
 namespace capsim::orch {
 
@@ -26,9 +27,9 @@ class VolumeConstraint {
   /// the mean normal velocity removed (0 when disabled).
   double remove_flux(const geo::Points& X, geo::Points& velocity) const;
 
-  /// The step's end positions X (#nodes×3), reached at time t: "" when the relative volume error
-  /// is within max_error (X is then projected back onto V0 when enabled), else why X is refused.
-  std::string check_and_project(geo::Points& X, double t) const;
+  /// The step's end positions X (#nodes×3), reached at time t: success when the relative volume
+  /// error is within max_error (X is then projected back onto V0 when enabled), else why X is refused.
+  [[nodiscard]] Status check_and_project(geo::Points& X, double t) const;
 
   double volume0() const { return volume0_; }
 

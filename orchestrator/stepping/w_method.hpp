@@ -23,6 +23,7 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "orchestrator/outputs/status.hpp"
 #include "orchestrator/stepping/integrator.hpp"
 
 namespace capsim::orch {
@@ -32,8 +33,8 @@ namespace capsim::orch {
 class StageSystem {
  public:
   virtual ~StageSystem() = default;
-  /// Factorise I − gamma_h·W. Returns "" or why it failed (a singular matrix).
-  virtual std::string factor(double gamma_h) = 0;
+  /// Factorise I − gamma_h·W. Success or why it failed (a singular matrix).
+  [[nodiscard]] virtual Status factor(double gamma_h) = 0;
   /// k of (I − γ h_f W) k = r after a successful factor().
   virtual Eigen::VectorXd solve(const Eigen::VectorXd& r) const = 0;
 };

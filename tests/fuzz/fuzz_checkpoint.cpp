@@ -46,7 +46,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } catch (const std::runtime_error&) {
     return 0;
   }
-  if (!checkpoint_problem(s, e, checkpoint_name(s.step)).empty()) return 0;
+  if (!checkpoint_problem(s, e, checkpoint_name(s.step)).ok()) return 0;
   require(s.X.rows() == 12 && s.X.allFinite(), "has positions of another mesh or not finite");
   require(std::isfinite(s.t) && s.t >= 0 && s.dt > 0 && s.t + s.dt > s.t, "cannot advance");
   require(s.rows_written >= 0 && s.rows_written <= static_cast<long>(times.size()), "counts rows the CSV lacks");

@@ -223,7 +223,7 @@ RunState consistent() {
 // next_output = −1e12, rows_written = −5).
 TEST(CheckpointValidation, EveryForgedFieldIsRefused) {
   const Expected x;
-  ASSERT_EQ(checkpoint_problem(consistent(), x.e, checkpoint_name(10)), "");
+  ASSERT_TRUE(checkpoint_problem(consistent(), x.e, checkpoint_name(10)).ok());
   const std::vector<std::pair<const char*, void (*)(RunState&)>> forged = {
       {"dt = 0", [](RunState& s) { s.dt = 0; }},
       {"dt < 0", [](RunState& s) { s.dt = -0.01; }},
@@ -253,9 +253,9 @@ TEST(CheckpointValidation, EveryForgedFieldIsRefused) {
   for (const auto& [what, forge] : forged) {
     RunState s = consistent();
     forge(s);
-    EXPECT_NE(checkpoint_problem(s, x.e, checkpoint_name(s.step)), "") << what;
+    EXPECT_FALSE(checkpoint_problem(s, x.e, checkpoint_name(s.step)).ok()) << what;
   }
-  EXPECT_NE(checkpoint_problem(consistent(), x.e, checkpoint_name(9)), "") << "a name of another step";
+  EXPECT_FALSE(checkpoint_problem(consistent(), x.e, checkpoint_name(9)).ok()) << "a name of another step";
 }
 
 TEST(CheckpointValidation, AForgedNewestCheckpointFallsBackToTheOlderOne) {

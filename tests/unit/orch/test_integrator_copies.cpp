@@ -60,7 +60,7 @@ TEST(IntegratorCopies, Ros2StepCopiesNoStage) {
   const geo::Points X = geo::Points::Ones(5, 3);
   const Stage first = first_stage(X);
   DenseStageSystem sys(-Eigen::MatrixXd::Identity(15, 15));
-  ASSERT_EQ(sys.factor(kRos2Gamma * 0.1), "");
+  ASSERT_TRUE(sys.factor(kRos2Gamma * 0.1).ok());
   watched_size = sizeof(double) * kStateSize;
   watched_allocations = 0;
   const StepResult r = advance_ros2(decay, sys, 0.0, 0.1, X, first);

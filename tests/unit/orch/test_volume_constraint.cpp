@@ -55,7 +55,7 @@ TEST(VolumeConstraint, ProjectionLeavesTheResidualOfOneNewtonStep) {
   const VolumeConstraint c(m.T, V0, true, 0.05);
   for (const double eps : {1e-2, 1e-3}) {
     geo::Points X = std::cbrt(1 + eps) * m.X;
-    ASSERT_EQ(c.check_and_project(X, 1.0), "");
+    ASSERT_TRUE(c.check_and_project(X, 1.0).ok());
     const double residual = (volume(X) - V0) / V0;
     EXPECT_NEAR(residual, eps * eps / 3, 2 * eps * (eps * eps / 3)) << eps;  // the next term is O(ε³)
   }
@@ -63,7 +63,7 @@ TEST(VolumeConstraint, ProjectionLeavesTheResidualOfOneNewtonStep) {
   const VolumeConstraint off(m.T, V0, false, 0.05);
   geo::Points X = std::cbrt(1.01) * m.X;
   const geo::Points X1 = X;
-  EXPECT_EQ(off.check_and_project(X, 1.0), "");
+  EXPECT_TRUE(off.check_and_project(X, 1.0).ok());
   EXPECT_EQ(X, X1);
 }
 
@@ -72,7 +72,7 @@ TEST(VolumeConstraint, AVolumeErrorAboveTheLimitIsRefusedAndXKept) {
   const VolumeConstraint c(m.T, volume(m.X), true, 0.05);
   geo::Points X = 1.1 * m.X;  // relative error 1.1³ − 1 = 0.331
   const geo::Points X1 = X;
-  const std::string why = c.check_and_project(X, 2.5);
+  const std::string why = c.check_and_project(X, 2.5).message();
   EXPECT_NE(why.find("relative volume error 0.331"), std::string::npos) << why;
   EXPECT_NE(why.find("exceeds time.max_volume_error = 0.05"), std::string::npos) << why;
   EXPECT_NE(why.find("at t = 2.5"), std::string::npos) << why;

@@ -42,7 +42,7 @@ StageFunction linear(const Eigen::VectorXd& lambda) {
 // One ROS2 step of x' = Λx from x0 with W = w_scale·Λ, factorised for h.
 geo::Points linear_step(const Eigen::VectorXd& lambda, double w_scale, double h, const geo::Points& X0) {
   DenseStageSystem sys(Eigen::MatrixXd(lambda.asDiagonal()) * w_scale);
-  EXPECT_EQ(sys.factor(kRos2Gamma * h), "");
+  EXPECT_TRUE(sys.factor(kRos2Gamma * h).ok());
   const StageFunction f = linear(lambda);
   return advance_ros2(f, sys, 0.0, h, X0, f(0.0, X0, {}, {})).X;
 }
@@ -107,7 +107,7 @@ double logistic_error_of(double gamma, const Advance& advance, int steps, double
     Eigen::VectorXd J = Eigen::Map<const Eigen::VectorXd>(X.data(), X.size());
     J = (1.0 - 2.0 * J.array()) * w_scale;
     DenseStageSystem sys(Eigen::MatrixXd(J.asDiagonal()));
-    EXPECT_EQ(sys.factor(gamma * h), "");
+    EXPECT_TRUE(sys.factor(gamma * h).ok());
     X = advance(f, sys, n * h, h, X, f(n * h, X, {}, {}));
   }
   const double e = std::exp(1.0);
@@ -140,7 +140,7 @@ TEST(Ros2, ErrorEstimateIsTheEmbeddedEulerDifference) {
   const geo::Points X0 = geo::Points::Constant(1, 3, 1.0);
   DenseStageSystem sys(Eigen::MatrixXd(lambda.asDiagonal()));
   const double h = 0.1;
-  ASSERT_EQ(sys.factor(kRos2Gamma * h), "");
+  ASSERT_TRUE(sys.factor(kRos2Gamma * h).ok());
   const StageFunction f = linear(lambda);
   const StepResult r = advance_ros2(f, sys, 0.0, h, X0, f(0.0, X0, {}, {}));
   // Embedded first-order solution x0 + h k1 = (1 + z/(1 − γz)) x0, in each of the 3 components;
@@ -151,7 +151,7 @@ TEST(Ros2, ErrorEstimateIsTheEmbeddedEulerDifference) {
   // one vanishes as 1/|z|.
   Eigen::VectorXd stiff = Eigen::VectorXd::Constant(3, -1e6);
   DenseStageSystem ss(Eigen::MatrixXd(stiff.asDiagonal()));
-  ASSERT_EQ(ss.factor(kRos2Gamma * h), "");
+  ASSERT_TRUE(ss.factor(kRos2Gamma * h).ok());
   const StageFunction fs = linear(stiff);
   EXPECT_LT(advance_ros2(fs, ss, 0.0, h, X0, fs(0.0, X0, {}, {})).error_estimate, 1e-4);
   EXPECT_EQ(r.stages, 1);
@@ -173,7 +173,7 @@ TEST(AugmentedStageSystem, EqualsTheDenseSystemOnRandomBlocks) {
       if (u(rng) > 0.3) A(i, j) = u(rng);
     }
   WallFluidJacobian jac{A.sparseView(), H.sparseView(), M.sparseView()};
-  ASSERT_EQ(jac.check(), "");
+  ASSERT_TRUE(jac.check().ok());
   Eigen::MatrixXd M3 = Eigen::MatrixXd::Zero(n3, n3);
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) M3.block<3, 3>(3 * i, 3 * j) = M(i, j) * Eigen::Matrix3d::Identity();
@@ -184,9 +184,9 @@ TEST(AugmentedStageSystem, EqualsTheDenseSystemOnRandomBlocks) {
   for (int i = 0; i < n3; ++i) r(i) = u(rng);
   // Twice: the second factorisation (a new h) reuses the first's analysis.
   for (const double gh : {0.3, 0.7}) {
-    ASSERT_EQ(dense.factor(gh), "");
-    ASSERT_EQ(sparse.factor(gh), "");
-    ASSERT_EQ(condensed.factor(gh), "");
+    ASSERT_TRUE(dense.factor(gh).ok());
+    ASSERT_TRUE(sparse.factor(gh).ok());
+    ASSERT_TRUE(condensed.factor(gh).ok());
     const Eigen::VectorXd kd = dense.solve(r), ks = sparse.solve(r), kc = condensed.solve(r);
     EXPECT_LT((kd - ks).norm(), 1e-11 * kd.norm());
     EXPECT_LT((kd - kc).norm(), 1e-11 * kd.norm());
@@ -221,8 +221,8 @@ TEST(LocalStageSystem, SolvesWithTheSelfBlocksOverTheLumpedMass) {
   Eigen::VectorXd r(n3);
   for (int i = 0; i < n3; ++i) r(i) = u(rng);
   for (const double gh : {0.05, 0.2}) {
-    ASSERT_EQ(dense.factor(gh), "");
-    ASSERT_EQ(local.factor(gh), "");
+    ASSERT_TRUE(dense.factor(gh).ok());
+    ASSERT_TRUE(local.factor(gh).ok());
     const Eigen::VectorXd kd = dense.solve(r), kl = local.solve(r);
     EXPECT_LT((kd - kl).norm(), 1e-10 * kd.norm());
   }
@@ -264,7 +264,7 @@ TEST(Ros34pw2, OneStepIsTheStabilityFunctionToRoundOffAndLStable) {
   const geo::Points X0 = geo::Points::Constant(2, 3, 1.0);
   const double h = 0.5;
   DenseStageSystem sys(Eigen::MatrixXd(lambda.asDiagonal()));
-  ASSERT_EQ(sys.factor(t.gamma * h), "");
+  ASSERT_TRUE(sys.factor(t.gamma * h).ok());
   const StageFunction f = linear(lambda);
   const StepResult r = advance_rosw(t, f, sys, 0.0, h, X0, f(0.0, X0, {}, {}));
   EXPECT_EQ(r.stages, 3);
@@ -309,8 +309,8 @@ TEST(RotatedStageSystem, IsTheSystemOfTheTurnedJacobianAndFindsTheTurn) {
   for (int i = 0; i < n; ++i) Rh.block<3, 3>(3 * i, 3 * i) = R;
   DenseStageSystem base(W), turned(Rh * W * Rh.transpose());
   const double gh = 0.2;
-  ASSERT_EQ(base.factor(gh), "");
-  ASSERT_EQ(turned.factor(gh), "");
+  ASSERT_TRUE(base.factor(gh).ok());
+  ASSERT_TRUE(turned.factor(gh).ok());
   Eigen::VectorXd r(n3);
   for (int i = 0; i < n3; ++i) r(i) = u(rng);
   const Eigen::VectorXd expected = turned.solve(r), got = RotatedStageSystem(base, R).solve(r);
@@ -350,7 +350,7 @@ double slaved_lag(const WTableau& t, double h_lambda, double r, int steps) {
   Eigen::MatrixXd W = Eigen::MatrixXd::Zero(3, 3);
   W(1, 1) = lambda / r;
   DenseStageSystem sys(W);
-  EXPECT_EQ(sys.factor(t.gamma * h), "");
+  EXPECT_TRUE(sys.factor(t.gamma * h).ok());
   geo::Points X = geo::Points::Zero(1, 3);
   for (int n = 0; n < steps; ++n) X = advance_rosw(t, f, sys, n * h, h, X, f(n * h, X, {}, {})).X;
   return (X(0, 1) - X(0, 0)) / h;
@@ -364,7 +364,7 @@ TEST(Rosw, StiffLimitFactorWithAWrongScaleMatchesTheWFormAndBoundsTheScaleEachMe
       // advance_rosw (transformed form) against the W-form recursion, one step of x' = λx.
       Eigen::VectorXd lambda = Eigen::VectorXd::Constant(3, z);
       DenseStageSystem sys(Eigen::MatrixXd((lambda / r).asDiagonal()));
-      ASSERT_EQ(sys.factor(t->gamma), "");
+      ASSERT_TRUE(sys.factor(t->gamma).ok());
       const StageFunction f = linear(lambda);
       const geo::Points X0 = geo::Points::Constant(1, 3, 1.0);
       const double R = advance_rosw(*t, f, sys, 0.0, 1.0, X0, f(0.0, X0, {}, {})).X(0, 0);

@@ -80,7 +80,7 @@ geo::Points step_rosw(const Coupled& c, const WTableau& m, double T, int steps) 
   const geo::Points X0 = X;
   const double h = T / steps;
   LocalStageSystem local(c.jacobian(X0), m.local_w_scale);  // the scale the runs use
-  EXPECT_EQ(local.factor(m.gamma * h), "");
+  EXPECT_TRUE(local.factor(m.gamma * h).ok());
   for (int k = 0; k < steps; ++k) {
     const RotatedStageSystem turned(local, best_rotation(X0, X));
     X = advance_rosw(m, f, turned, k * h, h, X, f(k * h, X, {}, {})).X;
