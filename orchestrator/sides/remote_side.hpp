@@ -101,7 +101,7 @@ class RemoteFluid : public RemoteSide<FluidSide> {
   using RemoteSide::RemoteSide;
   void setup(const FluidSetupData& data) override;
   FluidOutput evaluate(double t, const geo::Points& X, const geo::Points& q, const geo::Points& warm) override;
-  std::string near_operator_support() override;
+  [[nodiscard]] std::string near_operator_support() override;
   FluidOutput evaluate_with_operator(double t, const geo::Points& X, const geo::Points& q, const geo::Points& warm,
                                      double near_ratio) override;
 };
@@ -111,7 +111,7 @@ class RemoteWall : public RemoteSide<WallSide> {
   using RemoteSide::RemoteSide;
   void setup(const WallSetupData& data) override;
   WallOutput evaluate(double t, const geo::Points& X, const std::vector<double>& state) override;
-  std::string tangent_support() override;
+  [[nodiscard]] std::string tangent_support() override;
   WallOutput evaluate_with_tangent(double t, const geo::Points& X, const std::vector<double>& state) override;
 
  private:

@@ -74,7 +74,9 @@ class FluidSide {
   virtual uint64_t peak_memory_bytes() { return 0; }
   /// "" when evaluate_with_operator can be called (asked once, after setup, by a run whose
   /// integrator needs it), else why not.
-  virtual std::string near_operator_support() { return describe() + " cannot give the near-field operator"; }
+  [[nodiscard]] virtual std::string near_operator_support() {
+    return describe() + " cannot give the near-field operator";
+  }
   /// evaluate() and the near-field operator at X (near_ratio 0: the solver's near set). Throws
   /// SideError; kBadArgument where near_operator_support() is not "".
   virtual FluidOutput evaluate_with_operator(double t, const geo::Points& X, const geo::Points& q,
@@ -120,7 +122,7 @@ class WallSide {
   virtual int restarts() const { return 0; }
   virtual uint64_t peak_memory_bytes() { return 0; }
   /// "" when evaluate_with_tangent can be called, else why not (as FluidSide's).
-  virtual std::string tangent_support() { return describe() + " cannot give the wall's tangent"; }
+  [[nodiscard]] virtual std::string tangent_support() { return describe() + " cannot give the wall's tangent"; }
   /// evaluate() and the tangent and mass at X. Throws SideError; kBadArgument where
   /// tangent_support() is not "".
   virtual WallOutput evaluate_with_tangent(double t, const geo::Points& X, const std::vector<double>& state);
