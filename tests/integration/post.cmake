@@ -69,11 +69,12 @@ add_test(NAME identify_cli
 set_tests_properties(identify_cli PROPERTIES LABELS integration TIMEOUT 120 ENVIRONMENT "${_capsim_py_env}")
 
 # scenes/study_wrinkles.toml expands into its 17 points, and the committed s = 6 run is the
-# point the sweep resumes (dry runs, then one resume to the time it reached: 25 s).
+# point the sweep resumes (dry runs, then one resume to the time it reached: 12-16 s; 56 s alone
+# under the sanitizers, where it timed out at 120 s beside the other tests at -j2, so 300).
 add_test(NAME study_wrinkles_spec
   COMMAND ${CAPSIM_TEST_PYTHON} ${_capsim_py_dir}/test_study_wrinkles.py)
 set_tests_properties(study_wrinkles_spec PROPERTIES
-  LABELS integration TIMEOUT 120 SKIP_RETURN_CODE 77 ENVIRONMENT "${_capsim_py_env}")
+  LABELS integration TIMEOUT 300 SKIP_RETURN_CODE 77 ENVIRONMENT "${_capsim_py_env}")
 
 # The wrinkle-law study (docs/validation.md "Wrinkle law"): scenes/study_wrinkles.toml through
 # capsim sweep --jobs 2 and checked against Eq. 5.28 (about 7 core-hours; label slow).
