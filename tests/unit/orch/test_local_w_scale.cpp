@@ -11,9 +11,11 @@
 #include <cmath>
 
 #include "orchestrator/stepping/time_stepper.hpp"
+#include "tests/support/w_form.hpp"
 
 using namespace capsim;
 using namespace capsim::orch;
+using capsim::test::w_form_factor;
 
 namespace {
 constexpr int kNodes = 4;
@@ -22,19 +24,6 @@ constexpr std::array<double, kNodes> kEta{2.5, 1.0, 4.0, 0.6};     // tangent η
 constexpr std::array<double, kNodes> kD{0.25, 0.5, 0.2, 0.3};      // lumped masses d_i
 
 double lambda(int i) { return kA[i] * kEta[i] / kD[i]; }
-
-/// One step of x' = λx from x = 1 with W = λ/r, z = hλ: the W-form (I − γ_ii z/r) k_i =
-/// z (1 + Σ_{j<i} α_ij k_j) + (z/r) Σ_{j<i} γ_ij k_j, x_1 = 1 + Σ b_i k_i (w_method.hpp's WTableau).
-double w_form_factor(const WTableau& t, double z, double r) {
-  double k[4] = {}, x1 = 1.0;
-  for (int i = 0; i < t.stages; ++i) {
-    double xi = 1.0, gk = 0.0;
-    for (int j = 0; j < i; ++j) xi += t.alpha[i][j] * k[j], gk += t.Gamma[i][j] * k[j];
-    k[i] = (z * xi + (z / r) * gk) / (1.0 - t.Gamma[i][i] * z / r);
-    x1 += t.b[i] * k[i];
-  }
-  return x1;
-}
 
 StageFunction uncoupled() {
   return [](double, const geo::Points& X, const std::vector<double>& s, const geo::Points&) {

@@ -23,9 +23,11 @@
 
 #include "orchestrator/stepping/stage_system.hpp"
 #include "orchestrator/stepping/w_method.hpp"
+#include "tests/support/w_form.hpp"
 
 using namespace capsim;
 using namespace capsim::orch;
+using capsim::test::w_form_factor;
 
 namespace {
 // v = Λ x for a diagonal Λ (one λ per flat component).
@@ -318,20 +320,7 @@ TEST(RotatedStageSystem, IsTheSystemOfTheTurnedJacobianAndFindsTheTurn) {
 }
 
 namespace {
-// The stiff-limit factor R(∞) of one step with W = J/r on x' = λx (z = hλ → −∞), from the
-// W-form of WTableau (w_method.hpp: (I − γhW) k_i = h v(x + Σ α_ij k_j) + hW Σ γ_ij k_j,
-// x_1 = x + Σ b_i k_i) written out for a scalar from x = 1, independently of advance_rosw's
-// transformed form: (1 − γ_ii z/r) k_i = z (1 + Σ_{j<i} α_ij k_j) + (z/r) Σ_{j<i} γ_ij k_j.
-double w_form_factor(const WTableau& t, double z, double r) {
-  double k[4] = {}, x1 = 1.0;
-  for (int i = 0; i < t.stages; ++i) {
-    double xi = 1.0, gk = 0.0;
-    for (int j = 0; j < i; ++j) xi += t.alpha[i][j] * k[j], gk += t.Gamma[i][j] * k[j];
-    k[i] = (z * xi + (z / r) * gk) / (1.0 - t.Gamma[i][i] * z / r);
-    x1 += t.b[i] * k[i];
-  }
-  return x1;
-}
+// The stiff-limit factor R(∞) of one step with W = J/r: test::w_form_factor at z = hλ → −∞.
 
 // x = (u, y, 0): a slow u' = 1 and a stiff y' = λ(y − u) + 1 slaved to it (y = u exactly), stepped
 // from the slaved state with W = diag(0, λ/r, 0): a W that sees the stiff mode (r = 1: exactly)
